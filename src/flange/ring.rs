@@ -305,7 +305,11 @@ fn refine_by_sectors(
             .zip(&outer)
             .filter_map(|(i, o)| {
                 let ((ri, pi), (ro, po)) = ((*i)?, (*o)?);
-                (ro < ri).then(|| frame.to_3d(&nalgebra::center(&pi, &po)))
+                // The middle of the radial interval, not of the chord: the two extremes lie at
+                // different angles in the sector, and a chord's midpoint falls inside the
+                // circle by up to R·(1 − cos(Δφ/2)) (3 µm on average for a 20 mm bore).
+                let dir = (nalgebra::center(&pi, &po) - c).try_normalize(1e-12)?;
+                (ro < ri).then(|| frame.to_3d(&(c + dir * (0.5 * (ri + ro)))))
             })
             .collect();
         if tight.len() < SECTORS / 2 {
