@@ -1,10 +1,10 @@
-//! Robust model estimation by consensus: a [`Model`] trait that plane, circle (and later
-//! cylinder) models implement, and the [`Msac`] estimator that knows nothing of any model.
+//! Robust model estimation by consensus: a [`Model`] trait that plane, circle and cylinder
+//! models implement, and the [`Msac`] estimator that knows nothing of any model.
 
 pub mod models;
 mod msac;
 
-pub use models::{Circle2Model, Circle3Model, PlaneModel};
+pub use models::{Circle2Model, Circle3Model, CylinderModel, OrientedPoint, PlaneModel};
 pub use msac::{Consensus, Msac};
 
 /// A geometric model fitted by consensus.

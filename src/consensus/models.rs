@@ -1,8 +1,11 @@
-//! Models for [`super::Msac`]: planes and circles in 3D, and circles in a plane (2D coordinates).
+//! Models for [`super::Msac`]: planes, circles and cylinders in 3D, and circles in a plane (2D
+//! coordinates).
 
 use super::Model;
-use crate::geometry::{fit_circle_geometric, fit_plane, Circle3, Plane};
-use nalgebra::{Point2, Point3};
+use crate::geometry::{
+    cylinder_from_normals, fit_circle_geometric, fit_cylinder, fit_plane, Circle3, Cylinder, Plane,
+};
+use nalgebra::{Point2, Point3, Vector3};
 
 /// A plane model (distances in mm).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,6 +119,75 @@ impl Model for Circle3Model {
     }
 }
 
+/// A point with its unit surface normal: the data of [`CylinderModel`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrientedPoint {
+    /// Position (mm).
+    pub position: Point3<f64>,
+    /// Unit surface normal.
+    pub normal: Vector3<f64>,
+}
+
+/// A circular cylinder (mm) from oriented points. Two points with their normals fix a
+/// hypothesis (the axis is perpendicular to both normals; each normal line meets the axis), as
+/// PCL's normal-based cylinder model does. A point whose normal is more than
+/// [`CylinderModel::MAX_NORMAL_ANGLE_DEG`] from the radial direction is at infinite distance, so
+/// a plane crossing the cylinder (a table under a bore) cannot join its consensus.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CylinderModel(pub Cylinder);
+
+impl CylinderModel {
+    /// Largest angle between a point's normal and the radial direction for it to count (deg).
+    pub const MAX_NORMAL_ANGLE_DEG: f64 = 30.0;
+}
+
+impl Model for CylinderModel {
+    type Point = OrientedPoint;
+    const SAMPLE_SIZE: usize = 2;
+
+    fn from_sample(s: &[&OrientedPoint]) -> Option<Self> {
+        let (a, b) = (s[0], s[1]);
+        let axis = a.normal.cross(&b.normal);
+        // Degenerate: (nearly) parallel normals, under 2° apart.
+        if axis.norm() < 2f64.to_radians().sin() {
+            return None;
+        }
+        let axis = axis.normalize();
+        // Closest points of the normal lines a + s·na and b + t·nb.
+        let d = b.position - a.position;
+        let (nn, ea, eb) = (a.normal.dot(&b.normal), a.normal.dot(&d), b.normal.dot(&d));
+        let denom = 1.0 - nn * nn;
+        let sa = (ea - nn * eb) / denom;
+        let tb = (nn * ea - eb) / denom;
+        let on_axis =
+            nalgebra::center(&(a.position + a.normal * sa), &(b.position + b.normal * tb));
+        let cyl = Cylinder {
+            axis_point: on_axis,
+            axis,
+            radius_mm: 0.5 * (sa.abs() + tb.abs()),
+        };
+        // Both points must be on the surface of the hypothesis they define (radii within 10 %).
+        ((sa.abs() - tb.abs()).abs() <= 0.1 * cyl.radius_mm).then_some(CylinderModel(cyl))
+    }
+
+    fn distance(&self, p: &OrientedPoint) -> f64 {
+        let Some(radial) = self.0.radial_direction(&p.position) else {
+            return f64::INFINITY;
+        };
+        if radial.dot(&p.normal).abs() < Self::MAX_NORMAL_ANGLE_DEG.to_radians().cos() {
+            return f64::INFINITY;
+        }
+        self.0.signed_distance(&p.position).abs()
+    }
+
+    fn refine(inliers: &[&OrientedPoint]) -> Option<Self> {
+        let pts: Vec<Point3<f64>> = inliers.iter().map(|p| p.position).collect();
+        let normals: Vec<Vector3<f64>> = inliers.iter().map(|p| p.normal).collect();
+        let start = cylinder_from_normals(&pts, &normals)?;
+        fit_cylinder(&pts, start, None).map(|f| CylinderModel(f.cylinder))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,6 +223,58 @@ mod tests {
             a.inliers.len()
         );
         assert!(a.iterations < 2000, "adaptive stop: {}", a.iterations);
+    }
+
+    #[test]
+    fn msac_finds_a_bore_wall_arc_beside_the_table_and_outliers() {
+        // A 90° arc of a Ø 39.996 bore wall, 12 mm deep (normals towards the axis), the table
+        // crossing it at the bottom (normals along the axis), and scattered outliers.
+        let truth = Cylinder {
+            axis_point: Point3::new(-7.0, 46.0, 780.0),
+            axis: Vector3::new(0.05, 0.3, -1.0).normalize(),
+            radius_mm: 19.998,
+        };
+        let (e1, e2) = Plane::through(&Point3::origin(), &truth.axis).basis();
+        let mut pts = Vec::new();
+        for i in 0..60 {
+            for j in 0..40 {
+                let a = (i as f64 / 60.0) * std::f64::consts::FRAC_PI_2;
+                let radial = e1 * a.cos() + e2 * a.sin();
+                let wobble = 0.002 * (((i * 7 + j * 3) % 5) as f64 - 2.0);
+                pts.push(OrientedPoint {
+                    position: truth.axis_point
+                        + truth.axis * (j as f64 * 0.3)
+                        + radial * (truth.radius_mm + wobble),
+                    normal: -radial,
+                });
+            }
+        }
+        for i in 0..2000 {
+            let (u, v) = ((i % 50) as f64 - 25.0, (i / 50) as f64 - 20.0);
+            pts.push(OrientedPoint {
+                position: truth.axis_point + truth.axis * 12.0 + e1 * u + e2 * v,
+                normal: -truth.axis,
+            });
+        }
+        for i in 0..300 {
+            let k = i as f64;
+            pts.push(OrientedPoint {
+                position: truth.axis_point + Vector3::new(k % 17.0, k % 23.0 - 11.0, k % 7.0),
+                normal: Vector3::new(1.0, k % 3.0, 0.5).normalize(),
+            });
+        }
+        let fit = Msac::<CylinderModel>::new(0.02)
+            .seed(1)
+            .fit(&pts, |m| (15.0..25.0).contains(&m.0.radius_mm))
+            .unwrap();
+        let c = fit.model.0;
+        assert!((c.radius_mm - truth.radius_mm).abs() < 5e-4, "{c:?}");
+        assert!(c.axis.cross(&truth.axis).norm() < 1e-3);
+        assert!(
+            fit.inliers.iter().all(|&i| i < 2400),
+            "only wall points are inliers"
+        );
+        assert!(fit.inliers.len() > 2300, "{}", fit.inliers.len());
     }
 
     #[test]

@@ -9,4 +9,6 @@ pub mod ring;
 pub mod tcp;
 
 pub use iso9409::{FlangeSpec, UnknownFlange};
-pub use tcp::{measure_tcp, Method, TcpError, TcpEstimate, TcpSettings};
+pub use tcp::{
+    clean_points, measure_cleaned, measure_tcp, Method, TcpError, TcpEstimate, TcpSettings,
+};

@@ -227,8 +227,10 @@ fn arr(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-/// Applies crop, thinning and outlier removal.
-fn clean(points: &[Point3<f64>], settings: &TcpSettings) -> Vec<Point3<f64>> {
+/// Applies the crop, voxel thinning and outlier removal of `settings` (the first, deterministic
+/// stage of [`measure_tcp`]); [`measure_cleaned`] does the rest, so repeated measurements with
+/// other seeds can share one cleaned cloud.
+pub fn clean_points(points: &[Point3<f64>], settings: &TcpSettings) -> Vec<Point3<f64>> {
     let mut pts: Vec<Point3<f64>> = match &settings.crop {
         Some(c) => points.iter().filter(|p| c.contains(p)).copied().collect(),
         None => points.to_vec(),
@@ -282,14 +284,27 @@ pub fn measure_tcp(
     settings: &TcpSettings,
 ) -> Result<TcpEstimate, TcpError> {
     let t0 = Instant::now();
-    let pts = clean(points, settings);
+    let pts = clean_points(points, settings);
+    let clean_s = t0.elapsed().as_secs_f64();
+    let mut estimate = measure_cleaned(&pts, points.len(), settings)?;
+    estimate.timings.clean_s = clean_s;
+    Ok(estimate)
+}
+
+/// [`measure_tcp`] after its cleaning stage: `pts` is the output of [`clean_points`] for these
+/// settings, `points_in` the size of the cloud before it (reported as `points_in`).
+pub fn measure_cleaned(
+    pts: &[Point3<f64>],
+    points_in: usize,
+    settings: &TcpSettings,
+) -> Result<TcpEstimate, TcpError> {
+    let t1 = Instant::now();
     if pts.len() < 100 {
         return Err(TcpError::TooFewPoints {
             found: pts.len(),
             needed: 100,
         });
     }
-    let t1 = Instant::now();
     let nominal = settings.flange.as_ref().map(|f| f.centring_radius_mm());
     let face_settings = FaceSettings {
         threshold_mm: settings.plane_threshold_mm,
@@ -299,7 +314,7 @@ pub fn measure_tcp(
         viewpoint: settings.viewpoint,
         seed: settings.seed,
     };
-    let sel = select_face(&pts, &face_settings)?;
+    let sel = select_face(pts, &face_settings)?;
     let face = sel.face();
     let (hole, frame0) = face.hole.expect("the chosen face has a hole");
     // Refit the face plane to the points within 3.5 × its RMS (at least 0.02 mm).
@@ -330,7 +345,7 @@ pub fn measure_tcp(
                 face_spacing_mm: face.spacing_mm,
                 coarse: (coarse_center, hole.radius_mm),
             };
-            let edge = locate_edge(&pts, &setup)?;
+            let edge = locate_edge(pts, &setup)?;
             let n = edge.midpoints.len();
             (
                 edge.fit.circle,
@@ -408,7 +423,7 @@ pub fn measure_tcp(
         normal: arr(&normal),
         radius: circle.radius_mm,
         diameter: 2.0 * circle.radius_mm,
-        points_in: points.len(),
+        points_in,
         face_points: face.inliers.len(),
         ring_points,
         fit_rms,
@@ -420,7 +435,7 @@ pub fn measure_tcp(
         planes: plane_reports(&sel),
         quality,
         timings: Timings {
-            clean_s: (t1 - t0).as_secs_f64(),
+            clean_s: 0.0,
             face_s: (t2 - t1).as_secs_f64(),
             edge_s: (t3 - t2).as_secs_f64(),
         },

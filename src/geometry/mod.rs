@@ -1,10 +1,14 @@
-//! Geometric primitives and their least-squares fits (mm, f64): planes, 3D circles, rigid and
-//! similarity transforms.
+//! Geometric primitives and their least-squares fits (mm, f64): planes, 3D circles, cylinders,
+//! surface normals, rigid and similarity transforms.
 
 pub mod circle;
+pub mod cylinder;
+pub mod normals;
 pub mod plane;
 pub mod rigid;
 
 pub use circle::{fit_circle_algebraic, fit_circle_geometric, Circle3, CircleFit};
+pub use cylinder::{cylinder_from_normals, fit_cylinder, Cylinder, CylinderFit};
+pub use normals::estimate_normals;
 pub use plane::{fit_plane, Plane, PlaneFit};
 pub use rigid::{fit_similarity, RigidError, Similarity};

@@ -27,6 +27,11 @@ impl Plane {
         self.normal.dot(&p.coords) - self.offset_mm
     }
 
+    /// Orthogonal projection of `p` onto the plane (mm).
+    pub fn project(&self, p: &Point3<f64>) -> Point3<f64> {
+        p - self.normal * self.signed_distance(p)
+    }
+
     /// The same plane with its normal flipped.
     pub fn flipped(&self) -> Plane {
         Plane {
