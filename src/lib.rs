@@ -25,6 +25,8 @@ pub mod filter;
 pub mod flange;
 pub mod geometry;
 pub mod io;
+pub mod ring_check;
+pub mod seed;
 pub mod sim;
 pub mod spatial;
 

@@ -13,6 +13,7 @@ macro_rules! outln {
 mod calibrate;
 mod convert;
 mod info;
+mod ring;
 mod simulate;
 mod study;
 mod tcp;
@@ -91,6 +92,11 @@ pub enum Command {
         after_help = "Examples:\n  flangecal tcp clouds/flange_session/p01.laz --flange \"ISO 9409-1-50-4-M6\"\n  flangecal tcp scan.ply --json --save-debug /tmp/debug\n  flangecal tcp scan.ply --method paper\n\nExit codes: 0 ok; 1 no TCP found or the quality gate failed (the result is still printed); 2 bad input."
     )]
     Tcp(tcp::TcpArgs),
+    /// Setting-ring check: bore diameter and centre, mean ± std over repeats, against the nominal.
+    #[command(
+        after_help = "Examples:\n  flangecal ring clouds/ring/p01.laz --nominal 39.996\n  flangecal ring p1.ply p2.ply p3.ply p4.ply p5.ply --nominal 39.996 --repeat 100 --tolerance 0.010 --out reports/ring\n  flangecal ring scan*.ply --nominal 39.996 --same-position   # scan-to-scan repeatability\n  flangecal ring p1.ply --nominal 39.996 --method paper\n\nExit codes: 0 every cloud within tolerance; 1 a cloud outside tolerance, failing its quality gate or giving no measurement (the table is still printed); 2 bad input."
+    )]
+    Ring(ring::RingArgs),
     /// Virtual scanner: simulated flange or setting-ring scans with ground truth.
     #[command(
         after_help = "Examples:\n  flangecal simulate --out /tmp/session --positions 13 --seed 1\n  flangecal simulate --kind ring --out /tmp/ring --positions 5\n  flangecal simulate --out /tmp/hard --flange 31.5 --tilt 35 --background --occlude 0:90 --outliers 0.05"
@@ -107,6 +113,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Tcp(args) => tcp::run(&args, cli.json, cli.seed),
         Command::Calibrate(args) => calibrate::run(&args, cli.json, cli.seed),
         Command::Study(args) => study::run(&args, cli.json, cli.seed),
+        Command::Ring(args) => ring::run(&args, cli.json, cli.seed),
     }
 }
 
@@ -138,7 +145,7 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
 pub fn document(
     schema: &str,
     input_key: &str,
-    input: &std::path::Path,
+    input: &(impl serde::Serialize + ?Sized),
     body: &impl serde::Serialize,
 ) -> anyhow::Result<String> {
     let mut doc = serde_json::to_value(body)?;

@@ -147,14 +147,6 @@ impl ScanStats {
     }
 }
 
-/// SplitMix64 of `seed` and `row`: independent generator seeds per image row.
-fn row_seed(seed: u64, row: i64) -> u64 {
-    let mut z = seed ^ (row as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
 /// Pixel window (column and row ranges, inclusive) covering the target objects.
 fn window(scene: &Scene, model: &ScannerModel) -> (i64, i64, i64, i64) {
     let pitch = model.spacing_mm / model.working_distance_mm;
@@ -201,7 +193,7 @@ pub fn scan(scene: &Scene, model: &ScannerModel, seed: u64) -> Scan {
         .into_par_iter()
         .map(|r| {
             let j = j0 + r as i64;
-            let mut rng = ChaCha8Rng::seed_from_u64(row_seed(seed, j));
+            let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(seed, j as u64));
             let mut out = Vec::new();
             let mut st = ScanStats {
                 rays: width as u64,

@@ -1,0 +1,210 @@
+//! `flangecal ring CLOUD... --nominal 39.996`: the setting-ring accuracy and repeatability check.
+
+use super::{document, print_warnings, progress_line, write_output, MeasurementFailed, ReadArgs};
+use flangecal::flange::{Method, TcpSettings};
+use flangecal::io::read_cloud;
+use flangecal::ring_check::{
+    check_cloud, summarise, RingCheck, RingCheckSettings, RingFailure, Wall,
+};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RingMethod {
+    /// Ray-projected lattice nodes across the edge, geometric fit (default).
+    Improved,
+    /// The published pipeline (Đalić et al. 2024), for comparison.
+    Paper,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RingArgs {
+    /// Scans of the setting ring (one per position, or several of one position with
+    /// --same-position).
+    #[arg(required = true)]
+    pub clouds: Vec<PathBuf>,
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Certified bore diameter (mm).
+    #[arg(long)]
+    pub nominal: f64,
+    /// Measurements per cloud, each with its own derived seed (the published check used 100).
+    #[arg(long, default_value_t = 100)]
+    pub repeat: usize,
+    /// Largest accepted |mean diameter − nominal| per cloud (mm).
+    #[arg(long, default_value_t = 0.010)]
+    pub tolerance: f64,
+    /// Edge-location method.
+    #[arg(long, value_enum, default_value_t = RingMethod::Improved)]
+    pub method: RingMethod,
+    /// The clouds are scans of one ring position: also report scan-to-scan repeatability.
+    #[arg(long)]
+    pub same_position: bool,
+    /// Skip the cylinder fit of the bore wall.
+    #[arg(long)]
+    pub no_wall: bool,
+    /// Write ring.json into this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite files in --out.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
+    if !(args.nominal.is_finite() && args.nominal > 0.0) {
+        anyhow::bail!(
+            "--nominal: expected a positive bore diameter in mm, found {}",
+            args.nominal
+        );
+    }
+    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
+        anyhow::bail!(
+            "--tolerance: expected a non-negative number of mm, found {}",
+            args.tolerance
+        );
+    }
+    if args.repeat == 0 {
+        anyhow::bail!("--repeat: expected at least 1");
+    }
+    let settings = RingCheckSettings {
+        nominal_diameter_mm: args.nominal,
+        tolerance_mm: args.tolerance,
+        repeat: args.repeat,
+        tcp: TcpSettings {
+            method: match args.method {
+                RingMethod::Improved => Method::Improved,
+                RingMethod::Paper => Method::Paper,
+            },
+            seed,
+            ..TcpSettings::default()
+        },
+        wall: !args.no_wall,
+    };
+    let progress = progress_line("measuring rings", json);
+    let (mut positions, mut failures) = (Vec::new(), Vec::new());
+    for (k, path) in args.clouds.iter().enumerate() {
+        let loaded = read_cloud(path, &args.read.options(false))?;
+        print_warnings(&loaded.report.warnings);
+        let name = path.display().to_string();
+        match check_cloud(&name, &loaded.cloud.points, k, &settings) {
+            Ok(p) => positions.push(p),
+            Err(e) => failures.push(RingFailure {
+                cloud: name,
+                reason: e.to_string(),
+            }),
+        }
+        progress(k + 1, args.clouds.len());
+    }
+    let check = summarise(positions, failures, &settings, args.same_position);
+    let text = document("flangecal.ring/1", "clouds", &args.clouds, &check)?;
+    if let Some(dir) = &args.out {
+        write_output(dir, "ring.json", &text, args.force)?;
+    }
+    if json {
+        outln!("{}", text.trim_end());
+    } else {
+        print_table(&check)?;
+    }
+    if !check.pass {
+        return Err(MeasurementFailed(verdict(&check)).into());
+    }
+    Ok(())
+}
+
+/// Why the check failed, in one line.
+fn verdict(c: &RingCheck) -> String {
+    let mut why = Vec::new();
+    if !c.failures.is_empty() {
+        why.push(format!("{} cloud(s) gave no measurement", c.failures.len()));
+    }
+    let out: Vec<&str> = c
+        .positions
+        .iter()
+        .filter(|p| p.diameter_error_mm.abs() > c.tolerance_mm)
+        .map(|p| p.cloud.as_str())
+        .collect();
+    if !out.is_empty() {
+        why.push(format!(
+            "outside ±{:.4} mm: {}",
+            c.tolerance_mm,
+            out.join(", ")
+        ));
+    }
+    for p in c.positions.iter().filter(|p| !p.quality.ok) {
+        why.push(format!(
+            "{}: quality gate failed ({})",
+            p.cloud,
+            p.quality.failed.join(", ")
+        ));
+    }
+    format!("ring check failed: {}", why.join("; "))
+}
+
+fn print_table(c: &RingCheck) -> anyhow::Result<()> {
+    outln!(
+        "setting ring: nominal Ø {:.4} mm, tolerance ±{:.4} mm, method {}, {} repeats per cloud",
+        c.nominal_diameter,
+        c.tolerance_mm,
+        c.method,
+        c.repeat
+    );
+    outln!(
+        "{:<4} {:>20} {:>9} {:>22} {:>22} {:>22} {:>18}  cloud",
+        "#",
+        "diameter (mm)",
+        "error µm",
+        "centre x (mm)",
+        "centre y (mm)",
+        "centre z (mm)",
+        "wall Ø (mm)"
+    );
+    for (i, p) in c.positions.iter().enumerate() {
+        let wall = match &p.wall {
+            Some(Wall::Fitted(w)) => format!("{:.4} ± {:.4}", w.diameter, w.diameter_std),
+            Some(Wall::NotSeen { .. }) => "not in view".into(),
+            None => "-".into(),
+        };
+        let flag = if p.pass { "" } else { "  FAIL" };
+        outln!(
+            "{:<4} {:>11.4} ± {:<6.4} {:>+9.1} {:>12.4} ± {:<7.4} {:>12.4} ± {:<7.4} {:>12.4} ± {:<7.4} {:>18}  {}{flag}",
+            i + 1,
+            p.diameter_mean,
+            p.diameter_std,
+            p.diameter_error_mm * 1000.0,
+            p.center_mean[0],
+            p.center_std[0],
+            p.center_mean[1],
+            p.center_std[1],
+            p.center_mean[2],
+            p.center_std[2],
+            wall,
+            p.cloud
+        );
+        if !p.quality.ok {
+            for r in &p.quality.reasons {
+                outln!("     quality: {r}");
+            }
+        }
+    }
+    for f in &c.failures {
+        outln!("     {}: no measurement: {}", f.cloud, f.reason);
+    }
+    if let Some(s) = &c.scan_to_scan {
+        outln!(
+            "scan to scan ({} scans): Ø {:.4} ± {:.4} mm; centre ± {:.4} {:.4} {:.4} mm",
+            s.scans,
+            s.diameter.mean,
+            s.diameter.std,
+            s.center[0].std,
+            s.center[1].std,
+            s.center[2].std
+        );
+    }
+    outln!(
+        "error        worst |mean − nominal| {:.1} µm, mean {:+.1} µm",
+        c.diameter_error_mm * 1000.0,
+        c.mean_error_mm * 1000.0
+    );
+    outln!("result       {}", if c.pass { "PASS" } else { "FAIL" });
+    Ok(())
+}

@@ -1,0 +1,274 @@
+//! The setting-ring accuracy check: the bore of a certified ring measured with the TCP
+//! pipeline's machinery, repeated with derived seeds as the published check does, and judged
+//! against the certified diameter.
+//!
+//! Per cloud: the cloud is cleaned once; the top face, the bore edge and the bore circle are then
+//! measured `repeat` times, each with its own seed (MSAC sampling, subsampling), on that cleaned
+//! cloud. The diameter and centre are reported as mean ± standard deviation over the repeats
+//! (the layout of the published Table 2), with the diameter's error against the nominal. Where
+//! the bore wall is in view, a cylinder fitted to it gives a second diameter ([`wall`]). Several
+//! scans of one ring position give the scan-to-scan repeatability too.
+
+pub mod wall;
+
+use crate::flange::{clean_points, measure_cleaned, Method, TcpError, TcpSettings};
+use nalgebra::Point3;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+pub use wall::{fit_wall, Wall, WallFit};
+
+/// What steers the check.
+#[derive(Debug, Clone)]
+pub struct RingCheckSettings {
+    /// Certified bore diameter (mm).
+    pub nominal_diameter_mm: f64,
+    /// Largest accepted |mean diameter − nominal| per cloud (mm).
+    pub tolerance_mm: f64,
+    /// Measurements per cloud, each with its own derived seed (at least 1).
+    pub repeat: usize,
+    /// The pipeline's settings (method, cleaning, gate); its seed is the base seed.
+    pub tcp: TcpSettings,
+    /// Also fit the bore wall.
+    pub wall: bool,
+}
+
+/// Mean and sample standard deviation.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Spread {
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (0 for one value).
+    pub std: f64,
+}
+
+impl Spread {
+    /// Of `values` (at least one).
+    pub fn of(values: &[f64]) -> Spread {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var = if values.len() > 1 {
+            values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+        } else {
+            0.0
+        };
+        Spread {
+            mean,
+            std: var.sqrt(),
+        }
+    }
+}
+
+/// One cloud's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct RingPosition {
+    /// The cloud (as given).
+    pub cloud: String,
+    /// Points read.
+    pub points: usize,
+    /// Repeats that gave a measurement.
+    pub repeats: usize,
+    /// Mean bore diameter over the repeats (mm).
+    pub diameter_mean: f64,
+    /// Its standard deviation over the repeats (mm).
+    pub diameter_std: f64,
+    /// Mean bore centre (scanner frame, mm).
+    pub center_mean: [f64; 3],
+    /// Standard deviation of the centre per coordinate over the repeats (mm).
+    pub center_std: [f64; 3],
+    /// diameter_mean − nominal (mm).
+    pub diameter_error_mm: f64,
+    /// Standard error of one measurement's diameter from its fit (mm).
+    pub diameter_fit_std: f64,
+    /// Edge points, coverage and fit RMS of the first repeat.
+    pub ring_points: usize,
+    /// Angular coverage of the edge (deg).
+    pub coverage_deg: f64,
+    /// RMS of the circle fit (mm).
+    pub fit_rms: f64,
+    /// Quality gate of the first repeat (`ok`, `failed` names, `reasons`).
+    pub quality: crate::flange::quality::Quality,
+    /// Within tolerance and the gate passed.
+    pub pass: bool,
+    /// The bore wall's diameter, where the wall is in view.
+    pub wall: Option<Wall>,
+    /// Wall-clock time for this cloud's repeats (s; not in the JSON, which depends only on the
+    /// inputs and the seed).
+    #[serde(skip)]
+    pub time_s: f64,
+}
+
+/// Repeatability over several scans of one ring position.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScanToScan {
+    /// Scans.
+    pub scans: usize,
+    /// Mean and standard deviation of the scans' mean diameters (mm).
+    pub diameter: Spread,
+    /// Mean and standard deviation of the scans' mean centres per coordinate (mm).
+    pub center: [Spread; 3],
+}
+
+/// The whole check.
+#[derive(Debug, Clone, Serialize)]
+pub struct RingCheck {
+    /// Certified bore diameter (mm).
+    pub nominal_diameter: f64,
+    /// Tolerance (mm).
+    pub tolerance_mm: f64,
+    /// Method name (`improved`, `paper`).
+    pub method: &'static str,
+    /// Repeats per cloud requested.
+    pub repeat: usize,
+    /// Per cloud.
+    pub positions: Vec<RingPosition>,
+    /// Clouds that gave no measurement, with the reason.
+    pub failures: Vec<RingFailure>,
+    /// Worst |mean − nominal| over the clouds (mm).
+    pub diameter_error_mm: f64,
+    /// Mean of the clouds' errors (mm).
+    pub mean_error_mm: f64,
+    /// Every cloud measured, within tolerance, and through the gate.
+    pub pass: bool,
+    /// When the clouds are scans of one position: their scan-to-scan repeatability.
+    pub scan_to_scan: Option<ScanToScan>,
+}
+
+/// A cloud without a measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct RingFailure {
+    /// The cloud.
+    pub cloud: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// The seed of repeat `r` of cloud `k`.
+pub fn repeat_seed(seed: u64, cloud: usize, r: usize) -> u64 {
+    crate::seed::derive(crate::seed::derive(seed, cloud as u64), r as u64)
+}
+
+/// Measures one cloud (`points` in the scanner frame, mm; `k` its index, for the seeds).
+pub fn check_cloud(
+    name: &str,
+    points: &[Point3<f64>],
+    k: usize,
+    settings: &RingCheckSettings,
+) -> Result<RingPosition, TcpError> {
+    let t0 = Instant::now();
+    let cleaned = clean_points(points, &settings.tcp);
+    let runs: Vec<Result<crate::flange::TcpEstimate, TcpError>> = (0..settings.repeat.max(1))
+        .into_par_iter()
+        .map(|r| {
+            let tcp = TcpSettings {
+                seed: repeat_seed(settings.tcp.seed, k, r),
+                ..settings.tcp.clone()
+            };
+            measure_cleaned(&cleaned, points.len(), &tcp)
+        })
+        .collect();
+    // The first repeat's failure is the cloud's; later failures only reduce the count.
+    let first = match &runs[0] {
+        Ok(e) => e.clone(),
+        Err(e) => return Err(e.clone()),
+    };
+    let ok: Vec<&crate::flange::TcpEstimate> =
+        runs.iter().filter_map(|r| r.as_ref().ok()).collect();
+    let diameters: Vec<f64> = ok.iter().map(|e| e.diameter).collect();
+    let d = Spread::of(&diameters);
+    let centre: Vec<Spread> = (0..3)
+        .map(|i| Spread::of(&ok.iter().map(|e| e.center[i]).collect::<Vec<_>>()))
+        .collect();
+    let wall = settings.wall.then(|| {
+        let circle = first.debug.circle.expect("a measurement has its circle");
+        fit_wall(
+            &cleaned,
+            &circle,
+            &settings.tcp.viewpoint,
+            (3.0 * first.spacing).max(0.3),
+            (3.0 * first.plane_rms).max(0.05),
+            repeat_seed(settings.tcp.seed, k, usize::MAX),
+        )
+    });
+    let error = d.mean - settings.nominal_diameter_mm;
+    Ok(RingPosition {
+        cloud: name.to_string(),
+        points: points.len(),
+        repeats: ok.len(),
+        diameter_mean: d.mean,
+        diameter_std: d.std,
+        center_mean: [centre[0].mean, centre[1].mean, centre[2].mean],
+        center_std: [centre[0].std, centre[1].std, centre[2].std],
+        diameter_error_mm: error,
+        diameter_fit_std: 2.0 * first.radius_std,
+        ring_points: first.ring_points,
+        coverage_deg: first.coverage_deg,
+        fit_rms: first.fit_rms,
+        pass: error.abs() <= settings.tolerance_mm && first.quality.ok,
+        quality: first.quality,
+        wall,
+        time_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Judges the measured clouds: pass when every cloud was measured, passed its gate and lies
+/// within tolerance. `same_position` adds the scan-to-scan repeatability.
+pub fn summarise(
+    positions: Vec<RingPosition>,
+    failures: Vec<RingFailure>,
+    settings: &RingCheckSettings,
+    same_position: bool,
+) -> RingCheck {
+    let worst = positions
+        .iter()
+        .map(|p| p.diameter_error_mm.abs())
+        .fold(0.0, f64::max);
+    let mean_error = if positions.is_empty() {
+        0.0
+    } else {
+        positions.iter().map(|p| p.diameter_error_mm).sum::<f64>() / positions.len() as f64
+    };
+    let scan_to_scan = (same_position && positions.len() > 1).then(|| {
+        let of = |f: &dyn Fn(&RingPosition) -> f64| {
+            Spread::of(&positions.iter().map(f).collect::<Vec<_>>())
+        };
+        ScanToScan {
+            scans: positions.len(),
+            diameter: of(&|p| p.diameter_mean),
+            center: [
+                of(&|p| p.center_mean[0]),
+                of(&|p| p.center_mean[1]),
+                of(&|p| p.center_mean[2]),
+            ],
+        }
+    });
+    RingCheck {
+        nominal_diameter: settings.nominal_diameter_mm,
+        tolerance_mm: settings.tolerance_mm,
+        method: settings.tcp.method.name(),
+        repeat: settings.repeat,
+        pass: failures.is_empty() && !positions.is_empty() && positions.iter().all(|p| p.pass),
+        diameter_error_mm: worst,
+        mean_error_mm: mean_error,
+        positions,
+        failures,
+        scan_to_scan,
+    }
+}
+
+impl Default for RingCheckSettings {
+    fn default() -> Self {
+        RingCheckSettings {
+            nominal_diameter_mm: 39.996,
+            tolerance_mm: 0.010,
+            repeat: 100,
+            tcp: TcpSettings::default(),
+            wall: true,
+        }
+    }
+}
+
+/// Whether `method` can measure a bore (the outer-circle variant cannot).
+pub fn method_supported(method: &Method) -> bool {
+    !matches!(method, Method::Outer { .. })
+}

@@ -1,0 +1,119 @@
+//! `flangecal ring` end to end on the shipped ring scan: the JSON keys of DESIGN.md, the
+//! diameter against the scan's truth, exit code 1 outside tolerance, 2 on bad input, and --out
+//! never overwriting without --force.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn flangecal(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_flangecal"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn ring_cloud() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("clouds/ring/p01.laz")
+}
+
+#[test]
+fn json_has_the_design_keys_and_the_diameter_matches_the_truth() {
+    let cloud = ring_cloud();
+    let out = flangecal(&[
+        "ring",
+        cloud.to_str().unwrap(),
+        "--nominal",
+        "39.996",
+        "--repeat",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["schema"], "flangecal.ring/1");
+    assert_eq!(v["nominal_diameter"], 39.996);
+    assert_eq!(v["pass"], true);
+    let p = &v["positions"][0];
+    for key in [
+        "cloud",
+        "diameter_mean",
+        "diameter_std",
+        "center_mean",
+        "center_std",
+    ] {
+        assert!(!p[key].is_null(), "positions[0].{key}");
+    }
+    let truth: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ring_cloud().with_file_name("truth.json")).unwrap(),
+    )
+    .unwrap();
+    let d = p["diameter_mean"].as_f64().unwrap();
+    assert!(
+        (d - 2.0 * truth["inner_radius"].as_f64().unwrap()).abs() < 0.01,
+        "{d}"
+    );
+    let err = v["diameter_error_mm"].as_f64().unwrap();
+    assert!((err - (d - 39.996).abs()).abs() < 1e-12);
+    let c = p["center_mean"].as_array().unwrap();
+    let t = truth["positions"][0]["tcp_scanner"].as_array().unwrap();
+    for i in 0..3 {
+        assert!((c[i].as_f64().unwrap() - t[i].as_f64().unwrap()).abs() < 0.02);
+    }
+}
+
+#[test]
+fn outside_tolerance_exits_1_with_the_table_and_bad_input_exits_2() {
+    let cloud = ring_cloud();
+    let out = flangecal(&[
+        "ring",
+        cloud.to_str().unwrap(),
+        "--nominal",
+        "40.1",
+        "--repeat",
+        "2",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("FAIL") && text.contains("-99.9"), "{text}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("outside ±0.0100 mm"));
+    let bad = flangecal(&["ring", cloud.to_str().unwrap(), "--nominal", "-4"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--nominal"));
+    let missing = flangecal(&["ring", "/nonexistent/ring.ply", "--nominal", "39.996"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/ring.ply"));
+}
+
+#[test]
+fn out_writes_ring_json_and_refuses_to_overwrite() {
+    let dir = tempfile::tempdir().unwrap();
+    let cloud = ring_cloud();
+    let args = [
+        "ring",
+        cloud.to_str().unwrap(),
+        "--nominal",
+        "39.996",
+        "--repeat",
+        "2",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ];
+    assert_eq!(flangecal(&args).status.code(), Some(0));
+    let first = std::fs::read_to_string(dir.path().join("ring.json")).unwrap();
+    let again = flangecal(&args);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    assert_eq!(flangecal(&forced).status.code(), Some(0));
+    // Same input and seed: the same document.
+    assert_eq!(
+        first,
+        std::fs::read_to_string(dir.path().join("ring.json")).unwrap()
+    );
+}
