@@ -25,6 +25,7 @@ pub mod filter;
 pub mod flange;
 pub mod geometry;
 pub mod io;
+pub mod report;
 pub mod ring_check;
 pub mod seed;
 pub mod sim;

@@ -12,6 +12,7 @@ macro_rules! outln {
 
 mod calibrate;
 mod convert;
+mod export;
 mod info;
 mod ring;
 mod simulate;
@@ -92,6 +93,11 @@ pub enum Command {
         after_help = "Examples:\n  flangecal tcp clouds/flange_session/p01.laz --flange \"ISO 9409-1-50-4-M6\"\n  flangecal tcp scan.ply --json --save-debug /tmp/debug\n  flangecal tcp scan.ply --method paper\n\nExit codes: 0 ok; 1 no TCP found or the quality gate failed (the result is still printed); 2 bad input."
     )]
     Tcp(tcp::TcpArgs),
+    /// The calibration's transform as a robot controller or framework takes a frame.
+    #[command(
+        after_help = "Formats: matrix (4x4 row-major, mm), quaternion (x y z mm, qw qx qy qz), kuka (X Y Z A B C, Z-Y'-X''), abb (wobjdata uframe, q1 = w), ur (p[x,y,z m, rotation vector rad]), fanuc (X Y Z W P R), yaskawa (X Y Z Rx Ry Rz), ros (static_transform_publisher + tf2 YAML, m).\n\nExamples:\n  flangecal export reports/demo/calibration.json --format kuka\n  flangecal export calibration.json --format ros --invert"
+    )]
+    Export(export::ExportArgs),
     /// Setting-ring check: bore diameter and centre, mean ± std over repeats, against the nominal.
     #[command(
         after_help = "Examples:\n  flangecal ring clouds/ring/p01.laz --nominal 39.996\n  flangecal ring p1.ply p2.ply p3.ply p4.ply p5.ply --nominal 39.996 --repeat 100 --tolerance 0.010 --out reports/ring\n  flangecal ring scan*.ply --nominal 39.996 --same-position   # scan-to-scan repeatability\n  flangecal ring p1.ply --nominal 39.996 --method paper\n\nExit codes: 0 every cloud within tolerance; 1 a cloud outside tolerance, failing its quality gate or giving no measurement (the table is still printed); 2 bad input."
@@ -114,6 +120,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Calibrate(args) => calibrate::run(&args, cli.json, cli.seed),
         Command::Study(args) => study::run(&args, cli.json, cli.seed),
         Command::Ring(args) => ring::run(&args, cli.json, cli.seed),
+        Command::Export(args) => export::run(&args, cli.json),
     }
 }
 

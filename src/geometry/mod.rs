@@ -6,6 +6,7 @@ pub mod cylinder;
 pub mod normals;
 pub mod plane;
 pub mod rigid;
+pub mod rotation;
 
 pub use circle::{fit_circle_algebraic, fit_circle_geometric, Circle3, CircleFit};
 pub use cylinder::{cylinder_from_normals, fit_cylinder, Cylinder, CylinderFit};
