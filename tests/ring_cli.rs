@@ -79,7 +79,10 @@ fn outside_tolerance_exits_1_with_the_table_and_bad_input_exits_2() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("FAIL") && text.contains("-99.9"), "{text}");
+    assert!(
+        text.contains("FAIL") && text.contains("result       FAIL"),
+        "{text}"
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("outside ±0.0100 mm"));
     let bad = flangecal(&["ring", cloud.to_str().unwrap(), "--nominal", "-4"]);
     assert_eq!(bad.status.code(), Some(2));

@@ -64,9 +64,9 @@ fn json_has_the_design_keys_and_the_shipped_session_matches_its_truth() {
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
     let worst = errors.iter().copied().fold(0.0, f64::max);
     println!(
-        "shipped session (0.2 mm spacing): centre error mean {mean:.2} µm, worst {worst:.2} µm"
+        "shipped session (0.15 mm spacing): centre error mean {mean:.2} µm, worst {worst:.2} µm"
     );
-    // 0.2 mm spacing is coarser than the accuracy targets' 0.12 mm; a sanity bound only.
+    // 0.15 mm spacing is coarser than the accuracy targets' 0.12 mm; a sanity bound only.
     assert!(worst < 25.0, "worst {worst:.2} µm");
 }
 

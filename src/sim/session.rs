@@ -248,7 +248,9 @@ fn part_poses(
     let half = [
         (vx / 2.0 - part_radius_mm - 5.0).max(0.0),
         (vy / 2.0 - part_radius_mm - 5.0).max(0.0),
-        (vz / 2.0 - part_radius_mm.min(30.0) - 10.0).max(0.0),
+        // In depth the face spans only ±R·sin(tilt): use the rest of the volume, which
+        // conditions the calibration's rotation better than a shallow slab.
+        (vz / 2.0 - part_radius_mm * tilt_deg.to_radians().sin() - 5.0).max(0.0),
     ];
     let mut strata: Vec<Vec<usize>> = (0..3).map(|_| (0..n).collect()).collect();
     for s in &mut strata {
