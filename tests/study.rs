@@ -95,7 +95,11 @@ fn statistics_match_a_brute_force_reference() {
             norms[lo] + (norms[hi] - norms[lo]) * (pos - lo as f64)
         };
         assert!(
-            (ks.p50_norm_mm - pct(0.5)).abs() < 1e-9 && (ks.p95_norm_mm - pct(0.95)).abs() < 1e-9
+            (ks.p50_norm_mm - pct(0.5)).abs() < 1e-9
+                && (ks.p95_norm_mm - pct(0.95)).abs() < 1e-9
+                && (ks.p25_norm_mm - pct(0.25)).abs() < 1e-9
+                && (ks.p75_norm_mm - pct(0.75)).abs() < 1e-9
+                && (ks.min_norm_mm - pct(0.0)).abs() < 1e-9
         );
         for t in [0.01, 0.02, 0.05] {
             let frac = norms.iter().filter(|&&v| v < t).count() as f64 / m;

@@ -7,4 +7,6 @@ pub mod study;
 pub use calibrate::{
     calibrate, CalibError, CalibOptions, Calibration, PositionResult, Uncertainty,
 };
-pub use study::{binomial, binomial_total, run_study, Pair, Study, StudyError, StudyOptions};
+pub use study::{
+    binomial, binomial_total, run_study, KStats, Pair, Study, StudyError, StudyOptions,
+};

@@ -57,8 +57,14 @@ pub struct KStats {
     pub mean_abs_error_mm: [f64; 3],
     /// Mean of the error norms (mm).
     pub mean_norm_mm: f64,
+    /// Smallest error norm (mm).
+    pub min_norm_mm: f64,
+    /// First quartile of the error norms (mm).
+    pub p25_norm_mm: f64,
     /// Median error norm (mm).
     pub p50_norm_mm: f64,
+    /// Third quartile of the error norms (mm).
+    pub p75_norm_mm: f64,
     /// 95th percentile of the error norms (mm).
     pub p95_norm_mm: f64,
     /// Largest error norm (mm).
@@ -403,7 +409,10 @@ pub fn run_study(pairs: &[Pair], opts: &StudyOptions) -> Result<Study, StudyErro
             mean_error_mm: [mean.x, mean.y, mean.z],
             mean_abs_error_mm: [mean_abs.x, mean_abs.y, mean_abs.z],
             mean_norm_mm: mean_norm,
+            min_norm_mm: *norms.first().unwrap_or(&f64::NAN),
+            p25_norm_mm: percentile(&norms, 0.25),
             p50_norm_mm: percentile(&norms, 0.5),
+            p75_norm_mm: percentile(&norms, 0.75),
             p95_norm_mm: percentile(&norms, 0.95),
             max_norm_mm: *norms.last().unwrap_or(&f64::NAN),
             rms_norm_mm: rms,

@@ -1,9 +1,10 @@
 //! `flangecal calibrate SESSION`: scanner_to_base from every position of a session.
 
-use super::{document, progress_line, write_output, MeasurementFailed};
-use flangecal::calib::{calibrate, CalibOptions};
+use super::{document, progress_line, report_files, run_entries, write_outputs, MeasurementFailed};
+use flangecal::calib::{calibrate, CalibOptions, Calibration};
 use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::io::Session;
+use flangecal::report::{calibration_section, file_entry, generated_now, Report};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -25,12 +26,42 @@ pub struct CalibrateArgs {
     /// Also estimate a scale factor (a scanner scale diagnostic, reported in ppm).
     #[arg(long)]
     pub scale: bool,
-    /// Write calibration.json into this folder.
+    /// Write calibration.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite calibration.json in --out.
+    /// Overwrite the files in --out.
     #[arg(long)]
     pub force: bool,
+}
+
+/// The report's inputs: the manifest and every cloud with their hashes, the settings, seed and
+/// version.
+pub fn calibration_inputs(
+    session: &std::path::Path,
+    cal: &Calibration,
+    args: &CalibrateArgs,
+    seed: u64,
+) -> Vec<(String, String)> {
+    let base = session.parent().unwrap_or(std::path::Path::new("."));
+    let mut inputs = vec![file_entry("session", session)];
+    inputs.extend(
+        cal.positions
+            .iter()
+            .map(|p| file_entry(&format!("cloud {}", p.name), &base.join(&p.cloud))),
+    );
+    inputs.push((
+        "settings".into(),
+        format!(
+            "flange {}, robot repeatability {} mm, robust {}, weighted {}, scale {}",
+            args.flange.as_deref().unwrap_or("(manifest)"),
+            args.robot_repeatability,
+            !args.no_robust,
+            args.weighted,
+            args.scale
+        ),
+    ));
+    inputs.extend(run_entries(seed));
+    inputs
 }
 
 pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
@@ -59,7 +90,15 @@ pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let cal = calibrate(&args.session, &opts, &progress)?;
     let text = document("flangecal.calibration/1", "session", &args.session, &cal)?;
     if let Some(dir) = &args.out {
-        write_output(dir, "calibration.json", &text, args.force)?;
+        let report = Report {
+            title: "flangecal calibration".into(),
+            generated: generated_now(),
+            inputs: calibration_inputs(&args.session, &cal, args, seed),
+            sections: vec![calibration_section(&cal)],
+        };
+        let mut files = vec![("calibration.json".to_string(), text.clone())];
+        files.extend(report_files(&report));
+        write_outputs(dir, &files, args.force)?;
     }
     for w in &cal.warnings {
         eprintln!("warning: {w}");

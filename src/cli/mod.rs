@@ -12,6 +12,7 @@ macro_rules! outln {
 
 mod calibrate;
 mod convert;
+mod demo;
 mod export;
 mod info;
 mod ring;
@@ -93,6 +94,11 @@ pub enum Command {
         after_help = "Examples:\n  flangecal tcp clouds/flange_session/p01.laz --flange \"ISO 9409-1-50-4-M6\"\n  flangecal tcp scan.ply --json --save-debug /tmp/debug\n  flangecal tcp scan.ply --method paper\n\nExit codes: 0 ok; 1 no TCP found or the quality gate failed (the result is still printed); 2 bad input."
     )]
     Tcp(tcp::TcpArgs),
+    /// The whole job on simulated data: session + ring, calibrate, study, ring check, reports.
+    #[command(
+        after_help = "Examples:\n  flangecal demo\n  flangecal demo --out /tmp/demo --seed 3 --force\n  flangecal demo --spacing 0.2 --repeat 20   # faster\n\nWrites session/ and ring/ (simulated scans with truth.json), calibration.json, study.json, ring.json, report.md, report.html and the charts (SVG) into --out."
+    )]
+    Demo(demo::DemoArgs),
     /// The calibration's transform as a robot controller or framework takes a frame.
     #[command(
         after_help = "Formats: matrix (4x4 row-major, mm), quaternion (x y z mm, qw qx qy qz), kuka (X Y Z A B C, Z-Y'-X''), abb (wobjdata uframe, q1 = w), ur (p[x,y,z m, rotation vector rad]), fanuc (X Y Z W P R), yaskawa (X Y Z Rx Ry Rz), ros (static_transform_publisher + tf2 YAML, m).\n\nExamples:\n  flangecal export reports/demo/calibration.json --format kuka\n  flangecal export calibration.json --format ros --invert"
@@ -121,6 +127,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Study(args) => study::run(&args, cli.json, cli.seed),
         Command::Ring(args) => ring::run(&args, cli.json, cli.seed),
         Command::Export(args) => export::run(&args, cli.json),
+        Command::Demo(args) => demo::run(&args, cli.json, cli.seed),
     }
 }
 
@@ -183,6 +190,45 @@ pub fn write_output(
     }
     std::fs::write(&path, text)?;
     Ok(())
+}
+
+/// Writes `files` (name, text) into `dir` (creating it); refuses, before writing anything, when
+/// one of them exists unless `force`.
+pub fn write_outputs(
+    dir: &std::path::Path,
+    files: &[(String, String)],
+    force: bool,
+) -> anyhow::Result<()> {
+    if !force {
+        if let Some((name, _)) = files.iter().find(|(n, _)| dir.join(n).exists()) {
+            anyhow::bail!(
+                "{}: already exists; pass --force to overwrite it",
+                dir.join(name).display()
+            );
+        }
+    }
+    for (name, text) in files {
+        write_output(dir, name, text, true)?;
+    }
+    Ok(())
+}
+
+/// The files of `report`: report.md, report.html and the charts' SVGs for the Markdown.
+pub fn report_files(report: &flangecal::report::Report) -> Vec<(String, String)> {
+    let mut files = vec![
+        ("report.md".to_string(), report.to_markdown()),
+        ("report.html".to_string(), report.to_html()),
+    ];
+    files.extend(report.charts());
+    files
+}
+
+/// The inputs every report ends with: seed and version.
+pub fn run_entries(seed: u64) -> Vec<(String, String)> {
+    vec![
+        ("seed".into(), seed.to_string()),
+        ("flangecal".into(), env!("CARGO_PKG_VERSION").into()),
+    ]
 }
 
 /// A progress callback that rewrites one stderr line "`label` done/total" while stderr is a

@@ -1,8 +1,12 @@
 //! `flangecal ring CLOUD... --nominal 39.996`: the setting-ring accuracy and repeatability check.
 
-use super::{document, print_warnings, progress_line, write_output, MeasurementFailed, ReadArgs};
+use super::{
+    document, print_warnings, progress_line, report_files, run_entries, write_outputs,
+    MeasurementFailed, ReadArgs,
+};
 use flangecal::flange::{Method, TcpSettings};
 use flangecal::io::read_cloud;
+use flangecal::report::{file_entry, generated_now, ring_section, Report};
 use flangecal::ring_check::{
     check_cloud, summarise, RingCheck, RingCheckSettings, RingFailure, Wall,
 };
@@ -42,7 +46,7 @@ pub struct RingArgs {
     /// Skip the cylinder fit of the bore wall.
     #[arg(long)]
     pub no_wall: bool,
-    /// Write ring.json into this folder.
+    /// Write ring.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Overwrite files in --out.
@@ -98,7 +102,29 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let check = summarise(positions, failures, &settings, args.same_position);
     let text = document("flangecal.ring/1", "clouds", &args.clouds, &check)?;
     if let Some(dir) = &args.out {
-        write_output(dir, "ring.json", &text, args.force)?;
+        let mut inputs: Vec<(String, String)> = args
+            .clouds
+            .iter()
+            .enumerate()
+            .map(|(i, c)| file_entry(&format!("cloud {}", i + 1), c))
+            .collect();
+        inputs.push((
+            "settings".into(),
+            format!(
+                "nominal {} mm, tolerance {} mm, repeat {}, method {}, same position {}, wall fit {}",
+                args.nominal, args.tolerance, args.repeat, check.method, args.same_position, !args.no_wall
+            ),
+        ));
+        inputs.extend(run_entries(seed));
+        let report = Report {
+            title: "flangecal setting-ring check".into(),
+            generated: generated_now(),
+            inputs,
+            sections: vec![ring_section(&check)],
+        };
+        let mut files = vec![("ring.json".to_string(), text.clone())];
+        files.extend(report_files(&report));
+        write_outputs(dir, &files, args.force)?;
     }
     if json {
         outln!("{}", text.trim_end());

@@ -3,6 +3,7 @@
 use flangecal::calib::{calibrate, run_study, CalibOptions, Pair, StudyOptions};
 use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::io::Session;
+use flangecal::report::{file_entry, generated_now, study_section, Report};
 use nalgebra::Point3;
 use std::path::{Path, PathBuf};
 
@@ -23,10 +24,10 @@ pub struct StudyArgs {
     /// Nominal flange when running a session (default: the manifest's).
     #[arg(long)]
     pub flange: Option<String>,
-    /// Write study.json into this folder.
+    /// Write study.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite study.json in --out.
+    /// Overwrite the files in --out.
     #[arg(long)]
     pub force: bool,
 }
@@ -173,7 +174,26 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     )?;
     let text = super::document("flangecal.study/1", "input", &args.input, &study)?;
     if let Some(dir) = &args.out {
-        super::write_output(dir, "study.json", &text, args.force)?;
+        let mut inputs = vec![file_entry("input", &args.input)];
+        inputs.push((
+            "settings".into(),
+            format!(
+                "k {}, thresholds {:?} mm, max subsets {}",
+                args.k.as_deref().unwrap_or("4..n-3"),
+                args.thresholds,
+                args.max_subsets
+            ),
+        ));
+        inputs.extend(super::run_entries(seed));
+        let report = Report {
+            title: "flangecal leave-k-out study".into(),
+            generated: generated_now(),
+            inputs,
+            sections: vec![study_section(&study)],
+        };
+        let mut files = vec![("study.json".to_string(), text.clone())];
+        files.extend(super::report_files(&report));
+        super::write_outputs(dir, &files, args.force)?;
     }
     if json {
         outln!("{}", text.trim_end());

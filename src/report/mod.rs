@@ -1,6 +1,14 @@
-//! What flangecal writes for people and for robot controllers: the transform in controller
-//! conventions ([`export`]).
+//! What flangecal writes for people and for robot controllers: reports (Markdown with SVG
+//! charts beside it, and one self-contained HTML page) of calibrations, studies and ring
+//! checks, and the transform in controller conventions ([`export`]).
 
+pub mod document;
 pub mod export;
+pub mod inputs;
+pub mod sections;
+pub mod svg;
 
+pub use document::{utc_timestamp, Report, Section, Table};
 pub use export::{export, split, ExportFormat};
+pub use inputs::{file_entry, file_sha256, generated_now};
+pub use sections::{calibration_section, ring_section, study_section};

@@ -1,0 +1,350 @@
+//! `flangecal demo`: simulate a 13-position ISO 9409-1-50 session and a 5-position setting
+//! ring, run calibrate, study and ring on them, write every report, and print the headline
+//! numbers against the simulated truth.
+
+use super::{document, report_files, run_entries, write_outputs};
+use flangecal::calib::{calibrate, run_study, CalibOptions, Calibration, Pair, StudyOptions};
+use flangecal::flange::{FlangeSpec, TcpSettings};
+use flangecal::report::{
+    calibration_section, generated_now, ring_section, study_section, Report, Section, Table,
+};
+use flangecal::ring_check::{check_cloud, summarise, RingCheck, RingCheckSettings, RingFailure};
+use flangecal::sim::{generate, FlangeModel, Part, RingModel, ScannerModel, SessionSpec, Truth};
+use nalgebra::{Matrix4, Point3, Vector4};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, clap::Args)]
+pub struct DemoArgs {
+    /// Output folder (refused when it holds files unless --force).
+    #[arg(long, default_value = "reports/demo")]
+    pub out: PathBuf,
+    /// Point spacing of the simulated scans at 760 mm (mm).
+    #[arg(long, default_value_t = 0.12)]
+    pub spacing: f64,
+    /// Repeats per ring scan.
+    #[arg(long, default_value_t = 100)]
+    pub repeat: usize,
+    /// Replace the files of an earlier demo in --out.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Headline figures against the simulated truth.
+#[derive(Debug, serde::Serialize)]
+pub struct Headline {
+    /// Mean and worst TCP centre error over the positions (µm).
+    pub tcp_error_um: [f64; 2],
+    /// Worst error of the calibration over the measuring volume's corners (mm).
+    pub calibration_worst_mm: f64,
+    /// Rotation error of the calibration (deg).
+    pub calibration_rotation_deg: f64,
+    /// Smallest k reaching 0.1 mm in 95 % of subsets.
+    pub recommended_k_0_1mm: Option<usize>,
+    /// Worst ring diameter error (µm).
+    pub ring_error_um: f64,
+    /// Wall-clock time (s).
+    pub time_s: f64,
+}
+
+fn matrix(rows: &[[f64; 4]; 4]) -> Matrix4<f64> {
+    Matrix4::from_fn(|i, j| rows[i][j])
+}
+
+/// Worst distance between `a p` and `b p` over the corners of `volume` (centred at z = `wd`).
+fn worst_over_volume(a: &Matrix4<f64>, b: &Matrix4<f64>, volume: [f64; 3], wd: f64) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..8 {
+        let s = |bit: usize| if i >> bit & 1 == 1 { 0.5 } else { -0.5 };
+        let p = Vector4::new(
+            s(0) * volume[0],
+            s(1) * volume[1],
+            wd + s(2) * volume[2],
+            1.0,
+        );
+        worst = worst.max((a * p - b * p).xyz().norm());
+    }
+    worst
+}
+
+fn rotation_deg(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
+    let r = a.fixed_view::<3, 3>(0, 0).transpose() * b.fixed_view::<3, 3>(0, 0);
+    ((r.trace() - 1.0) / 2.0)
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+fn spec(part: Part, positions: usize, spacing: f64, seed: u64) -> SessionSpec {
+    SessionSpec {
+        part,
+        positions,
+        scanner: ScannerModel {
+            spacing_mm: spacing,
+            noise_mm: 0.015,
+            outlier_fraction: 0.01,
+            flying_probability: 0.3,
+            ..ScannerModel::default()
+        },
+        tilt_deg: 20.0,
+        robot_noise_mm: 0.02,
+        robot_error: flangecal::sim::RobotError::None,
+        background: false,
+        format: flangecal::io::Format::Laz,
+        seed,
+    }
+}
+
+/// Refuses a folder that holds files unless `force`.
+fn check_out(dir: &Path, force: bool) -> anyhow::Result<()> {
+    if !force && dir.is_dir() && std::fs::read_dir(dir)?.next().is_some() {
+        anyhow::bail!(
+            "{}: holds files of an earlier run; pass --force to replace them or --out another folder",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+fn headline_section(h: &Headline, truth: &Truth, ring: &RingCheck) -> Section {
+    let k = h
+        .recommended_k_0_1mm
+        .map_or("not reached".to_string(), |k| k.to_string());
+    Section {
+        heading: "Headline (against the simulated truth)".into(),
+        paragraphs: vec![format!(
+            "A simulated {} session of {} positions and a {}-position setting ring (bore {:.3} mm), scanned at 0.015 mm depth noise with 1 % outliers and flying pixels, robot repeatability σ 0.02 mm per axis.",
+            truth.flange.as_deref().unwrap_or("flange"),
+            truth.positions.len(),
+            ring.positions.len() + ring.failures.len(),
+            ring.nominal_diameter
+        )],
+        tables: vec![Table {
+            header: vec!["figure".into(), "value".into()],
+            rows: vec![
+                vec!["TCP centre error, mean / worst".into(), format!("{:.1} / {:.1} µm", h.tcp_error_um[0], h.tcp_error_um[1])],
+                vec!["calibration, worst over the measuring volume".into(), format!("{:.4} mm", h.calibration_worst_mm)],
+                vec!["calibration, rotation error".into(), format!("{:.5}°", h.calibration_rotation_deg)],
+                vec!["smallest k for < 0.1 mm in 95 % of subsets".into(), k],
+                vec!["ring, worst |diameter − nominal|".into(), format!("{:.1} µm", h.ring_error_um)],
+                vec!["run time".into(), format!("{:.1} s", h.time_s)],
+            ],
+        }],
+        charts: Vec::new(),
+    }
+}
+
+fn tcp_errors(cal: &Calibration, truth: &Truth) -> [f64; 2] {
+    let errs: Vec<f64> = cal
+        .positions
+        .iter()
+        .zip(&truth.positions)
+        .filter_map(|(p, t)| {
+            let m = Point3::from(p.tcp_scanner?);
+            Some((m - Point3::from(t.tcp_scanner)).norm() * 1000.0)
+        })
+        .collect();
+    let mean = errs.iter().sum::<f64>() / errs.len().max(1) as f64;
+    [mean, errs.iter().copied().fold(0.0, f64::max)]
+}
+
+pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
+    let t0 = Instant::now();
+    check_out(&args.out, args.force)?;
+    let say = |s: &str| {
+        if !json {
+            eprintln!("{s}");
+        }
+    };
+    let flange = FlangeSpec::from_designation("ISO 9409-1-50-4-M6")?;
+    let session_dir = args.out.join("session");
+    let ring_dir = args.out.join("ring");
+    say("simulating a 13-position ISO 9409-1-50 session …");
+    let quiet = |_: usize, _: usize| {};
+    let truth = generate(
+        &spec(
+            Part::Flange(FlangeModel::new(flange.clone())),
+            13,
+            args.spacing,
+            seed,
+        ),
+        &session_dir,
+        true,
+        &quiet,
+    )?;
+    say("simulating a setting ring at 5 positions …");
+    let ring_truth = generate(
+        &spec(
+            Part::Ring(RingModel::default()),
+            5,
+            args.spacing,
+            seed.wrapping_add(1),
+        ),
+        &ring_dir,
+        true,
+        &quiet,
+    )?;
+    say("calibrating …");
+    let manifest = session_dir.join("session.toml");
+    let opts = CalibOptions {
+        tcp: TcpSettings {
+            flange: Some(flange),
+            seed,
+            ..TcpSettings::default()
+        },
+        seed,
+        ..CalibOptions::default()
+    };
+    let cal = calibrate(&manifest, &opts, &quiet)?;
+    say("leave-k-out study …");
+    let pairs: Vec<Pair> = cal
+        .positions
+        .iter()
+        .filter(|p| p.used)
+        .filter_map(|p| {
+            Some(Pair {
+                name: p.name.clone(),
+                scanner: Point3::from(p.tcp_scanner?),
+                robot: Point3::from(p.tcp_robot),
+            })
+        })
+        .collect();
+    let n = pairs.len();
+    let study = run_study(
+        &pairs,
+        &StudyOptions {
+            ks: (4..=n.saturating_sub(3).max(4))
+                .filter(|&k| k < n)
+                .collect(),
+            thresholds_mm: vec![0.05, 0.1, 0.2, 0.5, 1.0],
+            max_subsets: 2_000_000,
+            seed,
+        },
+    )?;
+    say("setting-ring check …");
+    let ring_settings = RingCheckSettings {
+        repeat: args.repeat,
+        tcp: TcpSettings {
+            seed,
+            ..TcpSettings::default()
+        },
+        ..RingCheckSettings::default()
+    };
+    let (mut ring_positions, mut failures) = (Vec::new(), Vec::new());
+    let mut ring_clouds = Vec::new();
+    for (k, p) in ring_truth.positions.iter().enumerate() {
+        let path = ring_dir.join(&p.cloud);
+        let loaded = flangecal::io::read_cloud(&path, &Default::default())?;
+        let name = path.display().to_string();
+        match check_cloud(&name, &loaded.cloud.points, k, &ring_settings) {
+            Ok(r) => ring_positions.push(r),
+            Err(e) => failures.push(RingFailure {
+                cloud: name,
+                reason: e.to_string(),
+            }),
+        }
+        ring_clouds.push(path);
+    }
+    let ring = summarise(ring_positions, failures, &ring_settings, false);
+    let true_t = matrix(
+        &truth
+            .scanner_to_base
+            .expect("a flange session has its transform"),
+    );
+    let est = matrix(&cal.scanner_to_base);
+    let scanner = spec(Part::Ring(RingModel::default()), 1, args.spacing, 0).scanner;
+    let headline = Headline {
+        tcp_error_um: tcp_errors(&cal, &truth),
+        calibration_worst_mm: worst_over_volume(
+            &true_t,
+            &est,
+            scanner.volume_mm,
+            scanner.working_distance_mm,
+        ),
+        calibration_rotation_deg: rotation_deg(&true_t, &est),
+        recommended_k_0_1mm: study.recommended_k.get("0.1").copied().flatten(),
+        ring_error_um: ring.diameter_error_mm * 1000.0,
+        time_s: t0.elapsed().as_secs_f64(),
+    };
+    let mut inputs = vec![
+        (
+            "session".into(),
+            format!("{} (simulated, seed {seed})", manifest.display()),
+        ),
+        (
+            "ring scans".into(),
+            format!(
+                "{} (simulated, seed {})",
+                ring_dir.display(),
+                seed.wrapping_add(1)
+            ),
+        ),
+        (
+            "settings".into(),
+            format!(
+                "spacing {} mm, 13 flange positions, 5 ring positions, {} ring repeats",
+                args.spacing, args.repeat
+            ),
+        ),
+    ];
+    inputs.extend(run_entries(seed));
+    let report = Report {
+        title: "flangecal demo: calibration, study and setting-ring check".into(),
+        generated: generated_now(),
+        inputs,
+        sections: vec![
+            headline_section(&headline, &truth, &ring),
+            calibration_section(&cal),
+            study_section(&study),
+            ring_section(&ring),
+        ],
+    };
+    let mut files = vec![
+        (
+            "calibration.json".to_string(),
+            document("flangecal.calibration/1", "session", &manifest, &cal)?,
+        ),
+        (
+            "study.json".to_string(),
+            document("flangecal.study/1", "input", &manifest, &study)?,
+        ),
+        (
+            "ring.json".to_string(),
+            document("flangecal.ring/1", "clouds", &ring_clouds, &ring)?,
+        ),
+    ];
+    files.extend(report_files(&report));
+    write_outputs(&args.out, &files, true)?;
+    if json {
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "schema": "flangecal.demo/1",
+                "out": args.out,
+                "headline": headline,
+            }))?
+        );
+    } else {
+        outln!("TCP accuracy      mean {:.1} µm, worst {:.1} µm over {} positions (vs the simulated truth)", headline.tcp_error_um[0], headline.tcp_error_um[1], truth.positions.len());
+        outln!("calibration       worst {:.4} mm over the 260 × 215 × 140 mm volume, rotation {:.5}°, RMSE {:.4} mm", headline.calibration_worst_mm, headline.calibration_rotation_deg, cal.rmse_mm);
+        outln!(
+            "study             < 0.1 mm in 95 % of subsets from k = {}",
+            headline
+                .recommended_k_0_1mm
+                .map_or("(not reached)".into(), |k| k.to_string())
+        );
+        outln!(
+            "setting ring      worst |Ø − {:.3}| = {:.1} µm over {} positions: {}",
+            ring.nominal_diameter,
+            headline.ring_error_um,
+            ring.positions.len(),
+            if ring.pass { "PASS" } else { "FAIL" }
+        );
+        outln!(
+            "reports           {}/report.html (and report.md, *.json, *.svg) in {:.1} s",
+            args.out.display(),
+            headline.time_s
+        );
+    }
+    Ok(())
+}

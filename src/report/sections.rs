@@ -1,0 +1,434 @@
+//! Report sections for a calibration, a leave-k-out study and a setting-ring check: tables of
+//! the figures and the charts a person checks them with.
+
+use super::document::{Section, Table};
+use super::svg::{Chart, Mark, Series};
+use crate::calib::{Calibration, Study};
+use crate::ring_check::{RingCheck, Wall};
+
+fn mm(v: f64) -> String {
+    format!("{v:.4}")
+}
+
+/// The calibration: transform, residual per position and axis, the positions' layout seen from
+/// the scanner, and the standard errors.
+pub fn calibration_section(cal: &Calibration) -> Section {
+    let used = cal.positions.iter().filter(|p| p.used).count();
+    let mut paragraphs = vec![format!(
+        "scanner_to_base from {used} of {} positions: RMS residual {:.4} mm. Standard errors (bootstrap, {} resamples): translation {:.4} / {:.4} / {:.4} mm, rotation {:.5} / {:.5} / {:.5}°, a point at the positions' centre {:.4} / {:.4} / {:.4} mm.",
+        cal.positions.len(),
+        cal.rmse_mm,
+        cal.uncertainty.resamples,
+        cal.uncertainty.translation_mm[0],
+        cal.uncertainty.translation_mm[1],
+        cal.uncertainty.translation_mm[2],
+        cal.uncertainty.rotation_deg[0],
+        cal.uncertainty.rotation_deg[1],
+        cal.uncertainty.rotation_deg[2],
+        cal.uncertainty.point_mm[0],
+        cal.uncertainty.point_mm[1],
+        cal.uncertainty.point_mm[2],
+    )];
+    paragraphs.extend(cal.warnings.iter().map(|w| format!("Warning: {w}")));
+    let matrix = Table {
+        header: vec![
+            "scanner_to_base".into(),
+            "x".into(),
+            "y".into(),
+            "z".into(),
+            "t (mm)".into(),
+        ],
+        rows: cal
+            .scanner_to_base
+            .iter()
+            .zip(["row 1", "row 2", "row 3", "row 4"])
+            .map(|(r, name)| {
+                std::iter::once(name.to_string())
+                    .chain(r.iter().map(|v| format!("{v:.6}")))
+                    .collect()
+            })
+            .collect(),
+    };
+    let positions = Table {
+        header: [
+            "position",
+            "TCP scanner (mm)",
+            "TCP robot (mm)",
+            "residual x",
+            "y",
+            "z (mm)",
+            "used",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows: cal
+            .positions
+            .iter()
+            .map(|p| {
+                let tcp = p.tcp_scanner.map_or("-".into(), |t| {
+                    format!("{:.3}, {:.3}, {:.3}", t[0], t[1], t[2])
+                });
+                let r = p.residual_mm;
+                let cell = |i: usize| r.map_or("-".into(), |r| format!("{:+.4}", r[i]));
+                vec![
+                    p.name.clone(),
+                    tcp,
+                    format!(
+                        "{:.3}, {:.3}, {:.3}",
+                        p.tcp_robot[0], p.tcp_robot[1], p.tcp_robot[2]
+                    ),
+                    cell(0),
+                    cell(1),
+                    cell(2),
+                    match (&p.reason, p.used) {
+                        (_, true) => "yes".into(),
+                        (Some(why), false) => format!("no: {why}"),
+                        (None, false) => "no".into(),
+                    },
+                ]
+            })
+            .collect(),
+    };
+    let axis = |i: usize, name: &str| Series {
+        name: name.into(),
+        points: cal
+            .positions
+            .iter()
+            .enumerate()
+            .filter_map(|(k, p)| p.residual_mm.map(|r| ((k + 1) as f64, r[i])))
+            .collect(),
+        error: Vec::new(),
+        mark: Mark::Points,
+    };
+    let residuals = Chart {
+        title: "Residual per position (robot − transformed scanner TCP)".into(),
+        x_label: "position (1 … n, manifest order)".into(),
+        y_label: "residual (mm)".into(),
+        series: vec![axis(0, "x"), axis(1, "y"), axis(2, "z")],
+        references: vec![(0.0, String::new())],
+        boxes: Vec::new(),
+    };
+    let layout = |a: usize, b: usize, title: &str, xl: &str, yl: &str| Chart {
+        title: title.into(),
+        x_label: xl.into(),
+        y_label: yl.into(),
+        series: vec![
+            Series {
+                name: "used".into(),
+                points: cal
+                    .positions
+                    .iter()
+                    .filter(|p| p.used)
+                    .filter_map(|p| p.tcp_scanner.map(|t| (t[a], t[b])))
+                    .collect(),
+                error: Vec::new(),
+                mark: Mark::Points,
+            },
+            Series {
+                name: "excluded".into(),
+                points: cal
+                    .positions
+                    .iter()
+                    .filter(|p| !p.used)
+                    .filter_map(|p| p.tcp_scanner.map(|t| (t[a], t[b])))
+                    .collect(),
+                error: Vec::new(),
+                mark: Mark::Points,
+            },
+        ],
+        references: Vec::new(),
+        boxes: Vec::new(),
+    };
+    Section {
+        heading: "Calibration".into(),
+        paragraphs,
+        tables: vec![matrix, positions],
+        charts: vec![
+            ("calibration-residuals".into(), residuals),
+            (
+                "calibration-layout-xy".into(),
+                layout(
+                    0,
+                    1,
+                    "Positions seen from the scanner (x–y)",
+                    "x scanner (mm)",
+                    "y scanner (mm)",
+                ),
+            ),
+            (
+                "calibration-layout-xz".into(),
+                layout(
+                    0,
+                    2,
+                    "Positions in depth (x–z)",
+                    "x scanner (mm)",
+                    "z scanner (mm)",
+                ),
+            ),
+        ],
+    }
+}
+
+/// The study: statistics per k, the recommended k per threshold, and charts of the error and
+/// of the probability of reaching each threshold against k.
+pub fn study_section(study: &Study) -> Section {
+    let header: Vec<String> = [
+        "k",
+        "subsets",
+        "mean x",
+        "mean y",
+        "mean z",
+        "mean |e|",
+        "p95 |e|",
+        "max |e| (mm)",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain(study.by_k.first().map_or(Vec::new(), |k| {
+        k.p_below.keys().map(|t| format!("P(<{t} mm)")).collect()
+    }))
+    .collect();
+    let rows = study
+        .by_k
+        .iter()
+        .map(|k| {
+            let mut r = vec![
+                format!("{}{}", k.k, if k.sampled { " (sampled)" } else { "" }),
+                k.subsets.to_string(),
+                format!("{:+.4}", k.mean_error_mm[0]),
+                format!("{:+.4}", k.mean_error_mm[1]),
+                format!("{:+.4}", k.mean_error_mm[2]),
+                mm(k.mean_norm_mm),
+                mm(k.p95_norm_mm),
+                mm(k.max_norm_mm),
+            ];
+            r.extend(k.p_below.values().map(|p| format!("{:.1} %", 100.0 * p)));
+            r
+        })
+        .collect();
+    let recommended: Vec<String> = study
+        .recommended_k
+        .iter()
+        .map(|(t, k)| match k {
+            Some(k) => format!("{t} mm: k ≥ {k}"),
+            None => format!("{t} mm: not reached"),
+        })
+        .collect();
+    let line = |name: &str, f: &dyn Fn(&crate::calib::KStats) -> f64| Series {
+        name: name.into(),
+        points: study.by_k.iter().map(|k| (k.k as f64, f(k))).collect(),
+        error: Vec::new(),
+        mark: Mark::Line,
+    };
+    let errors = Chart {
+        title: "Validation error against the number of positions k".into(),
+        x_label: "k (positions used to calibrate)".into(),
+        y_label: "error norm (mm)".into(),
+        series: vec![
+            line("mean", &|k| k.mean_norm_mm),
+            line("p50", &|k| k.p50_norm_mm),
+            line("p95", &|k| k.p95_norm_mm),
+            line("max", &|k| k.max_norm_mm),
+        ],
+        references: Vec::new(),
+        boxes: Vec::new(),
+    };
+    let distribution = Chart {
+        title: "Error-norm distribution per k (box: quartiles, red: median, whiskers: min–max)"
+            .into(),
+        x_label: "k".into(),
+        y_label: "error norm (mm)".into(),
+        series: Vec::new(),
+        references: study.by_k.first().map_or(Vec::new(), |k| {
+            k.p_below
+                .keys()
+                .filter_map(|t| t.parse::<f64>().ok())
+                .filter(|&t| {
+                    t <= 1.05 * study.by_k.iter().map(|k| k.max_norm_mm).fold(0.0, f64::max)
+                })
+                .map(|t| (t, format!("{t} mm")))
+                .collect()
+        }),
+        boxes: study
+            .by_k
+            .iter()
+            .map(|k| {
+                (
+                    k.k as f64,
+                    [
+                        k.min_norm_mm,
+                        k.p25_norm_mm,
+                        k.p50_norm_mm,
+                        k.p75_norm_mm,
+                        k.max_norm_mm,
+                    ],
+                )
+            })
+            .collect(),
+    };
+    let axes = Chart {
+        title: "Mean signed error per axis against k (bars: mean |error|)".into(),
+        x_label: "k".into(),
+        y_label: "mean error (mm)".into(),
+        series: (0..3)
+            .map(|i| Series {
+                name: ["x", "y", "z"][i].into(),
+                points: study
+                    .by_k
+                    .iter()
+                    .map(|k| (k.k as f64, k.mean_error_mm[i]))
+                    .collect(),
+                error: study.by_k.iter().map(|k| k.mean_abs_error_mm[i]).collect(),
+                mark: Mark::Line,
+            })
+            .collect(),
+        references: vec![(0.0, String::new())],
+        boxes: Vec::new(),
+    };
+    let thresholds: Vec<String> = study
+        .by_k
+        .first()
+        .map_or(Vec::new(), |k| k.p_below.keys().cloned().collect());
+    let probability = Chart {
+        title: "Probability that a subset of k positions reaches each accuracy".into(),
+        x_label: "k".into(),
+        y_label: "fraction of subsets below threshold".into(),
+        series: thresholds
+            .iter()
+            .map(|t| Series {
+                name: format!("< {t} mm"),
+                points: study
+                    .by_k
+                    .iter()
+                    .map(|k| (k.k as f64, k.p_below[t]))
+                    .collect(),
+                error: Vec::new(),
+                mark: Mark::Line,
+            })
+            .collect(),
+        references: vec![(0.95, "95 %".into())],
+        boxes: Vec::new(),
+    };
+    Section {
+        heading: "Leave-k-out study".into(),
+        paragraphs: vec![
+            format!(
+                "{} positions; for each k every subset (or a seeded random sample where marked) calibrates, the other positions validate (error = mean of the held-out residual vectors, and its norm).",
+                study.n
+            ),
+            format!("Smallest k reaching each threshold in 95 % of subsets: {}.", recommended.join("; ")),
+            format!(
+                "Best subset: {} ({:.4} mm); worst: {} ({:.4} mm).",
+                study.best_subset.0.join(" "),
+                study.best_subset.1,
+                study.worst_subset.0.join(" "),
+                study.worst_subset.1
+            ),
+        ],
+        tables: vec![Table { header, rows }],
+        charts: vec![
+            ("study-error".into(), errors),
+            ("study-distribution".into(), distribution),
+            ("study-axes".into(), axes),
+            ("study-probability".into(), probability),
+        ],
+    }
+}
+
+/// The setting-ring check: per-cloud diameter and centre (mean ± std), error, wall diameter,
+/// and the diameters against the nominal and its tolerance band.
+pub fn ring_section(c: &RingCheck) -> Section {
+    let rows = c
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            vec![
+                format!("{} {}", i + 1, p.cloud),
+                format!("{:.4} ± {:.4}", p.diameter_mean, p.diameter_std),
+                format!("{:+.1}", p.diameter_error_mm * 1000.0),
+                format!("{:.4} ± {:.4}", p.center_mean[0], p.center_std[0]),
+                format!("{:.4} ± {:.4}", p.center_mean[1], p.center_std[1]),
+                format!("{:.4} ± {:.4}", p.center_mean[2], p.center_std[2]),
+                match &p.wall {
+                    Some(Wall::Fitted(w)) => format!("{:.4} ± {:.4}", w.diameter, w.diameter_std),
+                    Some(Wall::NotSeen { .. }) => "not in view".into(),
+                    None => "-".into(),
+                },
+                if p.pass { "pass".into() } else { "FAIL".into() },
+            ]
+        })
+        .collect();
+    let diameters = Chart {
+        title: "Bore diameter per position (bars: ± std over repeats)".into(),
+        x_label: "position".into(),
+        y_label: "diameter (mm)".into(),
+        series: vec![Series {
+            name: format!("{} method", c.method),
+            points: c
+                .positions
+                .iter()
+                .enumerate()
+                .map(|(i, p)| ((i + 1) as f64, p.diameter_mean))
+                .collect(),
+            error: c.positions.iter().map(|p| p.diameter_std).collect(),
+            mark: Mark::Points,
+        }],
+        references: vec![
+            (
+                c.nominal_diameter,
+                format!("nominal {:.4}", c.nominal_diameter),
+            ),
+            (
+                c.nominal_diameter + c.tolerance_mm,
+                format!("+{:.4}", c.tolerance_mm),
+            ),
+            (
+                c.nominal_diameter - c.tolerance_mm,
+                format!("−{:.4}", c.tolerance_mm),
+            ),
+        ],
+        boxes: Vec::new(),
+    };
+    let mut paragraphs = vec![format!(
+        "Certified bore {:.4} mm, tolerance ±{:.4} mm, {} repeats per cloud ({} method): worst |mean − nominal| {:.1} µm, mean error {:+.1} µm. Result: {}.",
+        c.nominal_diameter,
+        c.tolerance_mm,
+        c.repeat,
+        c.method,
+        c.diameter_error_mm * 1000.0,
+        c.mean_error_mm * 1000.0,
+        if c.pass { "PASS" } else { "FAIL" }
+    )];
+    paragraphs.extend(
+        c.failures
+            .iter()
+            .map(|f| format!("{}: no measurement: {}", f.cloud, f.reason)),
+    );
+    if let Some(s) = &c.scan_to_scan {
+        paragraphs.push(format!(
+            "Scan to scan ({} scans of one position): diameter {:.4} ± {:.4} mm; centre ± {:.4} / {:.4} / {:.4} mm.",
+            s.scans, s.diameter.mean, s.diameter.std, s.center[0].std, s.center[1].std, s.center[2].std
+        ));
+    }
+    Section {
+        heading: "Setting-ring check".into(),
+        paragraphs,
+        tables: vec![Table {
+            header: [
+                "cloud",
+                "diameter (mm)",
+                "error (µm)",
+                "centre x (mm)",
+                "centre y (mm)",
+                "centre z (mm)",
+                "wall Ø (mm)",
+                "verdict",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows,
+        }],
+        charts: vec![("ring-diameters".into(), diameters)],
+    }
+}
