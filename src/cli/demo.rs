@@ -43,7 +43,8 @@ pub struct Headline {
     pub recommended_k_0_1mm: Option<usize>,
     /// Worst ring diameter error (µm).
     pub ring_error_um: f64,
-    /// Wall-clock time (s).
+    /// Wall-clock time (s; printed, not in the report, which depends only on inputs and seed).
+    #[serde(skip)]
     pub time_s: f64,
 }
 
@@ -127,7 +128,6 @@ fn headline_section(h: &Headline, truth: &Truth, ring: &RingCheck) -> Section {
                 vec!["calibration, rotation error".into(), format!("{:.5}°", h.calibration_rotation_deg)],
                 vec!["smallest k for < 0.1 mm in 95 % of subsets".into(), k],
                 vec!["ring, worst |diameter − nominal|".into(), format!("{:.1} µm", h.ring_error_um)],
-                vec!["run time".into(), format!("{:.1} s", h.time_s)],
             ],
         }],
         charts: Vec::new(),

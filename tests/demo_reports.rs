@@ -1,0 +1,175 @@
+//! `flangecal demo` end to end: every report file is written, reports of the same seed are
+//! byte-identical with the timestamp fixed (SOURCE_DATE_EPOCH), an existing demo is not
+//! overwritten without --force, and report.html renders in headless Chromium (when the
+//! machine has /usr/bin/chromium; .ci/run installs it): every chart is a non-empty SVG with
+//! its series, and a screenshot is produced.
+
+use std::path::Path;
+use std::process::Command;
+
+fn demo(out: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_flangecal"))
+        .args([
+            "demo",
+            "--out",
+            out.to_str().unwrap(),
+            "--spacing",
+            "0.2",
+            "--repeat",
+            "3",
+        ])
+        .args(extra)
+        .env("SOURCE_DATE_EPOCH", "1796932800")
+        .output()
+        .unwrap()
+}
+
+const CHARTS: [&str; 8] = [
+    "calibration-residuals",
+    "calibration-layout-xy",
+    "calibration-layout-xz",
+    "study-error",
+    "study-distribution",
+    "study-axes",
+    "study-probability",
+    "ring-diameters",
+];
+
+#[test]
+fn demo_writes_reproducible_reports_that_render_in_a_browser() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let out = demo(&a, &[]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    for line in [
+        "TCP accuracy",
+        "calibration",
+        "study",
+        "setting ring",
+        "reports",
+    ] {
+        assert!(text.contains(line), "{text}");
+    }
+    for f in [
+        "calibration.json",
+        "study.json",
+        "ring.json",
+        "report.md",
+        "report.html",
+        "session/session.toml",
+        "session/truth.json",
+        "ring/truth.json",
+    ] {
+        assert!(a.join(f).is_file(), "{f}");
+    }
+    for c in CHARTS {
+        assert!(a.join(format!("{c}.svg")).is_file(), "{c}.svg");
+    }
+    // The same seed again: identical reports and documents.
+    assert_eq!(demo(&b, &[]).status.code(), Some(0));
+    for f in [
+        "report.md",
+        "report.html",
+        "calibration.json",
+        "study.json",
+        "ring.json",
+    ] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        // Paths differ by the folder name only.
+        let y = String::from_utf8(y)
+            .unwrap()
+            .replace(b.to_str().unwrap(), a.to_str().unwrap());
+        assert!(
+            String::from_utf8(x).unwrap() == y,
+            "{f} differs between runs"
+        );
+    }
+    // No silent overwrite.
+    let again = demo(&a, &[]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    let html = std::fs::read_to_string(a.join("report.html")).unwrap();
+    assert!(html.contains("Generated 2026-12-10 20:00:00 UTC"));
+    assert!(
+        !html.contains("src=\"http") && !html.contains("href=\"http"),
+        "no external assets"
+    );
+
+    let chromium = Path::new("/usr/bin/chromium");
+    if !chromium.exists() {
+        println!("note: /usr/bin/chromium not found; the browser rendering check is skipped");
+        return;
+    }
+    let browser = |args: &[&str]| {
+        Command::new(chromium)
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+            ])
+            .arg(format!(
+                "--user-data-dir={}",
+                dir.path().join("profile").display()
+            ))
+            .args(args)
+            .arg(format!("file://{}", a.join("report.html").display()))
+            .output()
+            .unwrap()
+    };
+    let dom = browser(&["--dump-dom"]);
+    assert!(
+        dom.status.success(),
+        "{}",
+        String::from_utf8_lossy(&dom.stderr)
+    );
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    for c in CHARTS {
+        let start = dom
+            .find(&format!("<figure id=\"{c}\">"))
+            .unwrap_or_else(|| panic!("figure {c} in the rendered page"));
+        let end = start + dom[start..].find("</figure>").unwrap();
+        let fig = &dom[start..end];
+        assert!(
+            fig.contains("<svg") && fig.contains("</svg>"),
+            "{c}: an SVG"
+        );
+        let marks = fig.matches("<circle").count() + fig.matches("class=\"box\"").count();
+        assert!(marks > 0, "{c}: no data drawn");
+        assert!(
+            fig.contains("class=\"series\"") || fig.contains("class=\"boxes\""),
+            "{c}: series"
+        );
+    }
+    // The residual chart has the three axes' series, the probability chart one per threshold.
+    assert!(dom.contains("data-name=\"x\"") && dom.contains("data-name=\"z\""));
+    assert!(dom.contains("data-name=\"&lt; 0.1 mm\""));
+    let png = dir.path().join("report.png");
+    let shot = browser(&[
+        "--window-size=900,1400",
+        &format!("--screenshot={}", png.display()),
+    ]);
+    assert!(
+        shot.status.success(),
+        "{}",
+        String::from_utf8_lossy(&shot.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(
+        bytes.len() > 10_000 && bytes.starts_with(b"\x89PNG"),
+        "a screenshot"
+    );
+}
