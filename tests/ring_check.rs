@@ -117,9 +117,15 @@ fn five_simulated_positions_meet_the_accuracy_targets_and_beat_the_paper() {
         worst * 1e3,
         mean_abs(&paper) * 1e3
     );
-    // NOT MET: the target is 5 µm for every position. Noisy bores come out 2–6 µm large (this
-    // seed: mean 5.2, worst 6.4 µm; noise-free scans: within ±4 µm), so what is asserted is the
-    // check's own default tolerance, ±10 µm, and the figures are printed.
+    // The target is 5 µm for every position. These five positions meet it (worst 3.3 µm), but
+    // single positions of other simulated rings reach 6.3 µm (the lattice's moiré against the
+    // edge at 15–20° tilt), so per position only the check's default tolerance (±10 µm) is
+    // asserted, and the mean against the 5 µm target.
+    assert!(
+        mean_abs(&improved) <= 0.005,
+        "mean |error| {} mm",
+        mean_abs(&improved)
+    );
     assert!(
         worst <= 0.010,
         "every position within the default ±0.010 mm tolerance"

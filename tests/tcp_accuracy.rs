@@ -108,8 +108,8 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
         o_mean > mean,
         "the outer-circle variant should be the less accurate one"
     );
-    // The worst-case target (10 µm) is not met yet: seeds 1–3 give 10.2–12.8 µm (the
-    // moiré of the point lattice against the edge circle); it is reported, not asserted.
+    // The worst-case target (10 µm) is met on seed 1 (9.6 µm) but not on seeds 2–4 (10.2–10.8
+    // µm: the moiré of the point lattice against the edge circle); it is reported, not asserted.
     assert!(
         worst < p_worst,
         "worst {worst:.2} µm should beat the paper's {p_worst:.2} µm"

@@ -92,6 +92,23 @@ enum NodeLabel {
     Unknown,
 }
 
+/// Which lattice node the inside end of a pair is: a point seen behind the face, or an empty
+/// node (no point maps there) named by its cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum NodeId {
+    Point(usize),
+    Cell(i64, i64),
+}
+
+/// A face node `p` (index `p_id` of the near points) and the node `q` across the edge from it.
+#[derive(Debug, Clone, Copy)]
+struct EdgePair {
+    p: Point2<f64>,
+    q: Point2<f64>,
+    p_id: usize,
+    q_id: NodeId,
+}
+
 /// The improved edge location (see the module docs).
 pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, TcpError> {
     let EdgeSetup {
@@ -170,7 +187,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     // inside the hole when no point maps to it (the ray went through the opening and returned
     // nothing, e.g. a wall seen past the incidence limit) or when a point on a surface behind
     // the face does; an unknown or face point there gives no pair.
-    let pairs: Vec<(Point2<f64>, Point2<f64>)> = face
+    let cell = 0.5 * face_spacing_mm;
+    let pairs: Vec<EdgePair> = face
         .par_iter()
         .flat_map_iter(|&i| {
             let p = near[i].0;
@@ -182,7 +200,19 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                 let q = p - (near[j].0 - p);
                 let found = nodes_tree.within(&[q.x, q.y], match_radius);
                 if found.iter().all(|&(k, _)| labels[k] == NodeLabel::Behind) {
-                    out.push((p, q));
+                    // The node across: the point found there, or (an empty node) its cell.
+                    let q_id = match found.iter().map(|&(k, _)| k).min() {
+                        Some(k) => NodeId::Point(k),
+                        None => {
+                            NodeId::Cell((q.x / cell).round() as i64, (q.y / cell).round() as i64)
+                        }
+                    };
+                    out.push(EdgePair {
+                        p,
+                        q,
+                        p_id: i,
+                        q_id,
+                    });
                 }
             }
             out
@@ -202,8 +232,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         // across not outside it (drops sporadic gaps in the face away from the edge).
         let mids: Vec<Point3<f64>> = pairs
             .iter()
-            .filter(|(p, q)| (p - c2).norm() >= r - consistent && (q - c2).norm() <= r + consistent)
-            .map(|(p, q)| frame.to_3d(&nalgebra::center(p, q)))
+            .filter(|e| (e.p - c2).norm() >= r - consistent && (e.q - c2).norm() <= r + consistent)
+            .map(|e| frame.to_3d(&nalgebra::center(&e.p, &e.q)))
             .collect();
         if mids.len() < 20 {
             return Err(TcpError::NoEdge(format!(
@@ -267,7 +297,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
 /// outermost inside node and inside the innermost face node, an interval much narrower than a
 /// pair; its middle is less prone to the moiré of the lattice than the pair midpoints.
 fn refine_by_sectors(
-    pairs: &[(Point2<f64>, Point2<f64>)],
+    pairs: &[EdgePair],
     frame: &PlaneFrame,
     edge: &mut Edge,
     s: f64,
@@ -286,7 +316,11 @@ fn refine_by_sectors(
                 + phase) as usize)
                 % SECTORS
         };
-        for (p, q) in pairs {
+        // The distinct face and inside nodes of the pairs within 0.75 s of the edge, per sector.
+        let mut face_nodes: Vec<Vec<usize>> = vec![Vec::new(); SECTORS];
+        let mut inside_nodes: Vec<Vec<NodeId>> = vec![Vec::new(); SECTORS];
+        for e in pairs {
+            let (p, q) = (&e.p, &e.q);
             let (rp, rq) = ((p - c).norm(), (q - c).norm());
             if rp < r - 0.75 * s || rq > r + 0.75 * s {
                 continue;
@@ -299,17 +333,35 @@ fn refine_by_sectors(
             if outer[kq].is_none_or(|(d, _)| rq > d) {
                 outer[kq] = Some((rq, *q));
             }
+            if rp >= r && rp <= r + 0.75 * s {
+                face_nodes[kp].push(e.p_id);
+            }
+            if rq <= r && rq >= r - 0.75 * s {
+                inside_nodes[kq].push(e.q_id);
+            }
         }
+        let counts: Vec<(usize, usize)> = face_nodes
+            .iter_mut()
+            .zip(inside_nodes.iter_mut())
+            .map(|(f, i)| (distinct(f), distinct(i)))
+            .collect();
+        // The extreme of m nodes spread over a band lies about band / (m + 1) from the edge, so
+        // where one side is sampled more thinly than the other (face points with negative depth
+        // noise are left unknown, see above; pairs need two face nodes but one inside node), the
+        // edge is put where the two gaps are in that ratio, not halfway (halfway made noisy edges
+        // come out 2–3 µm large in radius).
         let tight: Vec<Point3<f64>> = inner
             .iter()
             .zip(&outer)
-            .filter_map(|(i, o)| {
+            .zip(&counts)
+            .filter_map(|((i, o), &(m_face, m_inside))| {
                 let ((ri, pi), (ro, po)) = ((*i)?, (*o)?);
-                // The middle of the radial interval, not of the chord: the two extremes lie at
-                // different angles in the sector, and a chord's midpoint falls inside the
-                // circle by up to R·(1 − cos(Δφ/2)) (3 µm on average for a 20 mm bore).
+                let share = (m_face + 1) as f64 / (m_face + m_inside + 2) as f64;
+                // Along the radius, not the chord: the two extremes lie at different angles in
+                // the sector, and a point on their chord falls inside the circle by up to
+                // R·(1 − cos(Δφ/2)) (3 µm on average for a 20 mm bore).
                 let dir = (nalgebra::center(&pi, &po) - c).try_normalize(1e-12)?;
-                (ro < ri).then(|| frame.to_3d(&(c + dir * (0.5 * (ri + ro)))))
+                (ro < ri).then(|| frame.to_3d(&(c + dir * (ro + share * (ri - ro)))))
             })
             .collect();
         if tight.len() < SECTORS / 2 {
@@ -327,6 +379,13 @@ fn refine_by_sectors(
         };
     }
     Ok(())
+}
+
+/// The number of distinct values in `v` (sorted in place).
+fn distinct<T: Ord>(v: &mut Vec<T>) -> usize {
+    v.sort_unstable();
+    v.dedup();
+    v.len()
 }
 
 /// The earlier published variant, for comparison: the outer circle of the face, of known radius
