@@ -1,6 +1,6 @@
 //! `flangecal calibrate SESSION`: scanner_to_base from every position of a session.
 
-use super::{document, progress_line, report_files, run_entries, write_outputs, MeasurementFailed};
+use super::{document, progress_bar, report_files, run_entries, write_outputs, MeasurementFailed};
 use flangecal::calib::{calibrate, CalibOptions, Calibration};
 use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::io::Session;
@@ -86,7 +86,7 @@ pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         seed,
         ..CalibOptions::default()
     };
-    let progress = progress_line("measuring TCPs", json);
+    let progress = progress_bar("measuring TCPs", json);
     let cal = calibrate(&args.session, &opts, &progress)?;
     let text = document("flangecal.calibration/1", "session", &args.session, &cal)?;
     if let Some(dir) = &args.out {

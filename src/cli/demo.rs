@@ -151,16 +151,10 @@ fn tcp_errors(cal: &Calibration, truth: &Truth) -> [f64; 2] {
 pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let t0 = Instant::now();
     check_out(&args.out, args.force)?;
-    let say = |s: &str| {
-        if !json {
-            eprintln!("{s}");
-        }
-    };
+    let progress = |label: &'static str| super::progress_bar(label, json);
     let flange = FlangeSpec::from_designation("ISO 9409-1-50-4-M6")?;
     let session_dir = args.out.join("session");
     let ring_dir = args.out.join("ring");
-    say("simulating a 13-position ISO 9409-1-50 session …");
-    let quiet = |_: usize, _: usize| {};
     let truth = generate(
         &spec(
             Part::Flange(FlangeModel::new(flange.clone())),
@@ -170,9 +164,8 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         ),
         &session_dir,
         true,
-        &quiet,
+        &progress("simulating flange positions"),
     )?;
-    say("simulating a setting ring at 5 positions …");
     let ring_truth = generate(
         &spec(
             Part::Ring(RingModel::default()),
@@ -182,9 +175,8 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         ),
         &ring_dir,
         true,
-        &quiet,
+        &progress("simulating ring positions  "),
     )?;
-    say("calibrating …");
     let manifest = session_dir.join("session.toml");
     let opts = CalibOptions {
         tcp: TcpSettings {
@@ -195,8 +187,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         seed,
         ..CalibOptions::default()
     };
-    let cal = calibrate(&manifest, &opts, &quiet)?;
-    say("leave-k-out study …");
+    let cal = calibrate(&manifest, &opts, &progress("measuring TCPs             "))?;
     let pairs: Vec<Pair> = cal
         .positions
         .iter()
@@ -221,7 +212,6 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             seed,
         },
     )?;
-    say("setting-ring check …");
     let ring_settings = RingCheckSettings {
         repeat: args.repeat,
         tcp: TcpSettings {
@@ -232,6 +222,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     };
     let (mut ring_positions, mut failures) = (Vec::new(), Vec::new());
     let mut ring_clouds = Vec::new();
+    let ring_progress = progress("measuring rings            ");
     for (k, p) in ring_truth.positions.iter().enumerate() {
         let path = ring_dir.join(&p.cloud);
         let loaded = flangecal::io::read_cloud(&path, &Default::default())?;
@@ -244,6 +235,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             }),
         }
         ring_clouds.push(path);
+        ring_progress(k + 1, ring_truth.positions.len());
     }
     let ring = summarise(ring_positions, failures, &ring_settings, false);
     let true_t = matrix(

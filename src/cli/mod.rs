@@ -231,17 +231,29 @@ pub fn run_entries(seed: u64) -> Vec<(String, String)> {
     ]
 }
 
-/// A progress callback that rewrites one stderr line "`label` done/total" while stderr is a
-/// terminal and `quiet` is false (e.g. with `--json`), and prints nothing otherwise.
-pub fn progress_line(label: &'static str, quiet: bool) -> impl Fn(usize, usize) + Sync {
+/// A progress callback drawing an indicatif bar "`label` [====  ] done/total elapsed" on stderr
+/// while stderr is a terminal and `quiet` is false (e.g. with `--json`); nothing otherwise.
+pub fn progress_bar(label: &'static str, quiet: bool) -> impl Fn(usize, usize) + Sync {
     use std::io::IsTerminal;
     let shown = !quiet && std::io::stderr().is_terminal();
+    let bar = std::sync::OnceLock::<indicatif::ProgressBar>::new();
     move |done: usize, total: usize| {
-        if shown {
-            eprint!("\r{label} {done}/{total}");
-            if done == total {
-                eprintln!();
+        if !shown {
+            return;
+        }
+        let b = bar.get_or_init(|| {
+            let b = indicatif::ProgressBar::new(total as u64);
+            if let Ok(style) =
+                indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed}")
+            {
+                b.set_style(style.progress_chars("=> "));
             }
+            b.set_message(label);
+            b
+        });
+        b.set_position(done as u64);
+        if done >= total {
+            b.finish_and_clear();
         }
     }
 }

@@ -1,7 +1,7 @@
 //! `flangecal ring CLOUD... --nominal 39.996`: the setting-ring accuracy and repeatability check.
 
 use super::{
-    document, print_warnings, progress_line, report_files, run_entries, write_outputs,
+    document, print_warnings, progress_bar, report_files, run_entries, write_outputs,
     MeasurementFailed, ReadArgs,
 };
 use flangecal::flange::{Method, TcpSettings};
@@ -84,7 +84,7 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         },
         wall: !args.no_wall,
     };
-    let progress = progress_line("measuring rings", json);
+    let progress = progress_bar("measuring rings", json);
     let (mut positions, mut failures) = (Vec::new(), Vec::new());
     for (k, path) in args.clouds.iter().enumerate() {
         let loaded = read_cloud(path, &args.read.options(false))?;

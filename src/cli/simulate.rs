@@ -131,7 +131,7 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         format: args.format,
         seed,
     };
-    let progress = super::progress_line("simulating position", json);
+    let progress = super::progress_bar("simulating position", json);
     let truth = generate(&spec, &args.out, args.force, &progress)?;
     if json {
         outln!("{}", serde_json::to_string_pretty(&truth)?);
