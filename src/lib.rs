@@ -5,17 +5,23 @@
 //! named `S` (scanner), `B` (robot base) and `F` (flange), and a transform is named for the
 //! direction it maps points (`scanner_to_base`).
 //!
-//! This release provides the foundation: reading every common scanner export into a
-//! [`PointCloud`] in mm, and writing clouds back out.
+//! The parts, in the order data flows: [`io`] reads every common scanner export into a
+//! [`PointCloud`] in mm; [`flange`] finds the TCP of one flange scan (face plane by
+//! [`consensus`] MSAC, the centring-hole edge, a geometric circle fit, a quality gate);
+//! [`calib`] solves `scanner_to_base` from the positions of a session and runs the leave-k-out
+//! study; [`ring_check`] proves the chain on a setting ring; [`report`] writes reports and
+//! controller exports; [`sim`] is the virtual scanner the tests measure against.
 //!
 //! ```no_run
-//! use flangecal::io::{read_cloud, ReadOptions, Units};
+//! use flangecal::flange::{measure_tcp, TcpSettings};
+//! use flangecal::io::{read_cloud, ReadOptions};
 //! let loaded = read_cloud(
-//!     std::path::Path::new("clouds/flange.ply"),
-//!     &ReadOptions { units: Some(Units::Mm), ..Default::default() },
+//!     std::path::Path::new("clouds/flange_session/p01.laz"),
+//!     &ReadOptions::default(),
 //! )?;
-//! println!("{} points, {} dropped", loaded.cloud.len(), loaded.report.dropped());
-//! # Ok::<(), flangecal::io::CloudError>(())
+//! let tcp = measure_tcp(&loaded.cloud.points, &TcpSettings::default())?;
+//! println!("TCP {:?} mm (scanner frame), gate ok: {}", tcp.center, tcp.quality.ok);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 pub mod calib;
