@@ -24,8 +24,9 @@ fn demo(out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-const CHARTS: [&str; 8] = [
+const CHARTS: [&str; 9] = [
     "calibration-residuals",
+    "calibration-edges",
     "calibration-layout-xy",
     "calibration-layout-xz",
     "study-error",

@@ -67,6 +67,10 @@ pub struct PositionResult {
     pub used: bool,
     /// Why not, when not.
     pub reason: Option<String>,
+    /// The edge points' median radial residual against the angle around the fitted circle,
+    /// 10° bins (deg, mm), for the report (not serialised).
+    #[serde(skip)]
+    pub edge_profile: Vec<(f64, f64)>,
 }
 
 /// Standard errors of the result (bootstrap over the positions used).
@@ -212,8 +216,16 @@ pub fn calibrate(
     let mut scanner: Vec<Option<Point3<f64>>> = Vec::with_capacity(total);
     let mut reasons: Vec<Option<String>> = Vec::with_capacity(total);
     let mut weights = Vec::with_capacity(total);
+    let mut profiles: Vec<Vec<(f64, f64)>> = Vec::with_capacity(total);
     for m in measured {
-        match m? {
+        let m = m?;
+        profiles.push(match &m {
+            Ok(t) => t.debug.circle.map_or(Vec::new(), |c| {
+                crate::flange::ring::radial_profile(&t.debug.ring, &c, 10.0)
+            }),
+            Err(_) => Vec::new(),
+        });
+        match m {
             Ok(t) if t.quality.ok => {
                 scanner.push(Some(Point3::from(t.center)));
                 reasons.push(None);
@@ -316,6 +328,7 @@ pub fn calibrate(
             residual_mm: scanner[i].map(|s| arr(&(robot[i] - transform.apply(&s)))),
             used: mask[i],
             reason: reasons[i].clone(),
+            edge_profile: std::mem::take(&mut profiles[i]),
         })
         .collect();
     Ok(Calibration {

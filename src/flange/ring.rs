@@ -80,6 +80,38 @@ pub fn coverage_deg(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> f
     occupied.iter().filter(|b| **b).count() as f64 * width
 }
 
+/// Radial residual of `points` about `circle` against the angle around it: the median of
+/// (distance from the axis − radius) (mm) in each `bin_deg`-wide bin that holds a point, as
+/// (bin centre in degrees, median residual). Angles are measured in the plane basis of the
+/// circle's normal ([`Plane::basis`]).
+pub fn radial_profile(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> Vec<(f64, f64)> {
+    let bins = (360.0 / bin_deg.max(1.0)).floor().max(1.0) as usize;
+    let width = 360.0 / bins as f64;
+    let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
+    let mut residuals: Vec<Vec<f64>> = vec![Vec::new(); bins];
+    for p in points {
+        let d = p - circle.center;
+        let (x, y) = (d.dot(&e1), d.dot(&e2));
+        let a = y.atan2(x).to_degrees().rem_euclid(360.0);
+        residuals[((a / width) as usize).min(bins - 1)].push(x.hypot(y) - circle.radius_mm);
+    }
+    residuals
+        .iter_mut()
+        .enumerate()
+        .filter(|(_, r)| !r.is_empty())
+        .map(|(b, r)| {
+            r.sort_by(f64::total_cmp);
+            let m = r.len() / 2;
+            let median = if r.len() % 2 == 1 {
+                r[m]
+            } else {
+                0.5 * (r[m - 1] + r[m])
+            };
+            ((b as f64 + 0.5) * width, median)
+        })
+        .collect()
+}
+
 /// What a point says about the lattice node its ray crosses the face plane at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum NodeLabel {
@@ -480,4 +512,33 @@ pub fn paper_circle(ring: &[Point3<f64>]) -> Result<Circle3, TcpError> {
     fit_circle_algebraic(ring).ok_or_else(|| {
         TcpError::Degenerate(format!("the {} ring points are collinear", ring.len()))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radial_profile_bins_the_residuals_by_angle() {
+        let circle = Circle3 {
+            center: Point3::new(10.0, -5.0, 700.0),
+            normal: Vector3::new(0.0, 0.3, 1.0).normalize(),
+            radius_mm: 20.0,
+        };
+        let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
+        // 0.01 mm outside on the first half turn, 0.02 mm inside on the second; none in 350–360°.
+        let points: Vec<Point3<f64>> = (0..350)
+            .map(|d| {
+                let a = (d as f64 + 0.5).to_radians();
+                let r = if d < 180 { 20.01 } else { 19.98 };
+                circle.center + (e1 * a.cos() + e2 * a.sin()) * r
+            })
+            .collect();
+        let profile = radial_profile(&points, &circle, 10.0);
+        assert_eq!(profile.len(), 35);
+        for (angle, residual) in profile {
+            let expect = if angle < 180.0 { 0.01 } else { -0.02 };
+            assert!((residual - expect).abs() < 1e-9, "{angle}: {residual}");
+        }
+    }
 }

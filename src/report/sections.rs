@@ -139,12 +139,31 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         references: Vec::new(),
         boxes: Vec::new(),
     };
+    let edges = Chart {
+        title: "Edge points per position: radial residual against angle (10° bins)".into(),
+        x_label: "angle around the edge (deg)".into(),
+        y_label: "median radial residual (mm)".into(),
+        series: cal
+            .positions
+            .iter()
+            .filter(|p| !p.edge_profile.is_empty())
+            .map(|p| Series {
+                name: p.name.clone(),
+                points: p.edge_profile.clone(),
+                error: Vec::new(),
+                mark: Mark::Line,
+            })
+            .collect(),
+        references: vec![(0.0, String::new())],
+        boxes: Vec::new(),
+    };
     Section {
         heading: "Calibration".into(),
         paragraphs,
         tables: vec![matrix, positions],
         charts: vec![
             ("calibration-residuals".into(), residuals),
+            ("calibration-edges".into(), edges),
             (
                 "calibration-layout-xy".into(),
                 layout(
