@@ -8,7 +8,7 @@ use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::report::{
     calibration_section, generated_now, ring_section, study_section, Report, Section, Table,
 };
-use flangecal::ring_check::{check_cloud, summarise, RingCheck, RingCheckSettings, RingFailure};
+use flangecal::ring_check::{check_clouds, RingCheck, RingCheckSettings};
 use flangecal::sim::{generate, FlangeModel, Part, RingModel, ScannerModel, SessionSpec, Truth};
 use nalgebra::{Matrix4, Point3, Vector4};
 use std::path::{Path, PathBuf};
@@ -220,24 +220,19 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         },
         ..RingCheckSettings::default()
     };
-    let (mut ring_positions, mut failures) = (Vec::new(), Vec::new());
-    let mut ring_clouds = Vec::new();
-    let ring_progress = progress("measuring rings            ");
-    for (k, p) in ring_truth.positions.iter().enumerate() {
-        let path = ring_dir.join(&p.cloud);
-        let loaded = flangecal::io::read_cloud(&path, &Default::default())?;
-        let name = path.display().to_string();
-        match check_cloud(&name, &loaded.cloud.points, k, &ring_settings) {
-            Ok(r) => ring_positions.push(r),
-            Err(e) => failures.push(RingFailure {
-                cloud: name,
-                reason: e.to_string(),
-            }),
-        }
-        ring_clouds.push(path);
-        ring_progress(k + 1, ring_truth.positions.len());
-    }
-    let ring = summarise(ring_positions, failures, &ring_settings, false);
+    let ring_clouds: Vec<PathBuf> = ring_truth
+        .positions
+        .iter()
+        .map(|p| ring_dir.join(&p.cloud))
+        .collect();
+    let ring = check_clouds(
+        &ring_clouds,
+        &Default::default(),
+        &ring_settings,
+        false,
+        &super::print_warnings,
+        &progress("measuring rings            "),
+    )?;
     let true_t = matrix(
         &truth
             .scanner_to_base

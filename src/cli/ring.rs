@@ -5,11 +5,8 @@ use super::{
     MeasurementFailed, ReadArgs,
 };
 use flangecal::flange::{Method, TcpSettings};
-use flangecal::io::read_cloud;
 use flangecal::report::{file_entry, generated_now, ring_section, Report};
-use flangecal::ring_check::{
-    check_cloud, summarise, RingCheck, RingCheckSettings, RingFailure, Wall,
-};
+use flangecal::ring_check::{check_clouds, RingCheck, RingCheckSettings, Wall};
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -84,22 +81,14 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         },
         wall: !args.no_wall,
     };
-    let progress = progress_bar("measuring rings", json);
-    let (mut positions, mut failures) = (Vec::new(), Vec::new());
-    for (k, path) in args.clouds.iter().enumerate() {
-        let loaded = read_cloud(path, &args.read.options(false))?;
-        print_warnings(&loaded.report.warnings);
-        let name = path.display().to_string();
-        match check_cloud(&name, &loaded.cloud.points, k, &settings) {
-            Ok(p) => positions.push(p),
-            Err(e) => failures.push(RingFailure {
-                cloud: name,
-                reason: e.to_string(),
-            }),
-        }
-        progress(k + 1, args.clouds.len());
-    }
-    let check = summarise(positions, failures, &settings, args.same_position);
+    let check = check_clouds(
+        &args.clouds,
+        &args.read.options(false),
+        &settings,
+        args.same_position,
+        &print_warnings,
+        &progress_bar("measuring rings", json),
+    )?;
     let text = document("flangecal.ring/1", "clouds", &args.clouds, &check)?;
     if let Some(dir) = &args.out {
         let mut inputs: Vec<(String, String)> = args

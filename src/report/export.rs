@@ -131,25 +131,19 @@ pub fn export(
                 t.z / 1000.0
             );
         }
-        ExportFormat::Fanuc => {
+        ExportFormat::Fanuc | ExportFormat::Yaskawa => {
+            // The same fixed-axis angles (about x, y, z), under each vendor's names.
+            let (comment, [lx, ly, lz]) = match format {
+                ExportFormat::Fanuc => ("!", ["W", "P", "R"]),
+                _ => ("//", ["Rx", "Ry", "Rz"]),
+            };
             let _ = writeln!(
                 s,
-                "! {child} in {parent}: user frame X Y Z (mm) W P R (deg)"
+                "{comment} {child} in {parent}: user frame X Y Z (mm) {lx} {ly} {lz} (deg)"
             );
             let _ = writeln!(
                 s,
-                "X {:.4} Y {:.4} Z {:.4} W {c:.5} P {b:.5} R {a:.5}",
-                t.x, t.y, t.z
-            );
-        }
-        ExportFormat::Yaskawa => {
-            let _ = writeln!(
-                s,
-                "// {child} in {parent}: user frame X Y Z (mm) Rx Ry Rz (deg)"
-            );
-            let _ = writeln!(
-                s,
-                "X {:.4} Y {:.4} Z {:.4} Rx {c:.5} Ry {b:.5} Rz {a:.5}",
+                "X {:.4} Y {:.4} Z {:.4} {lx} {c:.5} {ly} {b:.5} {lz} {a:.5}",
                 t.x, t.y, t.z
             );
         }

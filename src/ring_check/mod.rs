@@ -211,6 +211,35 @@ pub fn check_cloud(
     })
 }
 
+/// Reads and checks every cloud of `paths` in turn (cloud `k` gets the seeds of index `k`),
+/// calls `warnings` with each reader's warnings and `progress(done, total)` after each cloud,
+/// and judges them with [`summarise`]. A cloud that gives no measurement is a failure with its
+/// reason; one that cannot be read is an error naming it.
+pub fn check_clouds(
+    paths: &[std::path::PathBuf],
+    read: &crate::io::ReadOptions,
+    settings: &RingCheckSettings,
+    same_position: bool,
+    warnings: &dyn Fn(&[String]),
+    progress: &dyn Fn(usize, usize),
+) -> Result<RingCheck, crate::io::CloudError> {
+    let (mut positions, mut failures) = (Vec::new(), Vec::new());
+    for (k, path) in paths.iter().enumerate() {
+        let loaded = crate::io::read_cloud(path, read)?;
+        warnings(&loaded.report.warnings);
+        let name = path.display().to_string();
+        match check_cloud(&name, &loaded.cloud.points, k, settings) {
+            Ok(p) => positions.push(p),
+            Err(e) => failures.push(RingFailure {
+                cloud: name,
+                reason: e.to_string(),
+            }),
+        }
+        progress(k + 1, paths.len());
+    }
+    Ok(summarise(positions, failures, settings, same_position))
+}
+
 /// Judges the measured clouds: pass when every cloud was measured, passed its gate and lies
 /// within tolerance. `same_position` adds the scan-to-scan repeatability.
 pub fn summarise(
