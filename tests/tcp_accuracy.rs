@@ -50,19 +50,31 @@ fn cases(model: &FlangeModel, n: usize, scanner: &ScannerModel, tilt: f64, seed:
 
 /// (mean centre error, worst centre error, mean |radius error|, mean signed radius error), µm.
 fn errors(cases: &[Case], settings: &TcpSettings) -> (f64, f64, f64, f64) {
+    errors_and_z(cases, settings).0
+}
+
+/// [`errors`], and per scan the squared centre error over the squared norm of the reported
+/// standard errors (|e|² / Σσ²: 1 on average when the standard errors are honest).
+fn errors_and_z(cases: &[Case], settings: &TcpSettings) -> ((f64, f64, f64, f64), Vec<f64>) {
     let mut e = Vec::new();
     let mut r = Vec::new();
+    let mut z = Vec::new();
     for c in cases {
         let t = measure_tcp(&c.points, settings).unwrap_or_else(|err| panic!("{err}"));
-        e.push((Point3::from(t.center) - c.tcp).norm() * 1000.0);
+        let err = Point3::from(t.center) - c.tcp;
+        e.push(err.norm() * 1000.0);
         r.push((t.radius - c.radius) * 1000.0);
+        z.push(err.norm_squared() / Vector3::from(t.center_std).norm_squared());
     }
     let n = e.len() as f64;
     (
-        e.iter().sum::<f64>() / n,
-        e.iter().copied().fold(0.0, f64::max),
-        r.iter().map(|v| v.abs()).sum::<f64>() / n,
-        r.iter().sum::<f64>() / n,
+        (
+            e.iter().sum::<f64>() / n,
+            e.iter().copied().fold(0.0, f64::max),
+            r.iter().map(|v| v.abs()).sum::<f64>() / n,
+            r.iter().sum::<f64>() / n,
+        ),
+        z,
     )
 }
 
@@ -87,7 +99,7 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
         flange: Some(flange50().spec),
         ..Default::default()
     };
-    let (mean, worst, rad, rad_signed) = errors(&cs, &improved);
+    let ((mean, worst, rad, rad_signed), z) = errors_and_z(&cs, &improved);
     let paper = TcpSettings {
         method: Method::Paper,
         ..improved.clone()
@@ -103,6 +115,13 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
     println!("paper:    centre error mean {p_mean:.2} µm, worst {p_worst:.2} µm; radius |error| {p_rad:.2} µm (signed {p_signed:+.2})");
     println!("outer:    centre error mean {o_mean:.2} µm, worst {o_worst:.2} µm");
     assert!(mean <= 5.0, "mean centre error {mean:.2} µm");
+    // Honest standard errors: |e|²/Σσ² averages 1 (13 scans: 95 % of such means fall in
+    // 0.6–1.5 for a 3D Gaussian error) and no scan is off by more than 3 of its σ.
+    let z_mean = z.iter().sum::<f64>() / z.len() as f64;
+    let z_max = z.iter().copied().fold(0.0, f64::max).sqrt();
+    println!("standard errors: mean |e|²/Σσ² {z_mean:.2}, worst |e|/σ {z_max:.2}");
+    assert!((0.5..=2.0).contains(&z_mean), "{z_mean}");
+    assert!(z_max < 3.0, "{z_max}");
     assert!(rad <= 5.0, "radius error {rad:.2} µm");
     assert!(
         o_mean > mean,

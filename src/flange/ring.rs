@@ -314,12 +314,23 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             / n,
     );
     let radius_mm = refined.iter().map(|f| f.circle.radius_mm).sum::<f64>() / n;
+    // Standard errors: the sector fit's own (the scatter of its 72 points) understates the
+    // error, which is mostly the lattice's moiré; adding the pair-midpoint fit's in quadrature
+    // calibrates them (52 simulated scans, 0.12 mm spacing, up to 20° tilt: mean |e|²/σ² 0.96,
+    // none beyond 2σ; the sector fit's alone gave 2.67 and 21 % beyond 2σ).
+    let pairs_fit = &edge.fit;
+    let center_std_mm = refined[0]
+        .center_std_mm
+        .zip_map(&pairs_fit.center_std_mm, |a, b| a.hypot(b));
+    let radius_std_mm = refined[0].radius_std_mm.hypot(pairs_fit.radius_std_mm);
     edge.fit = CircleFit {
         circle: Circle3 {
             center,
             normal: plane.normal,
             radius_mm,
         },
+        center_std_mm,
+        radius_std_mm,
         ..refined[0]
     };
     Ok(edge)
