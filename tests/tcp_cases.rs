@@ -6,6 +6,7 @@
 use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpSettings};
 use flangecal::sim::{background_plane, facing_pose, scan, FlangeModel, ScannerModel, Scene};
 use nalgebra::{Isometry3, Point3, Vector3};
+use rand::{RngExt, SeedableRng};
 
 fn pose(at: Vector3<f64>, tilt_deg: f64, axis: Vector3<f64>, spin: f64) -> Isometry3<f64> {
     facing_pose(at, tilt_deg.to_radians(), axis, spin)
@@ -176,7 +177,17 @@ fn rigid_motions_far_from_the_origin_move_the_result_by_the_same_motion() {
             Vector3::new(0.0, 3.0, 0.0),
         ),
     ];
-    for g in motions {
+    // And a property over random rigid motions: seeded, translations up to 10⁶ mm per axis,
+    // rotations of any axis and angle.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+    let random: Vec<Isometry3<f64>> = (0..8)
+        .map(|_| {
+            let t = Vector3::from_fn(|_, _| rng.random_range(-1.0e6..1.0e6));
+            let axis = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)).normalize();
+            Isometry3::new(t, axis * rng.random_range(0.0..std::f64::consts::PI))
+        })
+        .collect();
+    for g in motions.into_iter().chain(random) {
         let moved: Vec<Point3<f64>> = s.cloud.points.iter().map(|q| g * q).collect();
         let settings = TcpSettings {
             viewpoint: g * Point3::origin(),
