@@ -115,20 +115,23 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
     println!("paper:    centre error mean {p_mean:.2} µm, worst {p_worst:.2} µm; radius |error| {p_rad:.2} µm (signed {p_signed:+.2})");
     println!("outer:    centre error mean {o_mean:.2} µm, worst {o_worst:.2} µm");
     assert!(mean <= 5.0, "mean centre error {mean:.2} µm");
-    // Honest standard errors: |e|²/Σσ² averages 1 (13 scans: 95 % of such means fall in
-    // 0.6–1.5 for a 3D Gaussian error) and no scan is off by more than 3 of its σ.
+    // Honest standard errors: never understated (|e|²/Σσ² would average 1 if exact; 13 scans of
+    // a 3D Gaussian error put 95 % of such means below 1.5), at most about twice too large
+    // (mean above 0.25), and no scan off by 3 of its σ. Over seeds 1–8 (104 scans) the mean is
+    // 0.55 and 1 % of the scans lie beyond 2σ: conservative by about 1.35×.
     let z_mean = z.iter().sum::<f64>() / z.len() as f64;
     let z_max = z.iter().copied().fold(0.0, f64::max).sqrt();
     println!("standard errors: mean |e|²/Σσ² {z_mean:.2}, worst |e|/σ {z_max:.2}");
-    assert!((0.5..=2.0).contains(&z_mean), "{z_mean}");
+    assert!((0.25..=1.5).contains(&z_mean), "{z_mean}");
     assert!(z_max < 3.0, "{z_max}");
     assert!(rad <= 5.0, "radius error {rad:.2} µm");
     assert!(
         o_mean > mean,
         "the outer-circle variant should be the less accurate one"
     );
-    // The worst-case target (10 µm) is met on seed 1 (9.6 µm) but not on seeds 2–4 (10.2–10.8
-    // µm: the moiré of the point lattice against the edge circle); it is reported, not asserted.
+    // The worst-case target (10 µm): seeds 1–8 give 6.0–9.7 µm (the moiré of the point lattice
+    // against the edge circle makes the worst scan), asserted on this seed.
+    assert!(worst <= 10.0, "worst centre error {worst:.2} µm");
     assert!(
         worst < p_worst,
         "worst {worst:.2} µm should beat the paper's {p_worst:.2} µm"
