@@ -162,9 +162,16 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                 .then(|| (q, *p, plane.signed_distance(p)))
         })
         .collect();
-    // Points behind the face are on a real surface when other behind points crowd them; flying
-    // pixels and outliers along a ray are isolated between the surfaces.
-    let behind: Vec<usize> = (0..near.len()).filter(|&i| near[i].2 < -band).collect();
+    // Points more than 2σ of the face plane (band = 3.5σ) behind it are on a real surface when
+    // other such points crowd them; flying pixels and outliers along a ray, and the few face
+    // points with that much negative noise, are isolated. The threshold is 2σ, not the band:
+    // where the hole wall is in view, its top lies just below the face, seen at grazing
+    // incidence with large depth noise; left unknown, those points hid the inside nodes next to
+    // the edge and pulled the edge inwards (rings at 15–20° tilt came out 4–7 µm small).
+    let behind_depth = band * (2.0 / 3.5);
+    let behind: Vec<usize> = (0..near.len())
+        .filter(|&i| near[i].2 < -behind_depth)
+        .collect();
     let behind_tree = Tree::new(
         &behind
             .iter()
@@ -315,14 +322,12 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     );
     let radius_mm = refined.iter().map(|f| f.circle.radius_mm).sum::<f64>() / n;
     // Standard errors: the sector fit's own (the scatter of its 24 points) understates the
-    // error, which is mostly the lattice's moiré; adding the pair-midpoint fit's in quadrature
-    // makes them safe (104 simulated scans, 0.12 mm spacing, up to 20° tilt: mean |e|²/σ²
-    // 0.55, 1 % beyond 2σ; the sector fit's alone gave 2.01 and 10 % beyond 2σ).
-    let pairs_fit = &edge.fit;
-    let center_std_mm = refined[0]
-        .center_std_mm
-        .zip_map(&pairs_fit.center_std_mm, |a, b| a.hypot(b));
-    let radius_std_mm = refined[0].radius_std_mm.hypot(pairs_fit.radius_std_mm);
+    // error, which is mostly the lattice's moiré; the pair-midpoint fit's, from the scatter of
+    // hundreds of edge samples that carries the lattice phase, bound it (104 simulated scans,
+    // 0.12 mm spacing, up to 20° tilt: mean |e|²/Σσ² 0.49, none beyond 2σ; the sector fit's
+    // gave 1.58 and 8 % beyond 2σ; both in quadrature 0.36).
+    let center_std_mm = edge.fit.center_std_mm;
+    let radius_std_mm = edge.fit.radius_std_mm;
     edge.fit = CircleFit {
         circle: Circle3 {
             center,
