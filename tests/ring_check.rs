@@ -117,19 +117,14 @@ fn five_simulated_positions_meet_the_accuracy_targets_and_beat_the_paper() {
         worst * 1e3,
         mean_abs(&paper) * 1e3
     );
-    // The target is 5 µm for every position. These five positions meet it (worst 3.3 µm), but
-    // single positions of other simulated rings reach 6.3 µm (the lattice's moiré against the
-    // edge at 15–20° tilt), so per position only the check's default tolerance (±10 µm) is
-    // asserted, and the mean against the 5 µm target.
+    // The target: every position within 5 µm (this set: worst 2.6 µm; two other simulated sets
+    // of five, seeds 1 and 3 of `simulate --kind ring`: worst 1.1 and 3.8 µm).
     assert!(
         mean_abs(&improved) <= 0.005,
         "mean |error| {} mm",
         mean_abs(&improved)
     );
-    assert!(
-        worst <= 0.010,
-        "every position within the default ±0.010 mm tolerance"
-    );
+    assert!(worst <= 0.005, "worst position {worst} mm");
     assert!(
         paper.iter().all(|q| q.diameter_error_mm > 0.03),
         "the paper's ring runs large"
