@@ -392,11 +392,13 @@ pub fn measure_cleaned(
     } else {
         -circle.normal
     };
-    // Bins of four point spacings of arc.
+    // Bins of four point spacings of arc, and at least 5°: the edge samples cluster with the
+    // lattice's moiré, and narrower bins left empty ones on complete edges (296° seen on an
+    // unoccluded scan).
     let coverage = coverage_deg(
         &ring,
         &circle,
-        (4.0 * spacing / circle.radius_mm).to_degrees(),
+        (4.0 * spacing / circle.radius_mm).to_degrees().max(5.0),
     );
     let quality = settings.limits.judge(&Figures {
         ring_points,
