@@ -158,6 +158,8 @@ fn demo_writes_reproducible_reports_that_render_in_a_browser() {
     // The residual chart has the three axes' series, the probability chart one per threshold.
     assert!(dom.contains("data-name=\"x\"") && dom.contains("data-name=\"z\""));
     assert!(dom.contains("data-name=\"&lt; 0.1 mm\""));
+    // The layouts carry one residual arrow per measured position.
+    assert!(dom.matches("class=\"arrow\"").count() >= 2 * 12);
     let png = dir.path().join("report.png");
     let shot = browser(&[
         "--window-size=900,1400",

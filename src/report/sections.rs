@@ -5,6 +5,7 @@ use super::document::{Section, Table};
 use super::svg::{Chart, Mark, Series};
 use crate::calib::{Calibration, Study};
 use crate::ring_check::{RingCheck, Wall};
+use nalgebra::Vector3;
 
 fn mm(v: f64) -> String {
     format!("{v:.4}")
@@ -107,8 +108,41 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         series: vec![axis(0, "x"), axis(1, "y"), axis(2, "z")],
         references: vec![(0.0, String::new())],
         boxes: Vec::new(),
+        arrows: Vec::new(),
+    };
+    // Residual vectors drawn at each position, scaled so the largest is 15 % of the spread.
+    let largest = cal
+        .positions
+        .iter()
+        .filter_map(|p| p.residual_mm)
+        .map(|r| Vector3::from(r).norm())
+        .fold(0.0, f64::max);
+    let span = cal.spread_mm.iter().copied().fold(0.0, f64::max).max(1.0);
+    // A round gain (1, 2 or 5 × 10ⁿ).
+    let gain = if largest > 0.0 {
+        let raw = (0.15 * span / largest).max(1.0);
+        let mag = 10f64.powf(raw.log10().floor());
+        [5.0, 2.0, 1.0]
+            .iter()
+            .map(|m| m * mag)
+            .find(|g| *g <= raw)
+            .unwrap_or(mag)
+    } else {
+        1.0
     };
     let layout = |a: usize, b: usize, title: &str, xl: &str, yl: &str| Chart {
+        arrows: cal
+            .positions
+            .iter()
+            .filter_map(|p| {
+                let (t, r) = (p.tcp_scanner?, p.residual_mm?);
+                // The residual is in the base frame; drawn in the scanner's axes it is rotated
+                // back by Rᵀ so it points the way it does in the picture.
+                let m = &cal.scanner_to_base;
+                let rs = Vector3::from_fn(|i, _| (0..3).map(|j| m[j][i] * r[j]).sum::<f64>());
+                Some(((t[a], t[b]), (t[a] + gain * rs[a], t[b] + gain * rs[b])))
+            })
+            .collect(),
         title: title.into(),
         x_label: xl.into(),
         y_label: yl.into(),
@@ -156,6 +190,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
             .collect(),
         references: vec![(0.0, String::new())],
         boxes: Vec::new(),
+        arrows: Vec::new(),
     };
     Section {
         heading: "Calibration".into(),
@@ -169,7 +204,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
                 layout(
                     0,
                     1,
-                    "Positions seen from the scanner (x–y)",
+                    &format!("Positions seen from the scanner (x–y); arrows: residuals × {gain}"),
                     "x scanner (mm)",
                     "y scanner (mm)",
                 ),
@@ -179,7 +214,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
                 layout(
                     0,
                     2,
-                    "Positions in depth (x–z)",
+                    &format!("Positions in depth (x–z); arrows: residuals × {gain}"),
                     "x scanner (mm)",
                     "z scanner (mm)",
                 ),
@@ -251,6 +286,7 @@ pub fn study_section(study: &Study) -> Section {
         ],
         references: Vec::new(),
         boxes: Vec::new(),
+        arrows: Vec::new(),
     };
     let distribution = Chart {
         title: "Error-norm distribution per k (box: quartiles, red: median, whiskers: min–max)"
@@ -268,6 +304,7 @@ pub fn study_section(study: &Study) -> Section {
                 .map(|t| (t, format!("{t} mm")))
                 .collect()
         }),
+        arrows: Vec::new(),
         boxes: study
             .by_k
             .iter()
@@ -303,6 +340,7 @@ pub fn study_section(study: &Study) -> Section {
             .collect(),
         references: vec![(0.0, String::new())],
         boxes: Vec::new(),
+        arrows: Vec::new(),
     };
     let thresholds: Vec<String> = study
         .by_k
@@ -327,6 +365,7 @@ pub fn study_section(study: &Study) -> Section {
             .collect(),
         references: vec![(0.95, "95 %".into())],
         boxes: Vec::new(),
+        arrows: Vec::new(),
     };
     Section {
         heading: "Leave-k-out study".into(),
@@ -408,6 +447,7 @@ pub fn ring_section(c: &RingCheck) -> Section {
             ),
         ],
         boxes: Vec::new(),
+        arrows: Vec::new(),
     };
     let mut paragraphs = vec![format!(
         "Certified bore {:.4} mm, tolerance ±{:.4} mm, {} repeats per cloud ({} method): worst |mean − nominal| {:.1} µm, mean error {:+.1} µm. Result: {}.",

@@ -41,6 +41,8 @@ pub struct Chart {
     pub references: Vec<(f64, String)>,
     /// Box plots at x: [min, first quartile, median, third quartile, max].
     pub boxes: Vec<(f64, [f64; 5])>,
+    /// Arrows from (x, y) to (x, y) (residual vectors, already scaled), drawn in grey.
+    pub arrows: Vec<((f64, f64), (f64, f64))>,
 }
 
 const PALETTE: [&str; 6] = [
@@ -100,6 +102,12 @@ impl Chart {
         for (y, _) in &self.references {
             y0 = y0.min(*y);
             y1 = y1.max(*y);
+        }
+        for ((ax, ay), (bx, by)) in &self.arrows {
+            x0 = x0.min(ax.min(*bx));
+            x1 = x1.max(ax.max(*bx));
+            y0 = y0.min(ay.min(*by));
+            y1 = y1.max(ay.max(*by));
         }
         for (x, b) in &self.boxes {
             x0 = x0.min(x - 0.5);
@@ -212,6 +220,33 @@ impl Chart {
             }
             s.push_str("</g>");
         }
+        if !self.arrows.is_empty() {
+            s.push_str(r##"<g class="arrows" stroke="#666" stroke-width="1.5">"##);
+            for ((ax, ay), (bx, by)) in &self.arrows {
+                let (x1p, y1p, x2p, y2p) = (px(*ax), py(*ay), px(*bx), py(*by));
+                let _ = write!(
+                    s,
+                    r#"<line class="arrow" x1="{x1p:.1}" y1="{y1p:.1}" x2="{x2p:.1}" y2="{y2p:.1}"/>"#
+                );
+                // A small head: two strokes 30° either side of the shaft, 6 units long.
+                let (dx, dy) = (x2p - x1p, y2p - y1p);
+                let len = dx.hypot(dy);
+                if len > 1.0 {
+                    let (ux, uy) = (dx / len, dy / len);
+                    for side in [-1.0f64, 1.0] {
+                        let (c, sn) = (30f64.to_radians().cos(), side * 30f64.to_radians().sin());
+                        let (hx, hy) = (-(ux * c - uy * sn) * 6.0, -(uy * c + ux * sn) * 6.0);
+                        let _ = write!(
+                            s,
+                            r#"<line x1="{x2p:.1}" y1="{y2p:.1}" x2="{:.1}" y2="{:.1}"/>"#,
+                            x2p + hx,
+                            y2p + hy
+                        );
+                    }
+                }
+            }
+            s.push_str("</g>");
+        }
         let n_series = self.series.len().max(1) as f64;
         let legend_step = ((W - LEFT - RIGHT) / n_series).min(150.0);
         // Series sharing x values are spread a little apart so their error bars stay apart.
@@ -312,12 +347,14 @@ mod tests {
             ],
             references: vec![(0.1, "0.1 mm".into())],
             boxes: vec![(4.0, [0.01, 0.02, 0.03, 0.05, 0.2])],
+            arrows: vec![((4.0, 0.1), (5.0, 0.2))],
         };
         let svg = chart.to_svg();
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>"));
         assert_eq!(svg.matches("<circle").count(), 4);
         assert_eq!(svg.matches("class=\"series\"").count(), 2);
         assert_eq!(svg.matches("class=\"box\"").count(), 1);
+        assert_eq!(svg.matches("class=\"arrow\"").count(), 1);
         assert!(svg.contains("a &lt; b") && svg.contains("stroke-dasharray"));
         assert_eq!(svg, chart.to_svg(), "deterministic");
     }
