@@ -220,6 +220,11 @@ fn print_table(c: &RingCheck) -> anyhow::Result<()> {
         c.diameter_error_mm * 1000.0,
         c.mean_error_mm * 1000.0
     );
+    let time: f64 = c.positions.iter().map(|p| p.time_s).sum();
+    outln!(
+        "time         {time:.1} s for {} repeats",
+        c.repeat * c.positions.len()
+    );
     outln!("result       {}", if c.pass { "PASS" } else { "FAIL" });
     Ok(())
 }

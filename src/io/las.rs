@@ -237,8 +237,8 @@ thread_local! {
     static IN_DECODER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
-/// True while a third-party decoder runs under [`guarded`] on this thread: a panic hook can stay
-/// silent then, since the panic becomes an error that names the file.
+/// True while a third-party decoder runs under the reader's panic guard on this thread: a
+/// panic hook can stay silent then, since the panic becomes an error that names the file.
 pub fn in_guarded_decoder() -> bool {
     IN_DECODER.with(|g| g.get())
 }

@@ -1,6 +1,6 @@
 //! What flangecal writes for people and for robot controllers: reports (Markdown with SVG
 //! charts beside it, and one self-contained HTML page) of calibrations, studies and ring
-//! checks, and the transform in controller conventions ([`export`]).
+//! checks, and the transform in controller conventions ([`mod@export`]).
 
 pub mod document;
 pub mod export;

@@ -11,7 +11,7 @@
 
 pub mod wall;
 
-use crate::flange::{clean_points, measure_cleaned, Method, TcpError, TcpSettings};
+use crate::flange::{clean_points, measure_cleaned, TcpError, TcpSettings};
 use nalgebra::Point3;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -295,9 +295,4 @@ impl Default for RingCheckSettings {
             wall: true,
         }
     }
-}
-
-/// Whether `method` can measure a bore (the outer-circle variant cannot).
-pub fn method_supported(method: &Method) -> bool {
-    !matches!(method, Method::Outer { .. })
 }
