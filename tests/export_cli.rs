@@ -61,6 +61,23 @@ fn each_convention_of_a_hand_worked_transform() {
 }
 
 #[test]
+fn a_transform_that_is_not_rigid_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scaled.json");
+    let doc = serde_json::json!({
+        "scanner_to_base": [[1.001, 0.0, 0.0, 1.0], [0.0, 1.001, 0.0, 2.0], [0.0, 0.0, 1.001, 3.0], [0.0, 0.0, 0.0, 1.0]],
+    });
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let out = flangecal(&["export", path.to_str().unwrap(), "--format", "kuka"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("scaled.json") && err.contains("not a rigid transform"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_file_without_a_transform_exits_2_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("other.json");

@@ -58,6 +58,21 @@ pub fn read_transform(path: &std::path::Path) -> anyhow::Result<[[f64; 4]; 4]> {
             m[i][j] = v.as_f64().filter(|x| x.is_finite()).ok_or_else(bad)?;
         }
     }
+    // A rigid transform: last row 0 0 0 1, the 3 × 3 part a rotation (to the rounding of a
+    // file written with 6+ decimals); a scaled calibration (--scale) is refused, since no
+    // controller frame holds a scale.
+    let r = nalgebra::Matrix3::from_fn(|i, j| m[i][j]);
+    let off = (r.transpose() * r - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
+    if m[3] != [0.0, 0.0, 0.0, 1.0] || off > 1e-5 || r.determinant() <= 0.0 {
+        anyhow::bail!(
+            "{}: scanner_to_base is not a rigid transform (|RᵀR − I| = {off:.2e}, det {:.6}, last row {:?}); a calibration with --scale cannot be exported as a frame",
+            path.display(),
+            r.determinant(),
+            m[3]
+        );
+    }
     Ok(m)
 }
 
