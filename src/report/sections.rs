@@ -15,21 +15,26 @@ fn mm(v: f64) -> String {
 /// the scanner, and the standard errors.
 pub fn calibration_section(cal: &Calibration) -> Section {
     let used = cal.positions.iter().filter(|p| p.used).count();
+    let u = &cal.uncertainty;
     let mut paragraphs = vec![format!(
-        "scanner_to_base from {used} of {} positions: RMS residual {:.4} mm. Standard errors (bootstrap, {} resamples): translation {:.4} / {:.4} / {:.4} mm, rotation {:.5} / {:.5} / {:.5}°, a point at the positions' centre {:.4} / {:.4} / {:.4} mm.",
+        "scanner_to_base from {used} of {} positions: RMS residual {:.4} mm. Standard errors by bootstrap over the positions used ({} resamples), per axis of the base frame:",
         cal.positions.len(),
         cal.rmse_mm,
-        cal.uncertainty.resamples,
-        cal.uncertainty.translation_mm[0],
-        cal.uncertainty.translation_mm[1],
-        cal.uncertainty.translation_mm[2],
-        cal.uncertainty.rotation_deg[0],
-        cal.uncertainty.rotation_deg[1],
-        cal.uncertainty.rotation_deg[2],
-        cal.uncertainty.point_mm[0],
-        cal.uncertainty.point_mm[1],
-        cal.uncertainty.point_mm[2],
+        u.resamples,
     )];
+    let row = |name: &str, v: &[f64; 3], digits: usize| {
+        std::iter::once(name.to_string())
+            .chain(v.iter().map(|x| format!("{x:.digits$}")))
+            .collect::<Vec<String>>()
+    };
+    let uncertainty = Table {
+        header: ["standard error", "x", "y", "z"].map(String::from).to_vec(),
+        rows: vec![
+            row("translation (mm)", &u.translation_mm, 4),
+            row("rotation (deg)", &u.rotation_deg, 5),
+            row("a point at the positions' centre (mm)", &u.point_mm, 4),
+        ],
+    };
     paragraphs.extend(cal.warnings.iter().map(|w| format!("Warning: {w}")));
     let matrix = Table {
         header: vec![
@@ -195,7 +200,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
     Section {
         heading: "Calibration".into(),
         paragraphs,
-        tables: vec![matrix, positions],
+        tables: vec![uncertainty, matrix, positions],
         charts: vec![
             ("calibration-residuals".into(), residuals),
             ("calibration-edges".into(), edges),
