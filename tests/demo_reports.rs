@@ -24,9 +24,10 @@ fn demo(out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-const CHARTS: [&str; 9] = [
+const CHARTS: [&str; 10] = [
     "calibration-residuals",
     "calibration-edges",
+    "calibration-edge-worst",
     "calibration-layout-xy",
     "calibration-layout-xz",
     "study-error",

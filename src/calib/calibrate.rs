@@ -67,10 +67,13 @@ pub struct PositionResult {
     pub used: bool,
     /// Why not, when not.
     pub reason: Option<String>,
-    /// The edge points' median radial residual against the angle around the fitted circle,
-    /// 10° bins (deg, mm), for the report (not serialised).
+    /// Each edge point's angle around the fitted circle and radial residual (deg, mm), for
+    /// the report (not serialised).
     #[serde(skip)]
-    pub edge_profile: Vec<(f64, f64)>,
+    pub edge_residuals: Vec<(f64, f64)>,
+    /// The fitted edge radius (mm), for the report (not serialised).
+    #[serde(skip)]
+    pub edge_radius_mm: Option<f64>,
 }
 
 /// Standard errors of the result (bootstrap over the positions used).
@@ -216,14 +219,19 @@ pub fn calibrate(
     let mut scanner: Vec<Option<Point3<f64>>> = Vec::with_capacity(total);
     let mut reasons: Vec<Option<String>> = Vec::with_capacity(total);
     let mut weights = Vec::with_capacity(total);
-    let mut profiles: Vec<Vec<(f64, f64)>> = Vec::with_capacity(total);
+    // Per position: the edge points' (angle, radial residual) and the fitted radius.
+    type EdgeData = (Vec<(f64, f64)>, Option<f64>);
+    let mut edges: Vec<EdgeData> = Vec::with_capacity(total);
     for m in measured {
         let m = m?;
-        profiles.push(match &m {
-            Ok(t) => t.debug.circle.map_or(Vec::new(), |c| {
-                crate::flange::ring::radial_profile(&t.debug.ring, &c, 10.0)
+        edges.push(match &m {
+            Ok(t) => t.debug.circle.map_or((Vec::new(), None), |c| {
+                (
+                    crate::flange::ring::radial_residuals(&t.debug.ring, &c),
+                    Some(c.radius_mm),
+                )
             }),
-            Err(_) => Vec::new(),
+            Err(_) => (Vec::new(), None),
         });
         match m {
             Ok(t) if t.quality.ok => {
@@ -328,7 +336,8 @@ pub fn calibrate(
             residual_mm: scanner[i].map(|s| arr(&(robot[i] - transform.apply(&s)))),
             used: mask[i],
             reason: reasons[i].clone(),
-            edge_profile: std::mem::take(&mut profiles[i]),
+            edge_residuals: std::mem::take(&mut edges[i].0),
+            edge_radius_mm: edges[i].1,
         })
         .collect();
     Ok(Calibration {

@@ -80,22 +80,33 @@ pub fn coverage_deg(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> f
     occupied.iter().filter(|b| **b).count() as f64 * width
 }
 
-/// Radial residual of `points` about `circle` against the angle around it: the median of
-/// (distance from the axis − radius) (mm) in each `bin_deg`-wide bin that holds a point, as
-/// (bin centre in degrees, median residual). Angles are measured in the plane basis of the
-/// circle's normal ([`Plane::basis`]).
-pub fn radial_profile(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> Vec<(f64, f64)> {
+/// Each point's angle around `circle` (deg, in the plane basis of its normal,
+/// [`Plane::basis`]) and radial residual (distance from the axis − radius, mm).
+pub fn radial_residuals(points: &[Point3<f64>], circle: &Circle3) -> Vec<(f64, f64)> {
+    let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
+    points
+        .iter()
+        .map(|p| {
+            let d = p - circle.center;
+            let (x, y) = (d.dot(&e1), d.dot(&e2));
+            (
+                y.atan2(x).to_degrees().rem_euclid(360.0),
+                x.hypot(y) - circle.radius_mm,
+            )
+        })
+        .collect()
+}
+
+/// The median residual of `residuals` (angle in deg, residual) in each `bin_deg`-wide angular
+/// bin that holds one: (bin centre in deg, median).
+pub fn median_by_angle(residuals: &[(f64, f64)], bin_deg: f64) -> Vec<(f64, f64)> {
     let bins = (360.0 / bin_deg.max(1.0)).floor().max(1.0) as usize;
     let width = 360.0 / bins as f64;
-    let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
-    let mut residuals: Vec<Vec<f64>> = vec![Vec::new(); bins];
-    for p in points {
-        let d = p - circle.center;
-        let (x, y) = (d.dot(&e1), d.dot(&e2));
-        let a = y.atan2(x).to_degrees().rem_euclid(360.0);
-        residuals[((a / width) as usize).min(bins - 1)].push(x.hypot(y) - circle.radius_mm);
+    let mut by_bin: Vec<Vec<f64>> = vec![Vec::new(); bins];
+    for &(a, r) in residuals {
+        by_bin[((a / width) as usize).min(bins - 1)].push(r);
     }
-    residuals
+    by_bin
         .iter_mut()
         .enumerate()
         .filter(|(_, r)| !r.is_empty())
@@ -539,7 +550,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn radial_profile_bins_the_residuals_by_angle() {
+    fn radial_residuals_binned_by_angle() {
         let circle = Circle3 {
             center: Point3::new(10.0, -5.0, 700.0),
             normal: Vector3::new(0.0, 0.3, 1.0).normalize(),
@@ -554,7 +565,7 @@ mod tests {
                 circle.center + (e1 * a.cos() + e2 * a.sin()) * r
             })
             .collect();
-        let profile = radial_profile(&points, &circle, 10.0);
+        let profile = median_by_angle(&radial_residuals(&points, &circle), 10.0);
         assert_eq!(profile.len(), 35);
         for (angle, residual) in profile {
             let expect = if angle < 180.0 { 0.01 } else { -0.02 };

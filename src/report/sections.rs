@@ -4,6 +4,7 @@
 use super::document::{Section, Table};
 use super::svg::{Chart, Mark, Series};
 use crate::calib::{Calibration, Study};
+use crate::flange::ring::median_by_angle;
 use crate::ring_check::{RingCheck, Wall};
 use nalgebra::Vector3;
 
@@ -114,6 +115,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         references: vec![(0.0, String::new())],
         boxes: Vec::new(),
         arrows: Vec::new(),
+        equal_aspect: false,
     };
     // Residual vectors drawn at each position, scaled so the largest is 15 % of the spread.
     let largest = cal
@@ -148,6 +150,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
                 Some(((t[a], t[b]), (t[a] + gain * rs[a], t[b] + gain * rs[b])))
             })
             .collect(),
+        equal_aspect: false,
         title: title.into(),
         x_label: xl.into(),
         y_label: yl.into(),
@@ -185,10 +188,10 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         series: cal
             .positions
             .iter()
-            .filter(|p| !p.edge_profile.is_empty())
+            .filter(|p| !p.edge_residuals.is_empty())
             .map(|p| Series {
                 name: p.name.clone(),
-                points: p.edge_profile.clone(),
+                points: median_by_angle(&p.edge_residuals, 10.0),
                 error: Vec::new(),
                 mark: Mark::Line,
             })
@@ -196,8 +199,73 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         references: vec![(0.0, String::new())],
         boxes: Vec::new(),
         arrows: Vec::new(),
+        equal_aspect: false,
     };
-    Section {
+    // The position whose edge points scatter most, drawn as points around its fitted circle
+    // with the radial residuals magnified.
+    let rms = |r: &[(f64, f64)]| {
+        (r.iter().map(|x| x.1 * x.1).sum::<f64>() / r.len().max(1) as f64).sqrt()
+    };
+    let worst_edge = cal
+        .positions
+        .iter()
+        .filter(|p| !p.edge_residuals.is_empty() && p.edge_radius_mm.is_some())
+        .max_by(|a, b| rms(&a.edge_residuals).total_cmp(&rms(&b.edge_residuals)));
+    let mut charts_extra = Vec::new();
+    if let Some(p) = worst_edge {
+        let radius = p.edge_radius_mm.unwrap_or(1.0);
+        let largest = p
+            .edge_residuals
+            .iter()
+            .map(|r| r.1.abs())
+            .fold(0.0, f64::max);
+        let raw = if largest > 0.0 {
+            (0.15 * radius / largest).max(1.0)
+        } else {
+            1.0
+        };
+        let mag = 10f64.powf(raw.log10().floor());
+        let gain = [5.0, 2.0, 1.0]
+            .iter()
+            .map(|m| m * mag)
+            .find(|g| *g <= raw)
+            .unwrap_or(mag);
+        let at = |angle_deg: f64, rr: f64| {
+            let a = angle_deg.to_radians();
+            (rr * a.cos(), rr * a.sin())
+        };
+        charts_extra.push((
+            "calibration-edge-worst".to_string(),
+            Chart {
+                title: format!(
+                    "Edge of {} (the most scattered, RMS {:.4} mm): points and fitted circle, residuals × {gain}",
+                    p.name,
+                    rms(&p.edge_residuals)
+                ),
+                x_label: "in the face plane (mm)".into(),
+                y_label: "in the face plane (mm)".into(),
+                series: vec![
+                    Series {
+                        name: "edge points".into(),
+                        points: p.edge_residuals.iter().map(|&(a, r)| at(a, radius + gain * r)).collect(),
+                        error: Vec::new(),
+                        mark: Mark::Dots,
+                    },
+                    Series {
+                        name: format!("fitted circle, r = {radius:.4} mm"),
+                        points: (0..=180).map(|i| at(2.0 * i as f64, radius)).collect(),
+                        error: Vec::new(),
+                        mark: Mark::Curve,
+                    },
+                ],
+                references: Vec::new(),
+                boxes: Vec::new(),
+                arrows: Vec::new(),
+                equal_aspect: true,
+            },
+        ));
+    }
+    let mut section = Section {
         heading: "Calibration".into(),
         paragraphs,
         tables: vec![uncertainty, matrix, positions],
@@ -225,7 +293,9 @@ pub fn calibration_section(cal: &Calibration) -> Section {
                 ),
             ),
         ],
-    }
+    };
+    section.charts.extend(charts_extra);
+    section
 }
 
 /// The study: statistics per k, the recommended k per threshold, and charts of the error and
@@ -292,6 +362,7 @@ pub fn study_section(study: &Study) -> Section {
         references: Vec::new(),
         boxes: Vec::new(),
         arrows: Vec::new(),
+        equal_aspect: false,
     };
     let distribution = Chart {
         title: "Error-norm distribution per k (box: quartiles, red: median, whiskers: min–max)"
@@ -310,6 +381,7 @@ pub fn study_section(study: &Study) -> Section {
                 .collect()
         }),
         arrows: Vec::new(),
+        equal_aspect: false,
         boxes: study
             .by_k
             .iter()
@@ -346,6 +418,7 @@ pub fn study_section(study: &Study) -> Section {
         references: vec![(0.0, String::new())],
         boxes: Vec::new(),
         arrows: Vec::new(),
+        equal_aspect: false,
     };
     let thresholds: Vec<String> = study
         .by_k
@@ -371,6 +444,7 @@ pub fn study_section(study: &Study) -> Section {
         references: vec![(0.95, "95 %".into())],
         boxes: Vec::new(),
         arrows: Vec::new(),
+        equal_aspect: false,
     };
     Section {
         heading: "Leave-k-out study".into(),
@@ -453,6 +527,7 @@ pub fn ring_section(c: &RingCheck) -> Section {
         ],
         boxes: Vec::new(),
         arrows: Vec::new(),
+        equal_aspect: false,
     };
     let mut paragraphs = vec![format!(
         "Certified bore {:.4} mm, tolerance ±{:.4} mm, {} repeats per cloud ({} method): worst |mean − nominal| {:.1} µm, mean error {:+.1} µm. Result: {}.",

@@ -11,6 +11,10 @@ pub enum Mark {
     Line,
     /// Dots only.
     Points,
+    /// Small dots only, for many points.
+    Dots,
+    /// A line without dots (a model curve).
+    Curve,
 }
 
 /// One data series.
@@ -43,6 +47,8 @@ pub struct Chart {
     pub boxes: Vec<(f64, [f64; 5])>,
     /// Arrows from (x, y) to (x, y) (residual vectors, already scaled), drawn in grey.
     pub arrows: Vec<((f64, f64), (f64, f64))>,
+    /// The same scale on both axes (a circle stays round).
+    pub equal_aspect: bool,
 }
 
 const PALETTE: [&str; 6] = [
@@ -131,7 +137,24 @@ impl Chart {
 
     /// The chart as an `<svg>` element (640 × 360 user units, scales with its container).
     pub fn to_svg(&self) -> String {
-        let ((x0, x1), (y0, y1)) = self.range();
+        let ((mut x0, mut x1), (mut y0, mut y1)) = self.range();
+        if self.equal_aspect {
+            // Widen the tighter axis about its middle until both have the same mm per unit.
+            let (ux, uy) = (
+                (x1 - x0) / (W - LEFT - RIGHT),
+                (y1 - y0) / (H - TOP - BOTTOM),
+            );
+            let u = ux.max(uy);
+            let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+            (x0, x1) = (
+                cx - 0.5 * u * (W - LEFT - RIGHT),
+                cx + 0.5 * u * (W - LEFT - RIGHT),
+            );
+            (y0, y1) = (
+                cy - 0.5 * u * (H - TOP - BOTTOM),
+                cy + 0.5 * u * (H - TOP - BOTTOM),
+            );
+        }
         let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * (W - LEFT - RIGHT);
         let py = |y: f64| H - BOTTOM - (y - y0) / (y1 - y0) * (H - TOP - BOTTOM);
         let mut s = String::new();
@@ -264,7 +287,7 @@ impl Chart {
                 r#"<g class="series" data-name="{}">"#,
                 escape(&series.name)
             );
-            if series.mark == Mark::Line && series.points.len() > 1 {
+            if matches!(series.mark, Mark::Line | Mark::Curve) && series.points.len() > 1 {
                 let path: Vec<String> = series
                     .points
                     .iter()
@@ -277,6 +300,9 @@ impl Chart {
                 );
             }
             for (i, &(x, y)) in series.points.iter().enumerate() {
+                if series.mark == Mark::Curve {
+                    break;
+                }
                 if let Some(&e) = series.error.get(i) {
                     let _ = write!(
                         s,
@@ -287,9 +313,10 @@ impl Chart {
                         py(y + e)
                     );
                 }
+                let radius = if series.mark == Mark::Dots { 1.5 } else { 3.5 };
                 let _ = write!(
                     s,
-                    r#"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="{colour}"/>"#,
+                    r#"<circle cx="{:.1}" cy="{:.1}" r="{radius}" fill="{colour}"/>"#,
                     px(x),
                     py(y)
                 );
@@ -348,6 +375,7 @@ mod tests {
             references: vec![(0.1, "0.1 mm".into())],
             boxes: vec![(4.0, [0.01, 0.02, 0.03, 0.05, 0.2])],
             arrows: vec![((4.0, 0.1), (5.0, 0.2))],
+            equal_aspect: false,
         };
         let svg = chart.to_svg();
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>"));
