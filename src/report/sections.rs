@@ -12,6 +12,21 @@ fn mm(v: f64) -> String {
     format!("{v:.4}")
 }
 
+/// A magnification that draws `largest` (mm) at about `room` (mm): 1, 2 or 5 × 10ⁿ, at
+/// least 1.
+fn round_gain(room: f64, largest: f64) -> f64 {
+    if largest <= 0.0 {
+        return 1.0;
+    }
+    let raw = (room / largest).max(1.0);
+    let mag = 10f64.powf(raw.log10().floor());
+    [5.0, 2.0, 1.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|g| *g <= raw)
+        .unwrap_or(mag)
+}
+
 /// The calibration: transform, residual per position and axis, the positions' layout seen from
 /// the scanner, and the standard errors.
 pub fn calibration_section(cal: &Calibration) -> Section {
@@ -113,9 +128,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         y_label: "residual (mm)".into(),
         series: vec![axis(0, "x"), axis(1, "y"), axis(2, "z")],
         references: vec![(0.0, String::new())],
-        boxes: Vec::new(),
-        arrows: Vec::new(),
-        equal_aspect: false,
+        ..Chart::default()
     };
     // Residual vectors drawn at each position, scaled so the largest is 15 % of the spread.
     let largest = cal
@@ -125,18 +138,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         .map(|r| Vector3::from(r).norm())
         .fold(0.0, f64::max);
     let span = cal.spread_mm.iter().copied().fold(0.0, f64::max).max(1.0);
-    // A round gain (1, 2 or 5 × 10ⁿ).
-    let gain = if largest > 0.0 {
-        let raw = (0.15 * span / largest).max(1.0);
-        let mag = 10f64.powf(raw.log10().floor());
-        [5.0, 2.0, 1.0]
-            .iter()
-            .map(|m| m * mag)
-            .find(|g| *g <= raw)
-            .unwrap_or(mag)
-    } else {
-        1.0
-    };
+    let gain = round_gain(0.15 * span, largest);
     let layout = |a: usize, b: usize, title: &str, xl: &str, yl: &str| Chart {
         arrows: cal
             .positions
@@ -197,9 +199,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
             })
             .collect(),
         references: vec![(0.0, String::new())],
-        boxes: Vec::new(),
-        arrows: Vec::new(),
-        equal_aspect: false,
+        ..Chart::default()
     };
     // The position whose edge points scatter most, drawn as points around its fitted circle
     // with the radial residuals magnified.
@@ -219,17 +219,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
             .iter()
             .map(|r| r.1.abs())
             .fold(0.0, f64::max);
-        let raw = if largest > 0.0 {
-            (0.15 * radius / largest).max(1.0)
-        } else {
-            1.0
-        };
-        let mag = 10f64.powf(raw.log10().floor());
-        let gain = [5.0, 2.0, 1.0]
-            .iter()
-            .map(|m| m * mag)
-            .find(|g| *g <= raw)
-            .unwrap_or(mag);
+        let gain = round_gain(0.15 * radius, largest);
         let at = |angle_deg: f64, rr: f64| {
             let a = angle_deg.to_radians();
             (rr * a.cos(), rr * a.sin())
@@ -360,9 +350,7 @@ pub fn study_section(study: &Study) -> Section {
             line("max", &|k| k.max_norm_mm),
         ],
         references: Vec::new(),
-        boxes: Vec::new(),
-        arrows: Vec::new(),
-        equal_aspect: false,
+        ..Chart::default()
     };
     let distribution = Chart {
         title: "Error-norm distribution per k (box: quartiles, red: median, whiskers: min–max)"
@@ -380,8 +368,6 @@ pub fn study_section(study: &Study) -> Section {
                 .map(|t| (t, format!("{t} mm")))
                 .collect()
         }),
-        arrows: Vec::new(),
-        equal_aspect: false,
         boxes: study
             .by_k
             .iter()
@@ -398,6 +384,7 @@ pub fn study_section(study: &Study) -> Section {
                 )
             })
             .collect(),
+        ..Chart::default()
     };
     let axes = Chart {
         title: "Mean signed error per axis against k (bars: mean |error|)".into(),
@@ -416,9 +403,7 @@ pub fn study_section(study: &Study) -> Section {
             })
             .collect(),
         references: vec![(0.0, String::new())],
-        boxes: Vec::new(),
-        arrows: Vec::new(),
-        equal_aspect: false,
+        ..Chart::default()
     };
     let thresholds: Vec<String> = study
         .by_k
@@ -442,9 +427,7 @@ pub fn study_section(study: &Study) -> Section {
             })
             .collect(),
         references: vec![(0.95, "95 %".into())],
-        boxes: Vec::new(),
-        arrows: Vec::new(),
-        equal_aspect: false,
+        ..Chart::default()
     };
     Section {
         heading: "Leave-k-out study".into(),
@@ -525,9 +508,7 @@ pub fn ring_section(c: &RingCheck) -> Section {
                 format!("−{:.4}", c.tolerance_mm),
             ),
         ],
-        boxes: Vec::new(),
-        arrows: Vec::new(),
-        equal_aspect: false,
+        ..Chart::default()
     };
     let mut paragraphs = vec![format!(
         "Certified bore {:.4} mm, tolerance ±{:.4} mm, {} repeats per cloud ({} method): worst |mean − nominal| {:.1} µm, mean error {:+.1} µm. Result: {}.",
