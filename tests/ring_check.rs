@@ -118,7 +118,7 @@ fn five_simulated_positions_meet_the_accuracy_targets_and_beat_the_paper() {
         mean_abs(&paper) * 1e3
     );
     // The target: every position within 5 µm (this set: worst 2.6 µm; two other simulated sets
-    // of five, seeds 1 and 3 of `simulate --kind ring`: worst 1.1 and 3.8 µm).
+    // of five, seeds 1 and 3 of `simulate --kind ring --spacing 0.12`: worst 1.1 and 3.8 µm).
     assert!(
         mean_abs(&improved) <= 0.005,
         "mean |error| {} mm",
