@@ -1,10 +1,10 @@
 //! `flangecal calibrate SESSION`: scanner_to_base from every position of a session.
 
-use super::{document, progress_bar, report_files, run_entries, write_outputs, MeasurementFailed};
+use super::{document, progress_bar, report, write_outputs, MeasurementFailed};
 use flangecal::calib::{calibrate, CalibOptions, Calibration};
 use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::io::Session;
-use flangecal::report::{calibration_section, file_entry, generated_now, Report};
+use flangecal::report::{calibration_section, file_entry};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -34,13 +34,11 @@ pub struct CalibrateArgs {
     pub force: bool,
 }
 
-/// The report's inputs: the manifest and every cloud with their hashes, the settings, seed and
-/// version.
+/// The report's inputs: the manifest and every cloud with their hashes, and the settings.
 pub fn calibration_inputs(
     session: &std::path::Path,
     cal: &Calibration,
     args: &CalibrateArgs,
-    seed: u64,
 ) -> Vec<(String, String)> {
     let base = session.parent().unwrap_or(std::path::Path::new("."));
     let mut inputs = vec![file_entry("session", session)];
@@ -60,7 +58,6 @@ pub fn calibration_inputs(
             args.scale
         ),
     ));
-    inputs.extend(run_entries(seed));
     inputs
 }
 
@@ -90,15 +87,14 @@ pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let cal = calibrate(&args.session, &opts, &progress)?;
     let text = document("flangecal.calibration/1", "session", &args.session, &cal)?;
     if let Some(dir) = &args.out {
-        let report = Report {
-            title: "flangecal calibration".into(),
-            generated: generated_now(),
-            inputs: calibration_inputs(&args.session, &cal, args, seed),
-            sections: vec![calibration_section(&cal)],
-        };
-        let mut files = vec![("calibration.json".to_string(), text.clone())];
-        files.extend(report_files(&report));
-        write_outputs(dir, &files, args.force)?;
+        let report = report(
+            "flangecal calibration",
+            calibration_inputs(&args.session, &cal, args),
+            vec![calibration_section(&cal)],
+            seed,
+        );
+        let documents = vec![("calibration.json".to_string(), text.clone())];
+        write_outputs(dir, documents, &report, args.force)?;
     }
     for w in &cal.warnings {
         eprintln!("warning: {w}");

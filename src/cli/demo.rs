@@ -2,12 +2,10 @@
 //! ring, run calibrate, study and ring on them, write every report, and print the headline
 //! numbers against the simulated truth.
 
-use super::{document, report_files, run_entries, write_outputs};
+use super::{document, report, write_outputs};
 use flangecal::calib::{calibrate, run_study, CalibOptions, Calibration, Pair, StudyOptions};
 use flangecal::flange::{FlangeSpec, TcpSettings};
-use flangecal::report::{
-    calibration_section, generated_now, ring_section, study_section, Report, Section, Table,
-};
+use flangecal::report::{calibration_section, ring_section, study_section, Section, Table};
 use flangecal::ring_check::{check_clouds, RingCheck, RingCheckSettings};
 use flangecal::sim::{generate, FlangeModel, Part, RingModel, ScannerModel, SessionSpec, Truth};
 use nalgebra::{Matrix4, Point3, Vector4};
@@ -253,7 +251,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         ring_error_um: ring.diameter_error_mm * 1000.0,
         time_s: t0.elapsed().as_secs_f64(),
     };
-    let mut inputs = vec![
+    let inputs = vec![
         (
             "session".into(),
             format!("{} (simulated, seed {seed})", manifest.display()),
@@ -274,19 +272,18 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             ),
         ),
     ];
-    inputs.extend(run_entries(seed));
-    let report = Report {
-        title: "flangecal demo: calibration, study and setting-ring check".into(),
-        generated: generated_now(),
+    let report = report(
+        "flangecal demo: calibration, study and setting-ring check",
         inputs,
-        sections: vec![
+        vec![
             headline_section(&headline, &truth, &ring),
             calibration_section(&cal),
             study_section(&study),
             ring_section(&ring),
         ],
-    };
-    let mut files = vec![
+        seed,
+    );
+    let documents = vec![
         (
             "calibration.json".to_string(),
             document("flangecal.calibration/1", "session", &manifest, &cal)?,
@@ -300,8 +297,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             document("flangecal.ring/1", "clouds", &ring_clouds, &ring)?,
         ),
     ];
-    files.extend(report_files(&report));
-    write_outputs(&args.out, &files, true)?;
+    write_outputs(&args.out, documents, &report, true)?;
     if json {
         outln!(
             "{}",

@@ -172,63 +172,49 @@ pub fn document(
     Ok(serde_json::to_string_pretty(&full)? + "\n")
 }
 
-/// Writes `text` as `dir/name` (creating `dir`), refusing to replace an existing file unless
-/// `force`.
-pub fn write_output(
-    dir: &std::path::Path,
-    name: &str,
-    text: &str,
-    force: bool,
-) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let path = dir.join(name);
-    if path.exists() && !force {
-        anyhow::bail!(
-            "{}: already exists; pass --force to overwrite it",
-            path.display()
-        );
+/// A report titled `title` of `sections`, stamped now; its inputs end with the seed and the
+/// version.
+pub fn report(
+    title: &str,
+    mut inputs: Vec<(String, String)>,
+    sections: Vec<flangecal::report::Section>,
+    seed: u64,
+) -> flangecal::report::Report {
+    inputs.push(("seed".into(), seed.to_string()));
+    inputs.push(("flangecal".into(), env!("CARGO_PKG_VERSION").into()));
+    flangecal::report::Report {
+        title: title.into(),
+        generated: flangecal::report::generated_now(),
+        inputs,
+        sections,
     }
-    std::fs::write(&path, text)?;
-    Ok(())
 }
 
-/// Writes `files` (name, text) into `dir` (creating it); refuses, before writing anything, when
-/// one of them exists unless `force`.
+/// Writes the JSON `documents` (name, text) and `report` (report.md, report.html, the charts'
+/// SVGs for the Markdown) into `dir`, creating it; refuses, before writing anything, when one
+/// of the files exists unless `force`.
 pub fn write_outputs(
     dir: &std::path::Path,
-    files: &[(String, String)],
+    mut documents: Vec<(String, String)>,
+    report: &flangecal::report::Report,
     force: bool,
 ) -> anyhow::Result<()> {
+    documents.push(("report.md".into(), report.to_markdown()));
+    documents.push(("report.html".into(), report.to_html()));
+    documents.extend(report.charts());
     if !force {
-        if let Some((name, _)) = files.iter().find(|(n, _)| dir.join(n).exists()) {
+        if let Some((name, _)) = documents.iter().find(|(n, _)| dir.join(n).exists()) {
             anyhow::bail!(
                 "{}: already exists; pass --force to overwrite it",
                 dir.join(name).display()
             );
         }
     }
-    for (name, text) in files {
-        write_output(dir, name, text, true)?;
+    std::fs::create_dir_all(dir)?;
+    for (name, text) in &documents {
+        std::fs::write(dir.join(name), text)?;
     }
     Ok(())
-}
-
-/// The files of `report`: report.md, report.html and the charts' SVGs for the Markdown.
-pub fn report_files(report: &flangecal::report::Report) -> Vec<(String, String)> {
-    let mut files = vec![
-        ("report.md".to_string(), report.to_markdown()),
-        ("report.html".to_string(), report.to_html()),
-    ];
-    files.extend(report.charts());
-    files
-}
-
-/// The inputs every report ends with: seed and version.
-pub fn run_entries(seed: u64) -> Vec<(String, String)> {
-    vec![
-        ("seed".into(), seed.to_string()),
-        ("flangecal".into(), env!("CARGO_PKG_VERSION").into()),
-    ]
 }
 
 /// A progress callback drawing an indicatif bar "`label` [====  ] done/total elapsed" on stderr

@@ -1,11 +1,10 @@
 //! `flangecal ring CLOUD... --nominal 39.996`: the setting-ring accuracy and repeatability check.
 
 use super::{
-    document, print_warnings, progress_bar, report_files, run_entries, write_outputs,
-    MeasurementFailed, ReadArgs,
+    document, print_warnings, progress_bar, report, write_outputs, MeasurementFailed, ReadArgs,
 };
 use flangecal::flange::{Method, TcpSettings};
-use flangecal::report::{file_entry, generated_now, ring_section, Report};
+use flangecal::report::{file_entry, ring_section};
 use flangecal::ring_check::{check_clouds, RingCheck, RingCheckSettings, Wall};
 use std::path::PathBuf;
 
@@ -104,16 +103,14 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
                 args.nominal, args.tolerance, args.repeat, check.method, args.same_position, !args.no_wall
             ),
         ));
-        inputs.extend(run_entries(seed));
-        let report = Report {
-            title: "flangecal setting-ring check".into(),
-            generated: generated_now(),
+        let report = report(
+            "flangecal setting-ring check",
             inputs,
-            sections: vec![ring_section(&check)],
-        };
-        let mut files = vec![("ring.json".to_string(), text.clone())];
-        files.extend(report_files(&report));
-        write_outputs(dir, &files, args.force)?;
+            vec![ring_section(&check)],
+            seed,
+        );
+        let documents = vec![("ring.json".to_string(), text.clone())];
+        write_outputs(dir, documents, &report, args.force)?;
     }
     if json {
         outln!("{}", text.trim_end());

@@ -3,7 +3,7 @@
 use flangecal::calib::{calibrate, run_study, CalibOptions, Pair, StudyOptions};
 use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::io::Session;
-use flangecal::report::{file_entry, generated_now, study_section, Report};
+use flangecal::report::{file_entry, study_section};
 use nalgebra::Point3;
 use std::path::{Path, PathBuf};
 
@@ -184,16 +184,14 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
                 args.max_subsets
             ),
         ));
-        inputs.extend(super::run_entries(seed));
-        let report = Report {
-            title: "flangecal leave-k-out study".into(),
-            generated: generated_now(),
+        let report = super::report(
+            "flangecal leave-k-out study",
             inputs,
-            sections: vec![study_section(&study)],
-        };
-        let mut files = vec![("study.json".to_string(), text.clone())];
-        files.extend(super::report_files(&report));
-        super::write_outputs(dir, &files, args.force)?;
+            vec![study_section(&study)],
+            seed,
+        );
+        let documents = vec![("study.json".to_string(), text.clone())];
+        super::write_outputs(dir, documents, &report, args.force)?;
     }
     if json {
         outln!("{}", text.trim_end());
