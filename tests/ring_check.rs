@@ -6,32 +6,13 @@
 
 use flangecal::flange::{Method, TcpSettings};
 use flangecal::ring_check::{check_cloud, summarise, RingCheckSettings, RingPosition, Wall};
-use flangecal::sim::{facing_pose, scan, RingModel, ScannerModel, Scene};
+use flangecal::sim::{facing_pose, scan, RingModel, Scene};
 use nalgebra::{Isometry3, Point3, Vector3};
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 
 const NOMINAL: f64 = 39.996;
 
-fn issue_scanner() -> ScannerModel {
-    ScannerModel {
-        spacing_mm: 0.12,
-        noise_mm: 0.015,
-        outlier_fraction: 0.01,
-        flying_probability: 0.3,
-        ..ScannerModel::default()
-    }
-}
-
-fn ring_pose(rng: &mut rand_chacha::ChaCha8Rng, tilt_max_deg: f64) -> Isometry3<f64> {
-    let at = Vector3::new(
-        rng.random_range(-60.0..60.0),
-        rng.random_range(-40.0..40.0),
-        760.0 + rng.random_range(-30.0..30.0),
-    );
-    let tilt = tilt_max_deg.to_radians() * rng.random::<f64>().sqrt();
-    let a = rng.random_range(0.0..std::f64::consts::TAU);
-    facing_pose(at, tilt, Vector3::new(a.cos(), a.sin(), 0.0), 0.0)
-}
+include!("support/issue_conditions.rs");
 
 fn ring_scan(pose: Isometry3<f64>, scan_seed: u64) -> Vec<Point3<f64>> {
     let scene = Scene {
@@ -57,7 +38,7 @@ fn five_simulated_positions_meet_the_accuracy_targets_and_beat_the_paper() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let scans: Vec<(Isometry3<f64>, Vec<Point3<f64>>)> = (0..5)
         .map(|k| {
-            let pose = ring_pose(&mut rng, 20.0);
+            let pose = random_facing_pose(&mut rng, [60.0, 40.0, 30.0], 20.0, false);
             (pose, ring_scan(pose, 700 + k))
         })
         .collect();
@@ -138,7 +119,7 @@ fn five_simulated_positions_meet_the_accuracy_targets_and_beat_the_paper() {
 #[test]
 fn several_scans_of_one_position_give_the_scan_to_scan_repeatability() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-    let pose = ring_pose(&mut rng, 20.0);
+    let pose = random_facing_pose(&mut rng, [60.0, 40.0, 30.0], 20.0, false);
     let positions: Vec<RingPosition> = (0..4)
         .map(|k| check(&ring_scan(pose, 900 + k as u64), k, Method::Improved))
         .collect();

@@ -5,9 +5,9 @@
 //! printed beside.
 
 use flangecal::flange::{measure_tcp, FlangeSpec, Method, TcpSettings};
-use flangecal::sim::{facing_pose, scan, FlangeModel, ScannerModel, Scene};
-use nalgebra::{Isometry3, Point3, Vector3};
-use rand::{RngExt, SeedableRng};
+use flangecal::sim::{scan, FlangeModel, ScannerModel, Scene};
+use nalgebra::{Point3, Vector3};
+use rand::SeedableRng;
 
 struct Case {
     points: Vec<Point3<f64>>,
@@ -15,23 +15,13 @@ struct Case {
     radius: f64,
 }
 
-fn flange_pose(rng: &mut rand_chacha::ChaCha8Rng, tilt_max_deg: f64) -> Isometry3<f64> {
-    let at = Vector3::new(
-        rng.random_range(-80.0..80.0),
-        rng.random_range(-60.0..60.0),
-        760.0 + rng.random_range(-40.0..40.0),
-    );
-    let tilt = tilt_max_deg.to_radians() * rng.random::<f64>().sqrt();
-    let a = rng.random_range(0.0..std::f64::consts::TAU);
-    let spin = rng.random_range(0.0..std::f64::consts::TAU);
-    facing_pose(at, tilt, Vector3::new(a.cos(), a.sin(), 0.0), spin)
-}
+include!("support/issue_conditions.rs");
 
 fn cases(model: &FlangeModel, n: usize, scanner: &ScannerModel, tilt: f64, seed: u64) -> Vec<Case> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     (0..n)
         .map(|k| {
-            let pose = flange_pose(&mut rng, tilt);
+            let pose = random_facing_pose(&mut rng, [80.0, 60.0, 40.0], tilt, true);
             let s = scan(
                 &Scene {
                     objects: vec![model.object(pose)],
@@ -80,16 +70,6 @@ fn errors_and_z(cases: &[Case], settings: &TcpSettings) -> ((f64, f64, f64, f64)
 
 fn flange50() -> FlangeModel {
     FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-50-4-M6").unwrap())
-}
-
-fn issue_scanner() -> ScannerModel {
-    ScannerModel {
-        spacing_mm: 0.12,
-        noise_mm: 0.015,
-        outlier_fraction: 0.01,
-        flying_probability: 0.3,
-        ..ScannerModel::default()
-    }
 }
 
 #[test]

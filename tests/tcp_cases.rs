@@ -12,15 +12,7 @@ fn pose(at: Vector3<f64>, tilt_deg: f64, axis: Vector3<f64>, spin: f64) -> Isome
     facing_pose(at, tilt_deg.to_radians(), axis, spin)
 }
 
-fn scanner(outliers: f64) -> ScannerModel {
-    ScannerModel {
-        spacing_mm: 0.12,
-        noise_mm: 0.015,
-        outlier_fraction: outliers,
-        flying_probability: 0.3,
-        ..ScannerModel::default()
-    }
-}
+include!("support/issue_conditions.rs");
 
 /// Centre error (µm) or the gate's failed checks.
 fn outcome(
@@ -59,7 +51,7 @@ fn a_table_larger_than_the_face_is_not_taken_for_it() {
     let scene = Scene {
         objects: vec![m.object(p), background_plane(810.0, 400.0)],
     };
-    let err = outcome(&m, &scene, &p, &scanner(0.01)).expect("measured");
+    let err = outcome(&m, &scene, &p, &issue_scanner()).expect("measured");
     println!("table in view: centre error {err:.2} µm");
     assert!(err <= 10.0, "{err:.2} µm");
 }
@@ -79,7 +71,7 @@ fn five_percent_outliers() {
             objects: vec![m.object(p)],
         },
         &p,
-        &scanner(0.05),
+        &issue_scanner_with_outliers(0.05),
     )
     .expect("measured");
     println!("5 % outliers: centre error {err:.2} µm");
@@ -102,7 +94,7 @@ fn a_quarter_of_the_face_occluded_fails_the_gate_with_the_reason_or_is_accurate(
             objects: vec![m.object(p)],
         },
         &p,
-        &scanner(0.01),
+        &issue_scanner(),
     ) {
         Ok(err) => assert!(err <= 10.0, "{err:.2} µm"),
         Err(reasons) => {
@@ -132,7 +124,7 @@ fn small_flange_at_35_degrees() {
             objects: vec![m.object(p)],
         },
         &p,
-        &scanner(0.01),
+        &issue_scanner(),
     ) {
         Ok(err) => {
             println!("ISO 9409-1-31.5 at 35°: centre error {err:.2} µm");
@@ -155,7 +147,7 @@ fn rigid_motions_far_from_the_origin_move_the_result_by_the_same_motion() {
         &Scene {
             objects: vec![m.object(p)],
         },
-        &scanner(0.01),
+        &issue_scanner(),
         3,
     );
     let base = TcpSettings {
