@@ -237,7 +237,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             .expect("a flange session has its transform"),
     );
     let est = matrix(&cal.scanner_to_base);
-    let scanner = spec(Part::Ring(RingModel::default()), 1, args.spacing, 0).scanner;
+    let scanner = ScannerModel::default();
     let headline = Headline {
         tcp_error_um: tcp_errors(&cal, &truth),
         calibration_worst_mm: worst_over_volume(

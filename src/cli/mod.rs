@@ -190,8 +190,8 @@ pub fn report(
     }
 }
 
-/// Writes the JSON `documents` (name, text) and `report` (report.md, report.html, the charts'
-/// SVGs for the Markdown) into `dir`, creating it; refuses, before writing anything, when one
+/// Writes the JSON `documents` (name, text) and the files of `report` (report.md, report.html,
+/// the charts' SVGs for the Markdown) into `dir`, creating it; refuses, before writing anything, when one
 /// of the files exists unless `force`.
 pub fn write_outputs(
     dir: &std::path::Path,
@@ -199,9 +199,7 @@ pub fn write_outputs(
     report: &flangecal::report::Report,
     force: bool,
 ) -> anyhow::Result<()> {
-    documents.push(("report.md".into(), report.to_markdown()));
-    documents.push(("report.html".into(), report.to_html()));
-    documents.extend(report.charts());
+    documents.extend(report.files());
     if !force {
         if let Some((name, _)) = documents.iter().find(|(n, _)| dir.join(n).exists()) {
             anyhow::bail!(

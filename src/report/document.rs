@@ -81,17 +81,30 @@ impl Report {
         s
     }
 
-    /// Every chart as (file name, SVG text), for the Markdown rendering.
-    pub fn charts(&self) -> Vec<(String, String)> {
-        self.sections
+    /// Every file of the report: `report.md`, `report.html` and each chart as `stem.svg` (for
+    /// the Markdown), as (name, text); each chart is rendered once, for both.
+    pub fn files(&self) -> Vec<(String, String)> {
+        let charts: Vec<(String, String)> = self
+            .sections
             .iter()
             .flat_map(|sec| sec.charts.iter())
-            .map(|(stem, c)| (format!("{stem}.svg"), c.to_svg()))
-            .collect()
+            .map(|(stem, c)| (stem.clone(), c.to_svg()))
+            .collect();
+        let mut files = vec![
+            ("report.md".to_string(), self.to_markdown()),
+            ("report.html".to_string(), self.to_html(&charts)),
+        ];
+        files.extend(
+            charts
+                .into_iter()
+                .map(|(stem, svg)| (format!("{stem}.svg"), svg)),
+        );
+        files
     }
 
-    /// One HTML page with the charts inline, styled for screen and A4 print.
-    pub fn to_html(&self) -> String {
+    /// One HTML page with the charts inline (`charts`: (stem, SVG) in section order), styled
+    /// for screen and A4 print.
+    fn to_html(&self, charts: &[(String, String)]) -> String {
         let mut s = String::new();
         let _ = write!(
             s,
@@ -109,6 +122,7 @@ code{{font-size:0.85em;word-break:break-all}}@page{{size:A4;margin:15mm}}@media 
             let _ = writeln!(s, "<li>{}: <code>{}</code></li>", escape(k), escape(v));
         }
         s.push_str("</ul>\n");
+        let mut svgs = charts.iter();
         for sec in &self.sections {
             let _ = writeln!(s, "<h2>{}</h2>", escape(&sec.heading));
             for p in &sec.paragraphs {
@@ -129,8 +143,8 @@ code{{font-size:0.85em;word-break:break-all}}@page{{size:A4;margin:15mm}}@media 
                 }
                 s.push_str("</table>\n");
             }
-            for (stem, chart) in &sec.charts {
-                let _ = writeln!(s, "<figure id=\"{stem}\">{}</figure>", chart.to_svg());
+            for (stem, svg) in svgs.by_ref().take(sec.charts.len()) {
+                let _ = writeln!(s, "<figure id=\"{stem}\">{svg}</figure>");
             }
         }
         s.push_str("</body></html>\n");
@@ -191,10 +205,12 @@ mod tests {
         assert!(
             md.contains("| k | mm |") && md.contains("| 4 | 0.1 |") && md.contains("(plot.svg)")
         );
-        let html = r.to_html();
+        let files = r.files();
+        assert_eq!(files.len(), 3);
+        let html = &files[1].1;
         assert!(
             html.contains("<td>0.1</td>") && html.contains("a | b &lt; c") && html.contains("<svg")
         );
-        assert_eq!(r.charts().len(), 1);
+        assert_eq!(files[2].0, "plot.svg");
     }
 }
