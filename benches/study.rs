@@ -2,10 +2,10 @@
 //! (k = 4..17), on seeded pairs built outside the loop.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use flangecal::calib::{binomial_total, run_study, Pair, StudyOptions};
+use flangecal::calib::{binomial_total, run_study, Correspondence, StudySettings};
 use nalgebra::{Point3, Rotation3, Vector3};
 
-fn pairs(n: usize) -> Vec<Pair> {
+fn pairs(n: usize) -> Vec<Correspondence> {
     let rot = Rotation3::from_euler_angles(0.4, -0.9, 2.2);
     (0..n)
         .map(|i| {
@@ -16,11 +16,11 @@ fn pairs(n: usize) -> Vec<Pair> {
                 720.0 + (f * 29.0) % 80.0,
             );
             let noise = Vector3::new((f * 0.7).sin(), (f * 1.3).cos(), (f * 2.1).sin()) * 0.02;
-            Pair {
-                name: format!("p{i}"),
-                scanner: s,
-                robot: Point3::from(rot * s.coords + Vector3::new(900.0, -300.0, 850.0) + noise),
-            }
+            Correspondence::new(
+                format!("p{i}"),
+                s,
+                Point3::from(rot * s.coords + Vector3::new(900.0, -300.0, 850.0) + noise),
+            )
         })
         .collect()
 }
@@ -30,11 +30,9 @@ fn bench_study(c: &mut Criterion) {
     g.sample_size(10);
     for (n, ks) in [(13usize, 4..=10usize), (20, 4..=17)] {
         let ps = pairs(n);
-        let opts = StudyOptions {
+        let opts = StudySettings {
             ks: ks.collect(),
-            thresholds_mm: vec![0.05, 0.1, 0.2, 0.5, 1.0],
-            max_subsets: 2_000_000,
-            seed: 0,
+            ..StudySettings::default()
         };
         let total = binomial_total(n, &opts.ks);
         g.throughput(Throughput::Elements(total));

@@ -1,5 +1,31 @@
-//! Derived seeds: one generator per work item (an image row, a cloud, a repeat), so results do
-//! not depend on the thread count or the order work is done in.
+//! Derived seeds: one generator per work item (an image row, a cloud, a repeat, a plane search),
+//! so results do not depend on the thread count or the order work is done in.
+//!
+//! Every random choice of the library draws from `derive_path(seed, &[stream, index, …])`: the
+//! user's `--seed`, then a [`Stream`] naming what the numbers are for, then the indices of the
+//! work item. Distinct paths give unrelated generators, so one position's plane search never
+//! reuses another's random stream.
+
+/// What a derived seed is for: the first element of every derivation path, so streams of
+/// different purposes cannot collide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u64)]
+pub enum Stream {
+    /// The TCP measurement of session position k: `[Tcp, k]`.
+    Tcp = 0x7c9_0001,
+    /// The plane search j of a TCP measurement: `[.., Plane, j]`.
+    Plane = 0x7c9_0002,
+    /// Subsampling of a spacing estimate: `[.., Spacing]`.
+    Spacing = 0x7c9_0003,
+    /// The coarse hole search: `[.., Hole]`.
+    Hole = 0x7c9_0004,
+    /// The calibration's bootstrap.
+    Bootstrap = 0x7c9_0005,
+    /// The study's subset sampling: `[Study, k, chunk]`.
+    Study = 0x7c9_0006,
+    /// Repeat r of ring cloud k: `[Ring, k, r]`.
+    Ring = 0x7c9_0007,
+}
 
 /// SplitMix64 of `seed` and `stream`: a well-mixed seed for the work item `stream`.
 pub fn derive(seed: u64, stream: u64) -> u64 {
@@ -7,4 +33,28 @@ pub fn derive(seed: u64, stream: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)
+}
+
+/// The seed of the work item at `path` under `seed`: [`derive`] applied along the path.
+pub fn derive_path(seed: u64, path: &[u64]) -> u64 {
+    path.iter().fold(seed, |s, &i| derive(s, i))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_do_not_collide() {
+        let mut seen = std::collections::HashSet::new();
+        for seed in 0..4u64 {
+            for stream in [Stream::Tcp, Stream::Ring, Stream::Study] {
+                for a in 0..50u64 {
+                    for b in 0..50u64 {
+                        assert!(seen.insert(derive_path(seed, &[stream as u64, a, b])));
+                    }
+                }
+            }
+        }
+    }
 }

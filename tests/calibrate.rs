@@ -1,107 +1,111 @@
 //! Calibration of the shipped simulated session against its truth: the truth lies within four
-//! of the reported standard errors (the result and its stated uncertainty are both right), a
-//! position whose robot TCP is 1 mm off is found and excluded, and too few positions are
-//! refused. The figures (0.03 mm over the measuring volume, 0.01°) are printed: with 13
-//! positions and 0.02 mm robot repeatability they are at the statistical limit (see README).
+//! of the reported standard errors (the result and its stated uncertainty are both right), the
+//! README's figures hold, a position whose robot TCP is 1 mm off is found and excluded, and too
+//! few positions are refused. With 13 positions and 0.02 mm robot repeatability the figures are
+//! at the statistical limit of the input noise (see README).
 
-use flangecal::calib::{calibrate, CalibOptions};
+use flangecal::calib::CalibSettings;
 use flangecal::flange::{FlangeSpec, TcpSettings};
-use nalgebra::{Matrix3, Matrix4, Rotation3, Vector3};
+use flangecal::pipeline::{measure_session, MeasuredSession};
+use flangecal::schema::CalibrationDoc;
+use flangecal::sim::compare::{matrix, rotation_error_deg, worst_over_volume};
+use flangecal::sim::ScannerModel;
+use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
 fn session_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("clouds/flange_session")
 }
 
-fn truth() -> Matrix4<f64> {
-    let t: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(session_dir().join("truth.json")).unwrap())
-            .unwrap();
-    Matrix4::from_fn(|r, c| t["scanner_to_base"][r][c].as_f64().unwrap())
+#[derive(serde::Deserialize)]
+struct TruthTransform {
+    scanner_to_base: [[f64; 4]; 4],
 }
 
-fn options() -> CalibOptions {
-    CalibOptions {
-        tcp: TcpSettings {
-            flange: Some(FlangeSpec::from_designation("50").unwrap()),
-            ..Default::default()
-        },
+fn truth() -> [[f64; 4]; 4] {
+    let text = std::fs::read_to_string(session_dir().join("truth.json")).unwrap();
+    serde_json::from_str::<TruthTransform>(&text)
+        .unwrap()
+        .scanner_to_base
+}
+
+fn tcp() -> TcpSettings {
+    TcpSettings {
+        flange: Some(FlangeSpec::from_designation("50").unwrap()),
         ..Default::default()
     }
 }
 
-/// Largest distance (mm) between where the two transforms put the corners and centre of the
-/// 260 × 215 × 140 mm measuring volume at 760 mm.
-fn worst_over_volume(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
-    let mut worst: f64 = 0.0;
-    for k in 0..9 {
-        let p = if k == 8 {
-            Vector3::new(0.0, 0.0, 760.0)
-        } else {
-            Vector3::new(
-                if k & 1 == 0 { -130.0 } else { 130.0 },
-                if k & 2 == 0 { -107.5 } else { 107.5 },
-                if k & 4 == 0 { 690.0 } else { 830.0 },
-            )
-        };
-        let (pa, pb) = (a * p.push(1.0), b * p.push(1.0));
-        worst = worst.max((pa - pb).xyz().norm());
-    }
-    worst
+fn measured(manifest: &Path) -> MeasuredSession {
+    measure_session(manifest, &tcp(), &|_, _| {}).unwrap()
 }
 
-fn rotation_angle_deg(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
-    let ra = Rotation3::from_matrix_unchecked(Matrix3::from_fn(|r, c| a[(r, c)]));
-    let rb = Rotation3::from_matrix_unchecked(Matrix3::from_fn(|r, c| b[(r, c)]));
-    (ra * rb.inverse()).angle().to_degrees()
+fn calibrated(m: &MeasuredSession, settings: &CalibSettings) -> CalibrationDoc {
+    let cal = m.calibrate(settings).unwrap();
+    m.document(&cal, settings)
+}
+
+/// Worst error over the simulated scanner's measuring volume (mm) and rotation error (deg).
+fn against_truth(doc: &CalibrationDoc) -> (f64, f64) {
+    let scanner = ScannerModel::default();
+    (
+        worst_over_volume(
+            &doc.scanner_to_base,
+            &truth(),
+            scanner.volume_mm,
+            scanner.working_distance_mm,
+        ),
+        rotation_error_deg(&doc.scanner_to_base, &truth()),
+    )
 }
 
 #[test]
 fn shipped_session_calibrates_to_its_truth() {
-    let cal = calibrate(&session_dir().join("session.toml"), &options(), &|_, _| {}).unwrap();
-    let got = Matrix4::from_fn(|r, c| cal.scanner_to_base[r][c]);
-    let (dist, angle) = (
-        worst_over_volume(&got, &truth()),
-        rotation_angle_deg(&got, &truth()),
-    );
-    println!("calibration vs truth: worst over the measuring volume {:.4} mm, rotation {:.5}°, rmse {:.4} mm", dist, angle, cal.rmse_mm);
+    let m = measured(&session_dir().join("session.toml"));
+    let cal = calibrated(&m, &CalibSettings::default());
+    let (dist, angle) = against_truth(&cal);
+    println!("calibration vs truth: worst over the measuring volume {dist:.4} mm, rotation {angle:.5}°, rmse {:.4} mm", cal.rmse_mm);
     assert!(
         cal.positions.iter().all(|p| p.used),
         "{:?}",
         cal.positions.iter().filter(|p| !p.used).collect::<Vec<_>>()
     );
-    assert!(cal.uncertainty.resamples > 400);
+    let u = &cal.uncertainty;
+    assert!(u.resamples > 400);
     // The truth within 4 standard errors, for the point at the positions' centre and the rotation.
-    let c = Vector3::from(cal.uncertainty.point_scanner).push(1.0);
-    let err = (got * c - truth() * c).xyz();
+    let c = Vector3::from(u.point_scanner).push(1.0);
+    let err = (matrix(&cal.scanner_to_base) * c - matrix(&truth()) * c).xyz();
+    let point_mm = u.point_mm.unwrap();
     for k in 0..3 {
         assert!(
-            err[k].abs() <= 4.0 * cal.uncertainty.point_mm[k],
+            err[k].abs() <= 4.0 * point_mm[k],
             "axis {k}: {:.4} mm vs σ {:.4}",
             err[k],
-            cal.uncertainty.point_mm[k]
+            point_mm[k]
         );
     }
-    let sigma_rot = Vector3::from(cal.uncertainty.rotation_deg).norm();
+    let sigma_rot = Vector3::from(u.rotation_deg.unwrap()).norm();
     assert!(angle <= 4.0 * sigma_rot, "{angle:.5}° vs σ {sigma_rot:.5}°");
-    assert!(dist < 0.1, "a sanity bound: {dist:.4} mm");
+    // The README's figures for this session: 0.036 mm and 0.0102° (the session is fixed; the
+    // bounds leave room only for the seeds of the MSAC plane search).
+    assert!(dist <= 0.040, "{dist:.4} mm over the volume");
+    assert!(angle <= 0.012, "{angle:.5}°");
+    assert!(cal.rmse_mm <= 0.042, "rmse {:.4} mm", cal.rmse_mm);
     // The same inputs and seed give the same result on 1 thread and many.
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap()
         .install(|| {
-            calibrate(&session_dir().join("session.toml"), &options(), &|_, _| {}).unwrap()
+            calibrated(
+                &measured(&session_dir().join("session.toml")),
+                &CalibSettings::default(),
+            )
         });
-    assert_eq!(one.scanner_to_base, cal.scanner_to_base);
-    assert_eq!(
-        serde_json::to_string(&one).unwrap(),
-        serde_json::to_string(&cal).unwrap()
-    );
+    assert_eq!(one, cal);
 }
 
-#[test]
-fn a_mistyped_robot_tcp_is_found_and_excluded() {
+fn copy_session(edit: impl FnOnce(&mut flangecal::io::Session)) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     for e in std::fs::read_dir(session_dir()).unwrap() {
         let p = e.unwrap().path();
@@ -109,9 +113,16 @@ fn a_mistyped_robot_tcp_is_found_and_excluded() {
     }
     let manifest = dir.path().join("session.toml");
     let mut s = flangecal::io::Session::read(&manifest).unwrap();
-    s.positions[4].robot_tcp[0] += 1.0;
+    edit(&mut s);
     s.write_toml(&manifest).unwrap();
-    let cal = calibrate(&manifest, &options(), &|_, _| {}).unwrap();
+    (dir, manifest)
+}
+
+#[test]
+fn a_mistyped_robot_tcp_is_found_and_excluded() {
+    let (_dir, manifest) = copy_session(|s| s.positions[4].robot_tcp[0] += 1.0);
+    let m = measured(&manifest);
+    let cal = calibrated(&m, &CalibSettings::default());
     let excluded: Vec<&str> = cal
         .positions
         .iter()
@@ -124,22 +135,27 @@ fn a_mistyped_robot_tcp_is_found_and_excluded() {
         .as_deref()
         .unwrap()
         .contains("exceeds"));
-    let got = Matrix4::from_fn(|r, c| cal.scanner_to_base[r][c]);
-    let with_exclusion = worst_over_volume(&got, &truth());
-    // Without robust mode the bad position pulls the transform off.
-    let plain = calibrate(
-        &manifest,
-        &flangecal::calib::CalibOptions {
-            robust: false,
-            ..options()
-        },
-        &|_, _| {},
-    )
-    .unwrap();
-    let off = worst_over_volume(
-        &Matrix4::from_fn(|r, c| plain.scanner_to_base[r][c]),
-        &truth(),
+    let (with_exclusion, _) = against_truth(&cal);
+    // Without robust mode the bad position makes the fit inconsistent with the repeatability:
+    // refused, unless accepted explicitly, and then it pulls the transform off.
+    let plain = CalibSettings {
+        robust: false,
+        ..CalibSettings::default()
+    };
+    let e = m.calibrate(&plain).unwrap_err();
+    assert!(
+        e.is_measurement_failure() && e.to_string().contains("repeatability"),
+        "{e}"
     );
+    let accepted = calibrated(
+        &m,
+        &CalibSettings {
+            accept_inconsistent: true,
+            ..plain
+        },
+    );
+    assert!(accepted.warnings.iter().any(|w| w.contains("inconsistent")));
+    let (off, _) = against_truth(&accepted);
     println!("1 mm typo: {with_exclusion:.4} mm over the volume with it excluded, {off:.4} mm without robust mode");
     assert!(
         off > 2.0 * with_exclusion,
@@ -157,8 +173,9 @@ fn too_few_positions_are_refused() {
     s.positions.truncate(3);
     let manifest = dir.path().join("session.toml");
     s.write_toml(&manifest).unwrap();
-    let err = calibrate(&manifest, &options(), &|_, _| {})
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("at least 4"), "{err}");
+    let err = measured(&manifest)
+        .calibrate(&CalibSettings::default())
+        .unwrap_err();
+    assert!(!err.is_measurement_failure());
+    assert!(err.to_string().contains("at least 4"), "{err}");
 }

@@ -65,6 +65,7 @@ fn a_transform_that_is_not_rigid_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scaled.json");
     let doc = serde_json::json!({
+        "schema": "flangecal.calibration/1",
         "scanner_to_base": [[1.001, 0.0, 0.0, 1.0], [0.0, 1.001, 0.0, 2.0], [0.0, 0.0, 1.001, 3.0], [0.0, 0.0, 0.0, 1.0]],
     });
     std::fs::write(&path, doc.to_string()).unwrap();
@@ -78,15 +79,21 @@ fn a_transform_that_is_not_rigid_is_refused() {
 }
 
 #[test]
-fn a_file_without_a_transform_exits_2_naming_it() {
+fn a_file_that_is_no_calibration_exits_2_naming_it() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("other.json");
-    std::fs::write(&path, r#"{"schema": "flangecal.study/1"}"#).unwrap();
-    let out = flangecal(&["export", path.to_str().unwrap(), "--format", "abb"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("other.json") && err.contains("scanner_to_base"),
-        "{err}"
-    );
+    for (name, text, needle) in [
+        ("other.json", r#"{"schema": "flangecal.study/1"}"#, "flangecal.study/1 document, not a flangecal.calibration/1"),
+        ("truth.json", r#"{"schema": "flangecal.truth/1", "scanner_to_base": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#, "flangecal.truth/1"),
+        ("bare.json", r#"{"scanner_to_base": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#, "without \"schema\""),
+        ("newer.json", r#"{"schema": "flangecal.calibration/2"}"#, "newer flangecal"),
+        ("partial.json", r#"{"schema": "flangecal.calibration/1"}"#, "scanner_to_base"),
+        ("broken.json", r#"{"schema": "flangecal.calibration/1", "scanner_to_base": [[1,0,0,0],[0,1,0,0]"#, "line 1"),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = flangecal(&["export", path.to_str().unwrap(), "--format", "abb"]);
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(name) && err.contains(needle), "{name}: {err}");
+    }
 }

@@ -2,12 +2,12 @@
 //! bitmask, each fitted with the general Umeyama of geometry::rigid), its subset counts, and the
 //! same result whatever the thread count.
 
-use flangecal::calib::{run_study, Pair, StudyOptions};
+use flangecal::calib::{run_study, Correspondence, StudySettings};
 use flangecal::geometry::fit_similarity;
 use nalgebra::{Point3, Rotation3, Vector3};
 use rand::{RngExt, SeedableRng};
 
-fn pairs(n: usize, noise_mm: f64, seed: u64) -> Vec<Pair> {
+fn pairs(n: usize, noise_mm: f64, seed: u64) -> Vec<Correspondence> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let rot = Rotation3::from_euler_angles(0.4, -0.9, 2.2);
     let t = Vector3::new(900.0, -300.0, 850.0);
@@ -23,21 +23,23 @@ fn pairs(n: usize, noise_mm: f64, seed: u64) -> Vec<Pair> {
                 rng.random_range(-1.0..1.0),
                 rng.random_range(-1.0..1.0),
             ) * noise_mm;
-            Pair {
+            Correspondence {
                 name: format!("p{:02}", i + 1),
                 scanner: s,
                 robot: Point3::from(rot * s.coords + t + noise),
+                scanner_std_mm: None,
             }
         })
         .collect()
 }
 
-fn options(ks: Vec<usize>) -> StudyOptions {
-    StudyOptions {
+fn options(ks: Vec<usize>) -> StudySettings {
+    StudySettings {
         ks,
         thresholds_mm: vec![0.01, 0.02, 0.05],
         max_subsets: 2_000_000,
         seed: 3,
+        ..StudySettings::default()
     }
 }
 
@@ -136,7 +138,7 @@ fn noise_free_pairs_have_no_error_and_the_result_ignores_threads() {
 #[test]
 fn sampling_above_the_limit_and_bad_sizes() {
     let ps = pairs(20, 0.02, 6);
-    let opts = StudyOptions {
+    let opts = StudySettings {
         max_subsets: 1000,
         ..options(vec![10])
     };

@@ -112,8 +112,18 @@ fn debug_output_and_failures() {
         String::from_utf8_lossy(&out.stderr)
     );
     // The quality gate failing also exits 1, after printing the result.
-    let out = flangecal(&["tcp", cloud.to_str().unwrap(), "--min-coverage", "361"]);
+    let out = flangecal(&[
+        "tcp",
+        cloud.to_str().unwrap(),
+        "--flange",
+        "50",
+        "--radius-tolerance",
+        "0.000001",
+    ]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("FAILED: the edge is seen over"));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("quality gate failed: coverage"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("FAILED: radius"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("quality gate failed: radius"));
+    // A coverage above the whole circle is no setting at all.
+    let out = flangecal(&["tcp", cloud.to_str().unwrap(), "--min-coverage", "361"]);
+    assert_eq!(out.status.code(), Some(2));
 }

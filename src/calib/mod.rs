@@ -1,12 +1,21 @@
-//! Scanner-to-base calibration from a session of flange scans, and the leave-k-out study of how
-//! many positions it needs.
+//! Scanner-to-base calibration from point pairs, and the leave-k-out study of how many positions
+//! it needs. Works on data only ([`Correspondence`] slices); [`crate::pipeline`] turns sessions
+//! of scans, calibration documents and pairs files into them.
 
+pub mod bootstrap;
 pub mod calibrate;
+pub mod checks;
+pub mod correspondence;
+pub mod error;
+pub mod robust;
 pub mod study;
 
-pub use calibrate::{
-    calibrate, CalibError, CalibOptions, Calibration, PositionResult, Uncertainty,
-};
+pub use bootstrap::Uncertainty;
+pub use calibrate::{calibrate, CalibSettings, Calibration, PairFit, MIN_POSITIONS};
+pub use correspondence::{spread_mm, Correspondence, PointSet};
+pub use error::{CalibError, Degeneracy};
+pub use robust::Exclusion;
 pub use study::{
-    binomial, binomial_total, run_study, KStats, Pair, Study, StudyError, StudyOptions,
+    binomial, binomial_total, default_ks, run_study, run_study_with_progress, subsets_evaluated,
+    threshold_key, KStats, Study, StudyError, StudySettings,
 };

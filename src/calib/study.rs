@@ -11,39 +11,54 @@
 //! on the thread count. When C(n, k) exceeds `max_subsets`, that many subsets are drawn
 //! uniformly at random with seeds derived from the chunk, not the thread.
 
-use nalgebra::{Matrix3, Point3, Vector3};
+use super::checks::{check_geometry, check_values};
+use super::correspondence::Correspondence;
+use super::error::CalibError;
+use crate::seed::{derive_path, Stream};
+use nalgebra::{Matrix3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-
-/// One position: the TCP in the scanner frame and as the robot reports it (mm).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Pair {
-    /// Name.
-    pub name: String,
-    /// TCP in the scanner frame (mm).
-    pub scanner: Point3<f64>,
-    /// TCP in the robot base frame (mm).
-    pub robot: Point3<f64>,
-}
 
 /// What to study.
 #[derive(Debug, Clone)]
-pub struct StudyOptions {
+pub struct StudySettings {
     /// Subset sizes (each at least 4 and at most n − 1).
     pub ks: Vec<usize>,
-    /// Error norms (mm) whose reach is counted.
+    /// Error norms (mm) whose reach is counted (finite, positive).
     pub thresholds_mm: Vec<f64>,
-    /// Above this many subsets of one size, sample that many at random.
+    /// Above this many subsets of one size, sample that many at random (at least 1).
     pub max_subsets: u64,
+    /// σ per axis of the robot TCPs (mm), for the check that the pairs span space.
+    pub robot_repeatability_mm: f64,
     /// Seed of the sampling.
     pub seed: u64,
 }
 
+impl Default for StudySettings {
+    fn default() -> Self {
+        StudySettings {
+            ks: Vec::new(),
+            thresholds_mm: vec![0.05, 0.1, 0.2, 0.5, 1.0],
+            max_subsets: 2_000_000,
+            robot_repeatability_mm: 0.02,
+            seed: 0,
+        }
+    }
+}
+
+/// The default subset sizes for `n` pairs: 4 to n − 3 (at least 4, at most n − 1), empty when
+/// n < 5.
+pub fn default_ks(n: usize) -> Vec<usize> {
+    (4..=n.saturating_sub(3).max(4))
+        .filter(|&k| k < n)
+        .collect()
+}
+
 /// Statistics of one subset size.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct KStats {
     /// Subset size.
     pub k: usize,
@@ -80,7 +95,7 @@ pub struct KStats {
 }
 
 /// The study.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Study {
     /// Positions.
     pub n: usize,
@@ -108,6 +123,24 @@ pub enum StudyError {
         /// Positions.
         n: usize,
     },
+    /// No subset size to study.
+    #[error("no subset size to study{}", if *.n < 5 { format!(": {} positions, at least 5 are needed (4 to calibrate, 1 to validate)", .n) } else { String::new() })]
+    NoK {
+        /// Positions.
+        n: usize,
+    },
+    /// A threshold is not a positive number.
+    #[error("threshold {value} mm: expected a positive, finite number of mm")]
+    BadThreshold {
+        /// The value.
+        value: f64,
+    },
+    /// No subsets may be evaluated.
+    #[error("max_subsets is 0: at least one subset per size must be evaluated")]
+    NoSubsets,
+    /// The pairs cannot determine a transform.
+    #[error(transparent)]
+    Pairs(#[from] CalibError),
 }
 
 /// Binomial coefficient, saturating at u64::MAX.
@@ -176,7 +209,7 @@ struct Prepared {
 }
 
 impl Prepared {
-    fn new(pairs: &[Pair]) -> Self {
+    fn new(pairs: &[Correspondence]) -> Self {
         let n = pairs.len() as f64;
         let cs = pairs
             .iter()
@@ -205,7 +238,10 @@ impl Prepared {
         }
         let (mp, mq) = (sp / k, sq / k);
         let cov = h - mq * sp.transpose();
-        let svd = cov.svd(true, true);
+        // Bounded iterations: the inputs are range-checked, so this converges long before.
+        let Some(svd) = nalgebra::SVD::try_new(cov, true, true, f64::EPSILON, 1000) else {
+            return Vector3::repeat(f64::NAN);
+        };
         let (u, v_t) = (svd.u.expect("computed"), svd.v_t.expect("computed"));
         let mut r = u * v_t;
         if r.determinant() < 0.0 {
@@ -238,9 +274,6 @@ impl Prepared {
 /// Subsets per parallel chunk.
 const CHUNK: u64 = 4096;
 
-/// Each subset's mean error vector and its norm, in rank order.
-type SubsetErrors = Vec<(Vector3<f64>, f64)>;
-
 /// A subset with its rank (or draw number) and error norm.
 #[derive(Clone)]
 struct Extreme {
@@ -257,41 +290,78 @@ impl Extreme {
             .then(self.index.cmp(&other.index))
             .is_lt()
     }
+
+    /// True when `self` is larger than `other`, ties going to the earlier subset.
+    fn after(&self, other: &Extreme) -> bool {
+        self.norm
+            .total_cmp(&other.norm)
+            .then(other.index.cmp(&self.index))
+            .is_gt()
+    }
 }
 
-/// Per subset size: every subset's mean error vector and norm (in rank order), the best and
-/// worst subsets, and whether the subsets were sampled.
+/// One chunk's subsets: their error norms in rank order, the sums of their error vectors and of
+/// their absolute values, and its best and worst subsets.
+struct Chunk {
+    norms: Vec<f64>,
+    sum: Vector3<f64>,
+    sum_abs: Vector3<f64>,
+    best: Extreme,
+    worst: Extreme,
+}
+
+/// Per subset size: every subset's error norm (in rank order), the mean of the error vectors
+/// and of their absolute values, the best and worst subsets, and whether they were sampled.
 struct Evaluated {
-    errors: SubsetErrors,
+    norms: Vec<f64>,
+    mean: Vector3<f64>,
+    mean_abs: Vector3<f64>,
     best: Extreme,
     worst: Extreme,
     sampled: bool,
 }
 
-fn evaluate_k(prep: &Prepared, n: usize, k: usize, max_subsets: u64, seed: u64) -> Evaluated {
+/// Subsets evaluated for size `k` of `n` with at most `max_subsets` (sampled above it).
+pub fn subsets_evaluated(n: usize, k: usize, max_subsets: u64) -> u64 {
+    binomial(n, k).min(max_subsets)
+}
+
+fn evaluate_k(
+    prep: &Prepared,
+    n: usize,
+    k: usize,
+    max_subsets: u64,
+    seed: u64,
+    on_chunk: &(dyn Fn() + Sync),
+) -> Evaluated {
     let total = binomial(n, k);
     let sampled = total > max_subsets;
-    let count = if sampled { max_subsets } else { total };
+    let count = total.min(max_subsets);
     let chunks = count.div_ceil(CHUNK);
-    let results: Vec<(SubsetErrors, Extreme, Extreme)> = (0..chunks)
+    let results: Vec<Chunk> = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let (from, to) = (c * CHUNK, ((c + 1) * CHUNK).min(count));
             let mut inside = vec![false; n];
             let mut comb = vec![0usize; k];
             let mut chosen: Vec<usize> = Vec::with_capacity(k);
-            let mut out = Vec::with_capacity((to - from) as usize);
-            let mut best = Extreme {
-                norm: f64::INFINITY,
-                index: u64::MAX,
-                subset: Vec::new(),
+            let mut out = Chunk {
+                norms: Vec::with_capacity((to - from) as usize),
+                sum: Vector3::zeros(),
+                sum_abs: Vector3::zeros(),
+                best: Extreme {
+                    norm: f64::INFINITY,
+                    index: u64::MAX,
+                    subset: Vec::new(),
+                },
+                worst: Extreme {
+                    norm: f64::NEG_INFINITY,
+                    index: u64::MAX,
+                    subset: Vec::new(),
+                },
             };
-            let mut worst = Extreme {
-                norm: f64::NEG_INFINITY,
-                index: u64::MAX,
-                subset: Vec::new(),
-            };
-            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ ((k as u64) << 48) ^ c);
+            let mut rng =
+                ChaCha8Rng::seed_from_u64(derive_path(seed, &[Stream::Study as u64, k as u64, c]));
             if !sampled {
                 unrank(from, n, k, &mut comb);
             }
@@ -308,46 +378,52 @@ fn evaluate_k(prep: &Prepared, n: usize, k: usize, max_subsets: u64, seed: u64) 
                 }
                 let e = prep.subset_error(&comb, &mut inside);
                 let norm = e.norm();
-                if norm < best.norm {
-                    best = Extreme {
+                if norm < out.best.norm {
+                    out.best = Extreme {
                         norm,
                         index,
                         subset: comb.clone(),
                     };
                 }
-                if norm > worst.norm {
-                    worst = Extreme {
+                if norm > out.worst.norm {
+                    out.worst = Extreme {
                         norm,
                         index,
                         subset: comb.clone(),
                     };
                 }
-                out.push((e, norm));
+                out.sum += e;
+                out.sum_abs += e.abs();
+                out.norms.push(norm);
                 if !sampled && index + 1 < to {
                     next_combination(&mut comb, n);
                 }
             }
-            (out, best, worst)
+            on_chunk();
+            out
         })
         .collect();
-    let mut errors = Vec::with_capacity(count as usize);
+    let mut norms = Vec::with_capacity(count as usize);
+    let (mut sum, mut sum_abs) = (Vector3::zeros(), Vector3::zeros());
     let mut best: Option<Extreme> = None;
     let mut worst: Option<Extreme> = None;
-    for (r, b, w) in results {
-        errors.extend(r);
-        if best.as_ref().is_none_or(|x| b.before(x)) {
-            best = Some(b);
+    // Reduced in chunk order, so the sums do not depend on the thread count.
+    for r in results {
+        norms.extend(r.norms);
+        sum += r.sum;
+        sum_abs += r.sum_abs;
+        if best.as_ref().is_none_or(|x| r.best.before(x)) {
+            best = Some(r.best);
         }
-        // The worst: the largest norm, the earliest on ties.
-        if worst
-            .as_ref()
-            .is_none_or(|x| w.norm > x.norm || (w.norm == x.norm && w.index < x.index))
-        {
-            worst = Some(w);
+        if worst.as_ref().is_none_or(|x| r.worst.after(x)) {
+            worst = Some(r.worst);
         }
     }
+    let m = count as f64;
     Evaluated {
-        errors,
+        norms,
+        mean: sum / m,
+        mean_abs: sum_abs / m,
         best: best.expect("at least one subset"),
         worst: worst.expect("at least one subset"),
         sampled,
@@ -355,22 +431,23 @@ fn evaluate_k(prep: &Prepared, n: usize, k: usize, max_subsets: u64, seed: u64) 
 }
 
 fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
     let pos = q * (sorted.len() - 1) as f64;
     let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
     sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
 }
 
-fn threshold_key(t: f64) -> String {
+/// The key of threshold `t` (mm) in `p_below` and `recommended_k`: its shortest decimal.
+pub fn threshold_key(t: f64) -> String {
     format!("{t}")
 }
 
-/// Runs the study over `pairs`.
-pub fn run_study(pairs: &[Pair], opts: &StudyOptions) -> Result<Study, StudyError> {
+/// Checks the settings and the pairs before a study.
+fn check(pairs: &[Correspondence], settings: &StudySettings) -> Result<(), StudyError> {
     let n = pairs.len();
-    for &k in &opts.ks {
+    if settings.ks.is_empty() {
+        return Err(StudyError::NoK { n });
+    }
+    for &k in &settings.ks {
         if k < 4 || k + 1 > n {
             return Err(StudyError::BadK {
                 k,
@@ -379,20 +456,57 @@ pub fn run_study(pairs: &[Pair], opts: &StudyOptions) -> Result<Study, StudyErro
             });
         }
     }
+    if let Some(&value) = settings
+        .thresholds_mm
+        .iter()
+        .find(|t| !(t.is_finite() && **t > 0.0))
+    {
+        return Err(StudyError::BadThreshold { value });
+    }
+    if settings.max_subsets == 0 {
+        return Err(StudyError::NoSubsets);
+    }
+    check_values(pairs)?;
+    check_geometry(pairs, settings.robot_repeatability_mm)?;
+    Ok(())
+}
+
+/// Runs the study over `pairs`.
+pub fn run_study(pairs: &[Correspondence], settings: &StudySettings) -> Result<Study, StudyError> {
+    run_study_with_progress(pairs, settings, &|_, _| {})
+}
+
+/// [`run_study`], calling `progress(done, total)` as chunks of subsets finish.
+pub fn run_study_with_progress(
+    pairs: &[Correspondence],
+    settings: &StudySettings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Study, StudyError> {
+    check(pairs, settings)?;
+    let n = pairs.len();
     let prep = Prepared::new(pairs);
     let names = |c: &[usize]| -> Vec<String> { c.iter().map(|&i| pairs[i].name.clone()).collect() };
+    let total_chunks: usize = settings
+        .ks
+        .iter()
+        .map(|&k| subsets_evaluated(n, k, settings.max_subsets).div_ceil(CHUNK) as usize)
+        .sum();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let on_chunk = || {
+        progress(
+            done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+            total_chunks,
+        )
+    };
     let mut by_k = Vec::new();
-    for &k in &opts.ks {
-        let ev = evaluate_k(&prep, n, k, opts.max_subsets, opts.seed);
-        let all = &ev.errors;
-        let m = all.len() as f64;
-        let mean = all.iter().fold(Vector3::zeros(), |a, x| a + x.0) / m;
-        let mean_abs = all.iter().fold(Vector3::zeros(), |a, x| a + x.0.abs()) / m;
-        let mut norms: Vec<f64> = all.iter().map(|x| x.1).collect();
+    for &k in &settings.ks {
+        let ev = evaluate_k(&prep, n, k, settings.max_subsets, settings.seed, &on_chunk);
+        let mut norms = ev.norms;
+        let m = norms.len() as f64;
         let mean_norm = norms.iter().sum::<f64>() / m;
         let rms = (norms.iter().map(|v| v * v).sum::<f64>() / m).sqrt();
         norms.sort_by(f64::total_cmp);
-        let p_below = opts
+        let p_below = settings
             .thresholds_mm
             .iter()
             .map(|&t| {
@@ -404,24 +518,24 @@ pub fn run_study(pairs: &[Pair], opts: &StudyOptions) -> Result<Study, StudyErro
             .collect();
         by_k.push(KStats {
             k,
-            subsets: all.len() as u64,
+            subsets: norms.len() as u64,
             sampled: ev.sampled,
-            mean_error_mm: [mean.x, mean.y, mean.z],
-            mean_abs_error_mm: [mean_abs.x, mean_abs.y, mean_abs.z],
+            mean_error_mm: [ev.mean.x, ev.mean.y, ev.mean.z],
+            mean_abs_error_mm: [ev.mean_abs.x, ev.mean_abs.y, ev.mean_abs.z],
             mean_norm_mm: mean_norm,
-            min_norm_mm: *norms.first().unwrap_or(&f64::NAN),
+            min_norm_mm: norms[0],
             p25_norm_mm: percentile(&norms, 0.25),
             p50_norm_mm: percentile(&norms, 0.5),
             p75_norm_mm: percentile(&norms, 0.75),
             p95_norm_mm: percentile(&norms, 0.95),
-            max_norm_mm: *norms.last().unwrap_or(&f64::NAN),
+            max_norm_mm: norms[norms.len() - 1],
             rms_norm_mm: rms,
             p_below,
             best_subset: (names(&ev.best.subset), ev.best.norm),
             worst_subset: (names(&ev.worst.subset), ev.worst.norm),
         });
     }
-    let recommended_k = opts
+    let recommended_k = settings
         .thresholds_mm
         .iter()
         .map(|&t| {
@@ -437,12 +551,12 @@ pub fn run_study(pairs: &[Pair], opts: &StudyOptions) -> Result<Study, StudyErro
         .iter()
         .min_by(|a, b| a.best_subset.1.total_cmp(&b.best_subset.1))
         .map(|s| s.best_subset.clone())
-        .unwrap_or_default();
+        .expect("at least one k");
     let worst = by_k
         .iter()
         .max_by(|a, b| a.worst_subset.1.total_cmp(&b.worst_subset.1))
         .map(|s| s.worst_subset.clone())
-        .unwrap_or_default();
+        .expect("at least one k");
     Ok(Study {
         n,
         by_k,

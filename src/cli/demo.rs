@@ -2,13 +2,17 @@
 //! ring, run calibrate, study and ring on them, write every report, and print the headline
 //! numbers against the simulated truth.
 
-use super::{document, report, write_outputs};
-use flangecal::calib::{calibrate, run_study, CalibOptions, Calibration, Pair, StudyOptions};
+use super::{at_least_one, document, positive_mm, report, write_outputs};
+use flangecal::calib::{default_ks, run_study, CalibSettings, StudySettings};
 use flangecal::flange::{FlangeSpec, TcpSettings};
+use flangecal::pipeline::measure_session;
+use flangecal::pipeline::read_clouds;
 use flangecal::report::{calibration_section, ring_section, study_section, Section, Table};
-use flangecal::ring_check::{check_clouds, RingCheck, RingCheckSettings};
+use flangecal::ring_check::{check_ring, RingCheck, RingCheckSettings};
+use flangecal::schema::{to_json, CalibrationDoc};
+use flangecal::sim::compare::{rotation_error_deg, worst_over_volume};
 use flangecal::sim::{generate, FlangeModel, Part, RingModel, ScannerModel, SessionSpec, Truth};
-use nalgebra::{Matrix4, Point3, Vector4};
+use nalgebra::Point3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -18,10 +22,10 @@ pub struct DemoArgs {
     #[arg(long, default_value = "reports/demo")]
     pub out: PathBuf,
     /// Point spacing of the simulated scans at 760 mm (mm).
-    #[arg(long, default_value_t = 0.12)]
+    #[arg(long, default_value_t = 0.12, value_parser = positive_mm)]
     pub spacing: f64,
     /// Repeats per ring scan.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = at_least_one)]
     pub repeat: usize,
     /// Replace the files of an earlier demo in --out.
     #[arg(long)]
@@ -39,39 +43,11 @@ pub struct Headline {
     pub calibration_rotation_deg: f64,
     /// Smallest k reaching 0.1 mm in 95 % of subsets.
     pub recommended_k_0_1mm: Option<usize>,
-    /// Worst ring diameter error (µm).
-    pub ring_error_um: f64,
+    /// Worst ring diameter error (µm); null when no ring scan gave a measurement.
+    pub ring_error_um: Option<f64>,
     /// Wall-clock time (s; printed, not in the report, which depends only on inputs and seed).
     #[serde(skip)]
     pub time_s: f64,
-}
-
-fn matrix(rows: &[[f64; 4]; 4]) -> Matrix4<f64> {
-    Matrix4::from_fn(|i, j| rows[i][j])
-}
-
-/// Worst distance between `a p` and `b p` over the corners of `volume` (centred at z = `wd`).
-fn worst_over_volume(a: &Matrix4<f64>, b: &Matrix4<f64>, volume: [f64; 3], wd: f64) -> f64 {
-    let mut worst: f64 = 0.0;
-    for i in 0..8 {
-        let s = |bit: usize| if i >> bit & 1 == 1 { 0.5 } else { -0.5 };
-        let p = Vector4::new(
-            s(0) * volume[0],
-            s(1) * volume[1],
-            wd + s(2) * volume[2],
-            1.0,
-        );
-        worst = worst.max((a * p - b * p).xyz().norm());
-    }
-    worst
-}
-
-fn rotation_deg(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
-    let r = a.fixed_view::<3, 3>(0, 0).transpose() * b.fixed_view::<3, 3>(0, 0);
-    ((r.trace() - 1.0) / 2.0)
-        .clamp(-1.0, 1.0)
-        .acos()
-        .to_degrees()
 }
 
 fn spec(part: Part, positions: usize, spacing: f64, seed: u64) -> SessionSpec {
@@ -125,14 +101,14 @@ fn headline_section(h: &Headline, truth: &Truth, ring: &RingCheck) -> Section {
                 vec!["calibration, worst over the measuring volume".into(), format!("{:.4} mm", h.calibration_worst_mm)],
                 vec!["calibration, rotation error".into(), format!("{:.5}°", h.calibration_rotation_deg)],
                 vec!["smallest k for < 0.1 mm in 95 % of subsets".into(), k],
-                vec!["ring, worst |diameter − nominal|".into(), format!("{:.1} µm", h.ring_error_um)],
+                vec!["ring, worst |diameter − nominal|".into(), h.ring_error_um.map_or("no measurement".into(), |e| format!("{e:.1} µm"))],
             ],
         }],
         charts: Vec::new(),
     }
 }
 
-fn tcp_errors(cal: &Calibration, truth: &Truth) -> [f64; 2] {
+fn tcp_errors(cal: &CalibrationDoc, truth: &Truth) -> [f64; 2] {
     let errs: Vec<f64> = cal
         .positions
         .iter()
@@ -176,38 +152,25 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         &progress("simulating ring positions  "),
     )?;
     let manifest = session_dir.join("session.toml");
-    let opts = CalibOptions {
-        tcp: TcpSettings {
-            flange: Some(flange),
-            seed,
-            ..TcpSettings::default()
-        },
+    let tcp = TcpSettings {
+        flange: Some(flange),
         seed,
-        ..CalibOptions::default()
+        ..TcpSettings::default()
     };
-    let cal = calibrate(&manifest, &opts, &progress("measuring TCPs             "))?;
-    let pairs: Vec<Pair> = cal
-        .positions
-        .iter()
-        .filter(|p| p.used)
-        .filter_map(|p| {
-            Some(Pair {
-                name: p.name.clone(),
-                scanner: Point3::from(p.tcp_scanner?),
-                robot: Point3::from(p.tcp_robot),
-            })
-        })
-        .collect();
-    let n = pairs.len();
+    let cal_settings = CalibSettings {
+        seed,
+        ..CalibSettings::default()
+    };
+    let measured = measure_session(&manifest, &tcp, &progress("measuring TCPs             "))?;
+    let calibration = measured.calibrate(&cal_settings)?;
+    let cal = measured.document(&calibration, &cal_settings);
+    let pairs = cal.used_pairs(&manifest)?;
     let study = run_study(
         &pairs,
-        &StudyOptions {
-            ks: (4..=n.saturating_sub(3).max(4))
-                .filter(|&k| k < n)
-                .collect(),
-            thresholds_mm: vec![0.05, 0.1, 0.2, 0.5, 1.0],
-            max_subsets: 2_000_000,
+        &StudySettings {
+            ks: default_ks(pairs.len()),
             seed,
+            ..StudySettings::default()
         },
     )?;
     let ring_settings = RingCheckSettings {
@@ -223,32 +186,32 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         .iter()
         .map(|p| ring_dir.join(&p.cloud))
         .collect();
-    let ring = check_clouds(
-        &ring_clouds,
-        &Default::default(),
+    let clouds = read_clouds(&ring_clouds, &Default::default(), &super::print_warnings)?;
+    let views: Vec<(String, &[Point3<f64>])> = clouds
+        .iter()
+        .map(|(n, c)| (n.clone(), c.points.as_slice()))
+        .collect();
+    let ring = check_ring(
+        &views,
         &ring_settings,
         false,
-        &super::print_warnings,
         &progress("measuring rings            "),
-    )?;
-    let true_t = matrix(
-        &truth
-            .scanner_to_base
-            .expect("a flange session has its transform"),
     );
-    let est = matrix(&cal.scanner_to_base);
+    let true_t = truth
+        .scanner_to_base
+        .expect("a flange session has its transform");
     let scanner = ScannerModel::default();
     let headline = Headline {
         tcp_error_um: tcp_errors(&cal, &truth),
         calibration_worst_mm: worst_over_volume(
             &true_t,
-            &est,
+            &cal.scanner_to_base,
             scanner.volume_mm,
             scanner.working_distance_mm,
         ),
-        calibration_rotation_deg: rotation_deg(&true_t, &est),
+        calibration_rotation_deg: rotation_error_deg(&true_t, &cal.scanner_to_base),
         recommended_k_0_1mm: study.recommended_k.get("0.1").copied().flatten(),
-        ring_error_um: ring.diameter_error_mm * 1000.0,
+        ring_error_um: ring.diameter_error_mm.map(|e| e * 1000.0),
         time_s: t0.elapsed().as_secs_f64(),
     };
     let inputs = vec![
@@ -277,17 +240,14 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         inputs,
         vec![
             headline_section(&headline, &truth, &ring),
-            calibration_section(&cal),
+            calibration_section(&cal, &measured.edge_profiles()),
             study_section(&study),
             ring_section(&ring),
         ],
         seed,
     );
     let documents = vec![
-        (
-            "calibration.json".to_string(),
-            document("flangecal.calibration/1", "session", &manifest, &cal)?,
-        ),
+        ("calibration.json".to_string(), to_json(&cal)),
         (
             "study.json".to_string(),
             document("flangecal.study/1", "input", &manifest, &study)?,
@@ -317,9 +277,11 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
                 .map_or("(not reached)".into(), |k| k.to_string())
         );
         outln!(
-            "setting ring      worst |Ø − {:.3}| = {:.1} µm over {} positions: {}",
+            "setting ring      worst |Ø − {:.3}| = {} over {} positions: {}",
             ring.nominal_diameter,
-            headline.ring_error_um,
+            headline
+                .ring_error_um
+                .map_or("(no measurement)".into(), |e| format!("{e:.1} µm")),
             ring.positions.len(),
             if ring.pass { "PASS" } else { "FAIL" }
         );

@@ -145,12 +145,85 @@ impl std::error::Error for MeasurementFailed {}
 
 /// Exit code for an error: 1 for a failed measurement, 2 for everything else (bad input, usage).
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    if e.downcast_ref::<MeasurementFailed>().is_some()
+    let measurement = e.downcast_ref::<MeasurementFailed>().is_some()
         || e.downcast_ref::<flangecal::flange::TcpError>().is_some()
-    {
+        || e.downcast_ref::<flangecal::pipeline::PipelineError>()
+            .is_some_and(|e| e.is_measurement_failure())
+        || e.downcast_ref::<flangecal::calib::CalibError>()
+            .is_some_and(|e| e.is_measurement_failure());
+    if measurement {
         1
     } else {
         2
+    }
+}
+
+/// The command-line option that would address `e`, when there is one.
+pub fn hint(e: &anyhow::Error) -> Option<String> {
+    let calib = e
+        .downcast_ref::<flangecal::calib::CalibError>()
+        .or_else(
+            || match e.downcast_ref::<flangecal::pipeline::PipelineError>() {
+                Some(flangecal::pipeline::PipelineError::Calib(c)) => Some(c),
+                _ => None,
+            },
+        )?;
+    calib
+        .suggested_repeatability_mm()
+        .map(|mm| format!("to accept residuals of this size, pass --robot-repeatability {mm:.2}"))
+}
+
+/// A clap value parser: a positive, finite number (of mm, unless the option says otherwise).
+pub fn positive_mm(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a positive number, found '{s}'")),
+    }
+}
+
+/// A clap value parser: a finite number ≥ 0.
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("expected a number ≥ 0, found '{s}'")),
+    }
+}
+
+/// A clap value parser: a fraction in [0, 1].
+pub fn fraction(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("expected a fraction between 0 and 1, found '{s}'")),
+    }
+}
+
+/// A clap value parser: an angle in degrees within [0, 360].
+pub fn degrees(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=360.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "expected an angle between 0 and 360 degrees, found '{s}'"
+        )),
+    }
+}
+
+/// A clap value parser: an angle in degrees within [0, 90].
+pub fn right_angle(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=90.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "expected an angle between 0 and 90 degrees, found '{s}'"
+        )),
+    }
+}
+
+/// A clap value parser: a count of at least 1.
+pub fn at_least_one(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(v) if v >= 1 => Ok(v),
+        _ => Err(format!(
+            "expected a whole number of at least 1, found '{s}'"
+        )),
     }
 }
 
@@ -208,9 +281,10 @@ pub fn write_outputs(
             );
         }
     }
-    std::fs::create_dir_all(dir)?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", dir.display()))?;
     for (name, text) in &documents {
-        std::fs::write(dir.join(name), text)?;
+        flangecal::io::write_file(&dir.join(name), text.as_bytes(), true)?;
     }
     Ok(())
 }

@@ -4,8 +4,9 @@ use super::{
     document, print_warnings, progress_bar, report, write_outputs, MeasurementFailed, ReadArgs,
 };
 use flangecal::flange::{Method, TcpSettings};
+use flangecal::pipeline::read_clouds;
 use flangecal::report::{file_entry, ring_section};
-use flangecal::ring_check::{check_clouds, RingCheck, RingCheckSettings, Wall};
+use flangecal::ring_check::{check_ring, time_one_repeat, RingCheck, RingCheckSettings, Wall};
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -25,13 +26,13 @@ pub struct RingArgs {
     #[command(flatten)]
     pub read: ReadArgs,
     /// Certified bore diameter (mm).
-    #[arg(long)]
+    #[arg(long, value_parser = super::positive_mm)]
     pub nominal: f64,
     /// Measurements per cloud, each with its own derived seed (the published check used 100).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::at_least_one)]
     pub repeat: usize,
     /// Largest accepted |mean diameter − nominal| per cloud (mm).
-    #[arg(long, default_value_t = 0.010)]
+    #[arg(long, default_value_t = 0.010, value_parser = super::non_negative)]
     pub tolerance: f64,
     /// Edge-location method.
     #[arg(long, value_enum, default_value_t = RingMethod::Improved)]
@@ -45,27 +46,13 @@ pub struct RingArgs {
     /// Write ring.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite files in --out.
+    /// Run even when the check is estimated to take more than a minute; with --out, overwrite
+    /// the files there.
     #[arg(long)]
     pub force: bool,
 }
 
 pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
-    if !(args.nominal.is_finite() && args.nominal > 0.0) {
-        anyhow::bail!(
-            "--nominal: expected a positive bore diameter in mm, found {}",
-            args.nominal
-        );
-    }
-    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
-        anyhow::bail!(
-            "--tolerance: expected a non-negative number of mm, found {}",
-            args.tolerance
-        );
-    }
-    if args.repeat == 0 {
-        anyhow::bail!("--repeat: expected at least 1");
-    }
     let settings = RingCheckSettings {
         nominal_diameter_mm: args.nominal,
         tolerance_mm: args.tolerance,
@@ -80,14 +67,37 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         },
         wall: !args.no_wall,
     };
-    let check = check_clouds(
-        &args.clouds,
-        &args.read.options(false),
+    let clouds = read_clouds(&args.clouds, &args.read.options(false), &print_warnings)?;
+    let views: Vec<(String, &[nalgebra::Point3<f64>])> = clouds
+        .iter()
+        .map(|(n, c)| (n.clone(), c.points.as_slice()))
+        .collect();
+    // One repeat of the first cloud, timed, gives the estimate of the whole check.
+    let one = time_one_repeat(views[0].1, &settings);
+    let threads = rayon::current_num_threads().max(1) as f64;
+    let estimate_s = one * (args.repeat as f64 / threads).max(1.0) * views.len() as f64;
+    if estimate_s > BUDGET_S && !args.force {
+        anyhow::bail!(
+            "{} repeats of {} clouds would take about {} (one repeat took {one:.2} s); lower --repeat, or pass --force to run it",
+            args.repeat,
+            views.len(),
+            duration(estimate_s)
+        );
+    }
+    if estimate_s > 10.0 && !json {
+        eprintln!(
+            "note: about {} for {} repeats of {} clouds",
+            duration(estimate_s),
+            args.repeat,
+            views.len()
+        );
+    }
+    let check = check_ring(
+        &views,
         &settings,
         args.same_position,
-        &print_warnings,
         &progress_bar("measuring rings", json),
-    )?;
+    );
     let text = document("flangecal.ring/1", "clouds", &args.clouds, &check)?;
     if let Some(dir) = &args.out {
         let mut inputs: Vec<(String, String)> = args
@@ -121,6 +131,20 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         return Err(MeasurementFailed(verdict(&check)).into());
     }
     Ok(())
+}
+
+/// What finishes in about a minute.
+const BUDGET_S: f64 = 60.0;
+
+/// `seconds` for a person: "40 s", "12 min", "17 h".
+fn duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 7200.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else {
+        format!("{:.0} h", seconds / 3600.0)
+    }
 }
 
 /// Why the check failed, in one line.
@@ -212,11 +236,14 @@ fn print_table(c: &RingCheck) -> anyhow::Result<()> {
             s.center[2].std
         );
     }
-    outln!(
-        "error        worst |mean − nominal| {:.1} µm, mean {:+.1} µm",
-        c.diameter_error_mm * 1000.0,
-        c.mean_error_mm * 1000.0
-    );
+    match (c.diameter_error_mm, c.mean_error_mm) {
+        (Some(worst), Some(mean)) => outln!(
+            "error        worst |mean − nominal| {:.1} µm, mean {:+.1} µm",
+            worst * 1000.0,
+            mean * 1000.0
+        ),
+        _ => outln!("error        no cloud gave a measurement"),
+    }
     let time: f64 = c.positions.iter().map(|p| p.time_s).sum();
     outln!(
         "time         {time:.1} s for {} repeats",

@@ -28,31 +28,31 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "ISO 9409-1-50-4-M6")]
     pub flange: String,
     /// Number of positions (default: 13 flange, 5 ring).
-    #[arg(long)]
+    #[arg(long, value_parser = super::at_least_one)]
     pub positions: Option<usize>,
     /// Point spacing at the working distance (mm).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm)]
     pub spacing: f64,
     /// Depth noise σ along the ray at normal incidence (mm).
-    #[arg(long, default_value_t = 0.015)]
+    #[arg(long, default_value_t = 0.015, value_parser = super::non_negative)]
     pub noise: f64,
     /// Fraction of gross outliers.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, value_parser = super::fraction)]
     pub outliers: f64,
     /// Probability that a pixel at a depth jump becomes a flying pixel.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, value_parser = super::fraction)]
     pub flying: f64,
     /// Largest tilt of the face away from the scanner axis (deg).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, value_parser = super::right_angle)]
     pub tilt: f64,
     /// Incidence angle past which the sensor returns no point (deg).
-    #[arg(long, default_value_t = 75.0)]
+    #[arg(long, default_value_t = 75.0, value_parser = super::right_angle)]
     pub max_incidence: f64,
     /// Round coordinates to this step (mm).
-    #[arg(long)]
+    #[arg(long, value_parser = super::positive_mm)]
     pub quantise: Option<f64>,
     /// Robot repeatability: σ of the reported TCP per axis (mm).
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, value_parser = super::non_negative)]
     pub robot_noise: f64,
     /// Systematic robot error: none, sag (0.1 mm at 1 m reach) or sag:<mm at 1 m>.
     #[arg(long, default_value = "none", value_parser = RobotError::parse)]
@@ -61,7 +61,7 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "ply", value_parser = str::parse::<Format>)]
     pub format: Format,
     /// 45° chamfer width at the centring-hole edge (mm).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative)]
     pub chamfer: f64,
     /// Leave out the robot wrist behind the flange.
     #[arg(long)]
@@ -70,13 +70,13 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub background: bool,
     /// A cable of this radius (mm) across the face.
-    #[arg(long)]
+    #[arg(long, value_parser = super::positive_mm)]
     pub cable: Option<f64>,
     /// Hide the face sector FROM:TO (deg, about the flange axis) behind a plate.
     #[arg(long, value_parser = parse_sector)]
     pub occlude: Option<(f64, f64)>,
     /// Setting-ring bore diameter (mm).
-    #[arg(long, default_value_t = 39.996)]
+    #[arg(long, default_value_t = 39.996, value_parser = super::positive_mm)]
     pub bore: f64,
     /// Write into a non-empty output folder.
     #[arg(long)]

@@ -1,11 +1,15 @@
 //! `flangecal study INPUT`: leave-k-out over subsets of positions.
 
-use flangecal::calib::{calibrate, run_study, CalibOptions, Pair, StudyOptions};
-use flangecal::flange::{FlangeSpec, TcpSettings};
-use flangecal::io::Session;
+use super::calibrate::session_flange;
+use super::positive_mm;
+use flangecal::calib::{
+    default_ks, run_study_with_progress, subsets_evaluated, threshold_key, CalibSettings,
+    StudySettings,
+};
+use flangecal::flange::TcpSettings;
+use flangecal::pipeline::{study_input_kind, study_pairs, StudyInput};
 use flangecal::report::{file_entry, study_section};
-use nalgebra::Point3;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct StudyArgs {
@@ -13,164 +17,122 @@ pub struct StudyArgs {
     /// pairs CSV `name,sx,sy,sz,rx,ry,rz` (scanner and robot TCP, mm).
     pub input: PathBuf,
     /// Subset sizes: "4..10", "4,6,8" or "5" (default 4..n−3).
-    #[arg(long)]
-    pub k: Option<String>,
+    #[arg(long, value_parser = parse_k)]
+    pub k: Option<Sizes>,
     /// Error norms (mm) whose reach is counted.
-    #[arg(long, value_delimiter = ',', default_value = "0.05,0.1,0.2,0.5,1.0")]
+    #[arg(long, value_delimiter = ',', default_value = "0.05,0.1,0.2,0.5,1.0", value_parser = positive_mm)]
     pub thresholds: Vec<f64>,
     /// Sample this many subsets when a size has more.
-    #[arg(long, default_value_t = 2_000_000)]
+    #[arg(long, default_value_t = 2_000_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_subsets: u64,
+    /// σ per axis of the robot TCPs (mm), for the check that the pairs span space and, for a
+    /// session, the calibration's outlier threshold.
+    #[arg(long, default_value_t = 0.02, value_parser = positive_mm)]
+    pub robot_repeatability: f64,
     /// Nominal flange when running a session (default: the manifest's).
     #[arg(long)]
     pub flange: Option<String>,
+    /// Run even when the study is estimated to take more than a minute or 4 GB of memory; with
+    /// --out, overwrite the files there.
+    #[arg(long)]
+    pub force: bool,
     /// Write study.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite the files in --out.
-    #[arg(long)]
-    pub force: bool,
 }
 
-fn parse_k(text: &str) -> anyhow::Result<Vec<usize>> {
-    let bad = || anyhow::anyhow!("--k: expected \"4..10\", \"4,6,8\" or \"5\", found '{text}'");
-    if let Some((a, b)) = text.split_once("..") {
-        let (a, b): (usize, usize) = (
-            a.trim().parse().map_err(|_| bad())?,
-            b.trim()
-                .trim_start_matches('=')
-                .parse()
-                .map_err(|_| bad())?,
-        );
-        return Ok((a..=b).collect());
-    }
-    text.split(',')
-        .map(|v| v.trim().parse().map_err(|_| bad()))
-        .collect()
-}
+/// The subset sizes of `--k`.
+#[derive(Debug, Clone)]
+pub struct Sizes(pub Vec<usize>);
 
-fn num(v: &serde_json::Value) -> Option<f64> {
-    v.as_f64()
-}
-
-fn point(v: &serde_json::Value) -> Option<Point3<f64>> {
-    Some(Point3::new(num(&v[0])?, num(&v[1])?, num(&v[2])?))
-}
-
-/// The pairs of the input, whatever its kind.
-fn load_pairs(path: &Path, flange: Option<&str>, seed: u64) -> anyhow::Result<Vec<Pair>> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    if ext == "json" {
-        let j: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{}: not JSON: {e}", path.display()))?;
-        let positions = j["positions"].as_array().ok_or_else(|| {
-            anyhow::anyhow!(
-                "{}: expected a calibration.json with \"positions\"",
-                path.display()
-            )
-        })?;
-        return positions
-            .iter()
-            .filter(|p| p["used"].as_bool().unwrap_or(false))
-            .map(|p| {
-                Ok(Pair {
-                    name: p["name"].as_str().unwrap_or("?").to_string(),
-                    scanner: point(&p["tcp_scanner"]).ok_or_else(|| {
-                        anyhow::anyhow!("{}: position without tcp_scanner", path.display())
-                    })?,
-                    robot: point(&p["tcp_robot"]).ok_or_else(|| {
-                        anyhow::anyhow!("{}: position without tcp_robot", path.display())
-                    })?,
-                })
-            })
-            .collect();
-    }
-    let first = text
-        .lines()
-        .find(|l| !l.trim().is_empty())
-        .unwrap_or("")
-        .to_ascii_lowercase()
-        .replace(' ', "");
-    if ext == "csv" && first == "name,sx,sy,sz,rx,ry,rz" {
-        return text
-            .lines()
-            .enumerate()
-            .skip(1)
-            .filter(|(_, l)| !l.trim().is_empty())
-            .map(|(i, l)| {
-                let f: Vec<&str> = l.split(',').map(str::trim).collect();
-                let v: Result<Vec<f64>, _> = f.iter().skip(1).map(|x| x.parse::<f64>()).collect();
-                match (f.len(), v) {
-                    (7, Ok(v)) if v.iter().all(|x| x.is_finite()) => Ok(Pair {
-                        name: f[0].to_string(),
-                        scanner: Point3::new(v[0], v[1], v[2]),
-                        robot: Point3::new(v[3], v[4], v[5]),
-                    }),
-                    _ => anyhow::bail!(
-                        "{}: line {}: expected name and six finite numbers, found '{l}'",
-                        path.display(),
-                        i + 1
-                    ),
-                }
-            })
-            .collect();
-    }
-    let designation = match flange {
-        Some(f) => Some(f.to_string()),
-        None => Session::read(path)?.flange,
+/// Parses "4..10", "4..=10", "4,6,8" or "5"; an empty range is an error.
+fn parse_k(text: &str) -> Result<Sizes, String> {
+    let bad = || format!("expected \"4..10\", \"4,6,8\" or \"5\", found '{text}'");
+    let ks: Vec<usize> = if let Some((a, b)) = text.split_once("..") {
+        let a: usize = a.trim().parse().map_err(|_| bad())?;
+        let b: usize = b
+            .trim()
+            .trim_start_matches('=')
+            .parse()
+            .map_err(|_| bad())?;
+        if b < a {
+            return Err(format!(
+                "the range {text} is empty (it runs from {a} down to {b})"
+            ));
+        }
+        (a..=b).collect()
+    } else {
+        text.split(',')
+            .map(|v| v.trim().parse().map_err(|_| bad()))
+            .collect::<Result<_, _>>()?
     };
-    let tcp = TcpSettings {
-        flange: designation
-            .as_deref()
-            .map(FlangeSpec::from_designation)
-            .transpose()?,
-        seed,
-        ..TcpSettings::default()
-    };
-    let cal = calibrate(
-        path,
-        &CalibOptions {
-            tcp,
-            seed,
-            ..CalibOptions::default()
-        },
-        &|_, _| {},
-    )?;
-    Ok(cal
-        .positions
+    Ok(Sizes(ks))
+}
+
+/// What finishes in about a minute on a 2-core machine: the study evaluates about 3 M subsets
+/// per second for 20 positions (README), slower for more.
+const BUDGET_S: f64 = 60.0;
+const BUDGET_BYTES: f64 = 4e9;
+const SECONDS_PER_SUBSET_AT_20: f64 = 0.35e-6;
+
+/// Estimated seconds and bytes of a study of `n` pairs over `ks`.
+fn estimate(n: usize, ks: &[usize], max_subsets: u64) -> (f64, f64, u64) {
+    let counts: Vec<u64> = ks
         .iter()
-        .filter(|p| p.used)
-        .map(|p| Pair {
-            name: p.name.clone(),
-            scanner: Point3::from(p.tcp_scanner.expect("used positions are measured")),
-            robot: Point3::from(p.tcp_robot),
-        })
-        .collect())
+        .map(|&k| subsets_evaluated(n, k, max_subsets))
+        .collect();
+    let total = counts.iter().fold(0u64, |a, &c| a.saturating_add(c));
+    let seconds = total as f64 * SECONDS_PER_SUBSET_AT_20 * (n as f64 / 20.0).max(1.0);
+    // Each subset keeps its error norm (8 bytes) until its size's statistics are taken.
+    let bytes = counts.iter().copied().max().unwrap_or(0) as f64 * 8.0;
+    (seconds, bytes, total)
 }
 
 pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
-    let pairs = load_pairs(&args.input, args.flange.as_deref(), seed)?;
-    let n = pairs.len();
-    let ks = match &args.k {
-        Some(text) => parse_k(text)?,
-        None => (4..=n.saturating_sub(3).max(4))
-            .filter(|&k| k < n)
-            .collect(),
+    let cal = CalibSettings {
+        robot_repeatability_mm: args.robot_repeatability,
+        seed,
+        ..CalibSettings::default()
     };
-    let study = run_study(
+    let flange = match study_input_kind(&args.input)? {
+        StudyInput::Session => session_flange(args.flange.as_deref(), &args.input)?,
+        _ => None,
+    };
+    let tcp = TcpSettings {
+        flange,
+        seed,
+        ..TcpSettings::default()
+    };
+    let pairs = study_pairs(
+        &args.input,
+        &tcp,
+        &cal,
+        &super::progress_bar("measuring TCPs", json),
+    )?;
+    let n = pairs.len();
+    let ks = args.k.clone().map_or_else(|| default_ks(n), |s| s.0);
+    let settings = StudySettings {
+        ks: ks.clone(),
+        thresholds_mm: args.thresholds.clone(),
+        max_subsets: args.max_subsets,
+        robot_repeatability_mm: args.robot_repeatability,
+        seed,
+    };
+    let (seconds, bytes, total) = estimate(n, &ks, args.max_subsets);
+    if (seconds > BUDGET_S || bytes > BUDGET_BYTES) && !args.force {
+        anyhow::bail!(
+            "the study would evaluate {total} subsets (about {seconds:.0} s and {:.1} GB on 2 cores), more than the {BUDGET_S:.0} s / {:.0} GB budget; lower --max-subsets or narrow --k, or pass --force to run it",
+            bytes / 1e9,
+            BUDGET_BYTES / 1e9
+        );
+    }
+    if seconds > 5.0 && !json {
+        eprintln!("note: {total} subsets, about {seconds:.0} s");
+    }
+    let study = run_study_with_progress(
         &pairs,
-        &StudyOptions {
-            ks,
-            thresholds_mm: args.thresholds.clone(),
-            max_subsets: args.max_subsets,
-            seed,
-        },
+        &settings,
+        &super::progress_bar("evaluating subsets", json),
     )?;
     let text = super::document("flangecal.study/1", "input", &args.input, &study)?;
     if let Some(dir) = &args.out {
@@ -178,10 +140,8 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         inputs.push((
             "settings".into(),
             format!(
-                "k {}, thresholds {:?} mm, max subsets {}",
-                args.k.as_deref().unwrap_or("4..n-3"),
-                args.thresholds,
-                args.max_subsets
+                "k {:?}, thresholds {:?} mm, max subsets {}",
+                ks, args.thresholds, args.max_subsets
             ),
         ));
         let report = super::report(
@@ -213,7 +173,7 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         let frac: Vec<String> = args
             .thresholds
             .iter()
-            .map(|t| format!("{:>5.1}%", 100.0 * s.p_below[&format!("{t}")]))
+            .map(|t| format!("{:>5.1}%", 100.0 * s.p_below[&threshold_key(*t)]))
             .collect();
         let mark = if s.sampled { "*" } else { " " };
         outln!(

@@ -42,7 +42,7 @@ pub struct TcpArgs {
     #[arg(long, value_enum, default_value_t = MethodArg::Improved)]
     pub method: MethodArg,
     /// Radius of the flange's outer circle for --method outer (mm; default: the nominal flange's).
-    #[arg(long)]
+    #[arg(long, value_parser = super::positive_mm)]
     pub radius: Option<f64>,
     /// Outlier removal before fitting (default: none for improved, sor for paper).
     #[arg(long, value_enum)]
@@ -54,16 +54,16 @@ pub struct TcpArgs {
     #[arg(long, value_parser = parse_sphere)]
     pub crop_sphere: Option<Crop>,
     /// Thin to one point per voxel of this size (mm).
-    #[arg(long)]
+    #[arg(long, value_parser = super::positive_mm)]
     pub voxel: Option<f64>,
     /// MSAC inlier threshold for the planes (mm).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm)]
     pub plane_threshold: f64,
     /// Largest allowed radius error against the nominal flange (mm).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm)]
     pub radius_tolerance: f64,
     /// Smallest angular coverage of the edge the quality gate accepts (deg).
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = 300.0, value_parser = super::degrees)]
     pub min_coverage: f64,
     /// Write face inliers, edge points and the fitted circle as PLY files into DIR.
     #[arg(long)]
@@ -88,6 +88,9 @@ fn parse_point(s: &str) -> Result<Point3<f64>, String> {
 
 fn parse_sphere(s: &str) -> Result<Crop, String> {
     let v = parse_numbers(s, 4)?;
+    if v[3] <= 0.0 {
+        return Err(format!("the radius must be positive, found {}", v[3]));
+    }
     Ok(Crop::Sphere {
         center: Point3::new(v[0], v[1], v[2]),
         radius_mm: v[3],

@@ -138,10 +138,12 @@ fn content_guid(cloud: &PointCloud) -> String {
 }
 
 /// Writes `cloud` (mm) as an E57 file with one scan of double coordinates in metres.
-pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
+/// `cloud` as E57 (cartesian doubles in metres, as the standard requires), encoded in memory.
+pub(crate) fn encode(path: &Path, cloud: &PointCloud) -> Result<Vec<u8>, CloudError> {
     let err = |e: e57::Error| library_error(path, e);
     let guid = content_guid(cloud);
-    let mut writer = e57::E57Writer::from_file(path, &guid).map_err(err)?;
+    let mut buffer = std::io::Cursor::new(Vec::new());
+    let mut writer = e57::E57Writer::new(&mut buffer, &guid).map_err(err)?;
     let prototype = vec![
         e57::Record::CARTESIAN_X_F64,
         e57::Record::CARTESIAN_Y_F64,
@@ -160,5 +162,7 @@ pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
         .map_err(err)?;
     }
     pc.finalize().map_err(err)?;
-    writer.finalize().map_err(err)
+    writer.finalize().map_err(err)?;
+    drop(writer);
+    Ok(buffer.into_inner())
 }

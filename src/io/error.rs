@@ -99,12 +99,9 @@ pub enum CloudError {
         /// What is wrong.
         message: String,
     },
-    /// The output file exists and overwriting was not allowed.
-    #[error("{path}: already exists; pass --force to overwrite it")]
-    Exists {
-        /// The file.
-        path: PathBuf,
-    },
+    /// The output could not be written (or exists and overwriting was not allowed).
+    #[error(transparent)]
+    Write(#[from] super::atomic::WriteError),
 }
 
 impl CloudError {

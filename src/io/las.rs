@@ -416,7 +416,14 @@ fn choose_scale(half_extent_mm: f64) -> f64 {
 
 /// Writes `cloud` as LAS 1.2 point format 0 (LAZ when the extension is `.laz`), coordinates in
 /// mm; an `intensity` attribute, where present, is stored clamped to 0..65535.
-pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
+/// `cloud` as LAS 1.2 point format 0, LASzip-compressed when `compressed`. Encoded in memory:
+/// the `las` crate's writer panics when it is dropped after a failed write (its `Drop` calls
+/// `close().expect(..)`), which a full disk would trigger; writing to memory cannot fail that way.
+pub(crate) fn encode(
+    path: &Path,
+    cloud: &PointCloud,
+    compressed: bool,
+) -> Result<Vec<u8>, CloudError> {
     let err = |e: las::Error| library_error(path, e);
     let bounds = cloud.bounds();
     let mut builder = las::Builder::from((1, 2));
@@ -435,8 +442,9 @@ pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
             z: t(c.z, half.z),
         };
     }
+    builder.point_format.is_compressed = compressed;
     let header = builder.into_header().map_err(err)?;
-    let mut writer = las::Writer::from_path(path, header).map_err(err)?;
+    let mut writer = las::Writer::new(std::io::Cursor::new(Vec::new()), header).map_err(err)?;
     let intensity = cloud.attribute("intensity");
     for (i, p) in cloud.points.iter().enumerate() {
         let point = las::Point {
@@ -448,5 +456,5 @@ pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
         };
         writer.write_point(point).map_err(err)?;
     }
-    writer.close().map_err(err)
+    Ok(writer.into_inner().map_err(err)?.into_inner())
 }

@@ -2,20 +2,24 @@
 //! extension second), dispatches to the format's reader, converts coordinates to millimetres and
 //! reports what it found; [`write_cloud`] writes a cloud in the format its extension names.
 
+pub mod atomic;
 mod builder;
 mod detect;
 mod e57;
 mod error;
 mod las;
+mod pairs;
 mod pcd;
 mod ply;
 pub mod session;
 mod units;
 mod xyz;
 
+pub use atomic::{write_file, WriteError};
 pub use detect::{detect_format, format_from_extension};
 pub use error::{CloudError, Location};
 pub use las::in_guarded_decoder;
+pub use pairs::{looks_like_pairs, parse_pairs, read_pairs, PairsError, PAIRS_HEADER};
 pub use session::{Position, Session, SessionError};
 pub use units::Units;
 
@@ -315,9 +319,10 @@ pub fn write_cloud(
     options: &WriteOptions,
 ) -> Result<(), CloudError> {
     if !options.overwrite && path.exists() {
-        return Err(CloudError::Exists {
+        return Err(WriteError::Exists {
             path: path.to_path_buf(),
-        });
+        }
+        .into());
     }
     let format = format_from_extension(path).ok_or_else(|| CloudError::UnknownFormat {
         path: path.to_path_buf(),
@@ -325,18 +330,15 @@ pub fn write_cloud(
                  csv, pts, pcd, las, laz, e57"
             .into(),
     })?;
-    match format {
-        Format::Ply => ply::write(path, cloud),
-        Format::Xyz => xyz::write(path, cloud),
-        Format::Pcd => pcd::write(path, cloud),
-        Format::Las | Format::Laz => las::write(path, cloud),
-        Format::E57 => e57::write(path, cloud),
-    }
-}
-
-/// Opens `path` for buffered writing, mapping the error to [`CloudError::Io`].
-pub(crate) fn create_buffered(path: &Path) -> Result<std::io::BufWriter<File>, CloudError> {
-    File::create(path)
-        .map(|f| std::io::BufWriter::with_capacity(1 << 20, f))
-        .map_err(|e| CloudError::io(path, e))
+    // Encoded in memory, then written atomically: a failed write (a full disk) leaves an
+    // existing file as it was.
+    let bytes = match format {
+        Format::Ply => ply::encode(cloud),
+        Format::Xyz => xyz::encode(path, cloud),
+        Format::Pcd => pcd::encode(cloud),
+        Format::Las => las::encode(path, cloud, false)?,
+        Format::Laz => las::encode(path, cloud, true)?,
+        Format::E57 => e57::encode(path, cloud)?,
+    };
+    Ok(write_file(path, &bytes, options.overwrite)?)
 }

@@ -8,7 +8,7 @@ use super::builder::CloudBuilder;
 use super::error::show_bytes;
 use super::{CloudError, FormatRead, Location, ReaderSettings};
 use crate::cloud::PointCloud;
-use std::io::{BufRead, Write};
+use std::io::BufRead;
 use std::path::Path;
 
 const MAX_HEADER_LINES: u64 = 1000;
@@ -587,10 +587,8 @@ fn lzf_decompress(input: &[u8], out_len: usize) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Writes `cloud` as PCD 0.7 `DATA binary` with double fields x, y, z (mm) and attributes.
-pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
-    let mut w = super::create_buffered(path)?;
-    let io = |e| CloudError::io(path, e);
+/// `cloud` as PCD 0.7 `DATA binary` with double fields x, y, z (mm) and attributes.
+pub(crate) fn encode(cloud: &PointCloud) -> Vec<u8> {
     let k = 3 + cloud.attributes.len();
     let mut names = vec!["x".to_string(), "y".into(), "z".into()];
     names.extend(
@@ -600,20 +598,21 @@ pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
             .map(|a| super::ply::sanitize_name(&a.name)),
     );
     let rep = |s: &str| vec![s; k].join(" ");
-    write!(
-        w,
+    let head = format!(
         "# .PCD v0.7 - Point Cloud Data file format (written by flangecal, units mm)\nVERSION 0.7\nFIELDS {}\nSIZE {}\nTYPE {}\nCOUNT {}\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA binary\n",
         names.join(" "), rep("8"), rep("F"), rep("1"), n = cloud.len()
-    ).map_err(io)?;
+    );
+    let mut out = Vec::with_capacity(head.len() + 8 * k * cloud.len());
+    out.extend_from_slice(head.as_bytes());
     for (i, p) in cloud.points.iter().enumerate() {
         for v in [p.x, p.y, p.z] {
-            w.write_all(&v.to_le_bytes()).map_err(io)?;
+            out.extend_from_slice(&v.to_le_bytes());
         }
         for a in &cloud.attributes {
-            w.write_all(&a.values[i].to_le_bytes()).map_err(io)?;
+            out.extend_from_slice(&a.values[i].to_le_bytes());
         }
     }
-    w.flush().map_err(io)
+    out
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@ use super::builder::CloudBuilder;
 use super::error::show_bytes;
 use super::{CloudError, FormatRead, Location, ReaderSettings};
 use crate::cloud::PointCloud;
-use std::io::{BufRead, Read, Seek, Write};
+use std::io::{BufRead, Read, Seek};
 use std::path::Path;
 
 /// The header may not be longer than this; a longer one is taken as a broken file.
@@ -841,11 +841,9 @@ fn read_ascii_body(
     Ok(builder)
 }
 
-/// Writes `cloud` as binary little-endian PLY with double x, y, z (mm) and one double property
-/// per attribute.
-pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
-    let mut w = super::create_buffered(path)?;
-    let io = |e| CloudError::io(path, e);
+/// `cloud` as binary little-endian PLY with double x, y, z (mm) and one double property per
+/// attribute.
+pub(crate) fn encode(cloud: &PointCloud) -> Vec<u8> {
     let mut head = String::from(
         "ply\nformat binary_little_endian 1.0\ncomment written by flangecal\ncomment units mm\n",
     );
@@ -857,19 +855,17 @@ pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
         head.push_str(&format!("property double {}\n", sanitize_name(&a.name)));
     }
     head.push_str("end_header\n");
-    w.write_all(head.as_bytes()).map_err(io)?;
-    let mut row = Vec::with_capacity(8 * (3 + cloud.attributes.len()));
+    let mut out = Vec::with_capacity(head.len() + 8 * (3 + cloud.attributes.len()) * cloud.len());
+    out.extend_from_slice(head.as_bytes());
     for (i, p) in cloud.points.iter().enumerate() {
-        row.clear();
         for v in [p.x, p.y, p.z] {
-            row.extend_from_slice(&v.to_le_bytes());
+            out.extend_from_slice(&v.to_le_bytes());
         }
         for a in &cloud.attributes {
-            row.extend_from_slice(&a.values[i].to_le_bytes());
+            out.extend_from_slice(&a.values[i].to_le_bytes());
         }
-        w.write_all(&row).map_err(io)?;
     }
-    w.flush().map_err(io)
+    out
 }
 
 /// A property or field name without white space (which would break the header line).

@@ -52,6 +52,9 @@ pub enum SessionError {
         /// What the operating system said.
         cause: std::io::Error,
     },
+    /// The manifest could not be written.
+    #[error(transparent)]
+    Write(Box<super::WriteError>),
     /// The TOML does not parse or has unknown or missing keys.
     #[error("{path}: {message}")]
     Toml {
@@ -88,14 +91,22 @@ impl Session {
             path: path.to_path_buf(),
             cause,
         })?;
+        let session = Self::parse(path, &text)?;
+        session.check_clouds(path)?;
+        Ok(session)
+    }
+
+    /// Parses and checks the manifest text of `path` (CSV by its `.csv` extension, else TOML),
+    /// without looking for the clouds.
+    pub fn parse(path: &Path, text: &str) -> Result<Session, SessionError> {
         let is_csv = path
             .extension()
             .and_then(|e| e.to_str())
             .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
         let session = if is_csv {
-            Self::parse_csv(path, &text)?
+            Self::parse_csv(path, text)?
         } else {
-            toml::from_str(&text).map_err(|e| SessionError::Toml {
+            toml::from_str(text).map_err(|e| SessionError::Toml {
                 path: path.to_path_buf(),
                 message: e.to_string().trim_end().replace('\n', " "),
             })?
@@ -174,13 +185,29 @@ impl Session {
         if self.positions.is_empty() {
             return Err(invalid("no [[position]] entries".into()));
         }
-        let dir = path.parent().unwrap_or(Path::new("."));
         let mut seen = std::collections::HashSet::new();
+        let mut clouds = std::collections::HashMap::new();
         for p in &self.positions {
+            if p.name.trim().is_empty() {
+                return Err(invalid(format!(
+                    "a position (cloud {}) has an empty name; every position needs one",
+                    p.cloud.display()
+                )));
+            }
+            if p.cloud.as_os_str().is_empty() {
+                return Err(invalid(format!("position '{}': cloud is empty", p.name)));
+            }
             if !seen.insert(p.name.as_str()) {
                 return Err(invalid(format!(
                     "position name '{}' appears twice; names must be unique",
                     p.name
+                )));
+            }
+            if let Some(first) = clouds.insert(p.cloud.clone(), p.name.clone()) {
+                return Err(invalid(format!(
+                    "positions '{first}' and '{}' name the same cloud {}; each position needs its own scan",
+                    p.name,
+                    p.cloud.display()
                 )));
             }
             if p.robot_tcp.iter().any(|v| !v.is_finite()) {
@@ -189,20 +216,37 @@ impl Session {
                     p.name, p.robot_tcp
                 )));
             }
+            let limit = crate::calib::correspondence::MAX_COORDINATE_MM / self.units.to_mm();
+            if p.robot_tcp.iter().any(|v| v.abs() > limit) {
+                return Err(invalid(format!(
+                    "position '{}': robot_tcp {:?} is more than {limit:e} {} from the robot's origin (a typo?)",
+                    p.name, p.robot_tcp, self.units
+                )));
+            }
             if let Some(n) = p.robot_z_axis {
                 let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
                 if !len.is_finite() || (len - 1.0).abs() > 1e-3 {
                     return Err(invalid(format!("position '{}': robot_z_axis must be a finite unit vector, found {n:?} (length {len})", p.name)));
                 }
             }
-            let cloud = dir.join(&p.cloud);
-            if !cloud.is_file() {
-                return Err(invalid(format!(
-                    "position '{}': cloud {} not found",
-                    p.name,
-                    cloud.display()
-                )));
-            }
+        }
+        Ok(())
+    }
+
+    /// Checks that every position's cloud is a file next to the manifest at `path`.
+    fn check_clouds(&self, path: &Path) -> Result<(), SessionError> {
+        for p in &self.positions {
+            let cloud = Self::cloud_path(path, p);
+            let problem = match std::fs::metadata(&cloud) {
+                Ok(m) if m.is_dir() => "is a directory, not a cloud file",
+                Ok(_) => continue,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => "not found",
+                Err(_) => "cannot be read",
+            };
+            return Err(SessionError::Invalid {
+                path: path.to_path_buf(),
+                message: format!("position '{}': cloud {} {problem}", p.name, cloud.display()),
+            });
         }
         Ok(())
     }
@@ -221,10 +265,7 @@ impl Session {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        std::fs::write(path, text).map_err(|cause| SessionError::Io {
-            path: path.to_path_buf(),
-            cause,
-        })
+        super::write_file(path, text.as_bytes(), true).map_err(|e| SessionError::Write(Box::new(e)))
     }
 }
 

@@ -8,7 +8,7 @@ use super::builder::CloudBuilder;
 use super::error::show_bytes;
 use super::{CloudError, FormatRead, Location, ReaderSettings};
 use crate::cloud::PointCloud;
-use std::io::{BufRead, Write};
+use std::io::BufRead;
 use std::path::Path;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -242,14 +242,14 @@ pub(crate) fn read<R: BufRead>(
 /// Writes `cloud` as text: a header line naming the columns, then `x y z [attributes…]` per line
 /// (mm, shortest representation that reads back to the same double). `.csv` files use commas,
 /// every other extension spaces.
-pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
+pub(crate) fn encode(path: &Path, cloud: &PointCloud) -> Vec<u8> {
+    use std::fmt::Write as _;
     let csv = path
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     let sep = if csv { "," } else { " " };
-    let mut w = super::create_buffered(path)?;
-    let io = |e| CloudError::io(path, e);
+    let mut w = String::new();
     let mut names = vec!["x".to_string(), "y".into(), "z".into()];
     names.extend(
         cloud
@@ -257,17 +257,18 @@ pub(crate) fn write(path: &Path, cloud: &PointCloud) -> Result<(), CloudError> {
             .iter()
             .map(|a| super::ply::sanitize_name(&a.name)),
     );
+    // Writing into a String cannot fail.
     if csv {
-        writeln!(w, "{}", names.join(sep)).map_err(io)?;
+        let _ = writeln!(w, "{}", names.join(sep));
     } else {
-        writeln!(w, "# {}", names.join(sep)).map_err(io)?;
+        let _ = writeln!(w, "# {}", names.join(sep));
     }
     for (i, p) in cloud.points.iter().enumerate() {
-        write!(w, "{}{sep}{}{sep}{}", p.x, p.y, p.z).map_err(io)?;
+        let _ = write!(w, "{}{sep}{}{sep}{}", p.x, p.y, p.z);
         for a in &cloud.attributes {
-            write!(w, "{sep}{}", a.values[i]).map_err(io)?;
+            let _ = write!(w, "{sep}{}", a.values[i]);
         }
-        w.write_all(b"\n").map_err(io)?;
+        w.push('\n');
     }
-    w.flush().map_err(io)
+    w.into_bytes()
 }

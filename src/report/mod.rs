@@ -11,4 +11,4 @@ pub mod svg;
 pub use document::{utc_timestamp, Report, Section, Table};
 pub use export::{export, split, ExportFormat};
 pub use inputs::{file_entry, file_sha256, generated_now};
-pub use sections::{calibration_section, ring_section, study_section};
+pub use sections::{calibration_section, ring_section, study_section, EdgeProfile};

@@ -3,9 +3,10 @@
 
 use super::document::{Section, Table};
 use super::svg::{Chart, Mark, Series};
-use crate::calib::{Calibration, Study};
+use crate::calib::Study;
 use crate::flange::ring::median_by_angle;
 use crate::ring_check::{RingCheck, Wall};
+use crate::schema::CalibrationDoc;
 use nalgebra::Vector3;
 
 fn mm(v: f64) -> String {
@@ -27,9 +28,21 @@ fn round_gain(room: f64, largest: f64) -> f64 {
         .unwrap_or(mag)
 }
 
+/// One position's edge points as the report draws them: each point's angle around the fitted
+/// circle and its radial residual (deg, mm), and the circle's radius (mm).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeProfile {
+    /// The position's name.
+    pub name: String,
+    /// (angle in deg, radial residual in mm) per edge point.
+    pub residuals: Vec<(f64, f64)>,
+    /// The fitted edge radius (mm).
+    pub radius_mm: f64,
+}
+
 /// The calibration: transform, residual per position and axis, the positions' layout seen from
-/// the scanner, and the standard errors.
-pub fn calibration_section(cal: &Calibration) -> Section {
+/// the scanner, each position's edge, and the standard errors.
+pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Section {
     let used = cal.positions.iter().filter(|p| p.used).count();
     let u = &cal.uncertainty;
     let mut paragraphs = vec![format!(
@@ -38,9 +51,14 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         cal.rmse_mm,
         u.resamples,
     )];
-    let row = |name: &str, v: &[f64; 3], digits: usize| {
+    if let Some(note) = &u.note {
+        paragraphs.push(format!("Standard errors {note}."));
+    }
+    let row = |name: &str, v: &Option<[f64; 3]>, digits: usize| {
         std::iter::once(name.to_string())
-            .chain(v.iter().map(|x| format!("{x:.digits$}")))
+            .chain(
+                (0..3).map(|k| v.map_or("not estimated".into(), |v| format!("{:.digits$}", v[k]))),
+            )
             .collect::<Vec<String>>()
     };
     let uncertainty = Table {
@@ -183,17 +201,16 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         references: Vec::new(),
         boxes: Vec::new(),
     };
-    let edges = Chart {
+    let edge_chart = Chart {
         title: "Edge points per position: radial residual against angle (10° bins)".into(),
         x_label: "angle around the edge (deg)".into(),
         y_label: "median radial residual (mm)".into(),
-        series: cal
-            .positions
+        series: edges
             .iter()
-            .filter(|p| !p.edge_residuals.is_empty())
+            .filter(|p| !p.residuals.is_empty())
             .map(|p| Series {
                 name: p.name.clone(),
-                points: median_by_angle(&p.edge_residuals, 10.0),
+                points: median_by_angle(&p.residuals, 10.0),
                 error: Vec::new(),
                 mark: Mark::Line,
             })
@@ -206,19 +223,14 @@ pub fn calibration_section(cal: &Calibration) -> Section {
     let rms = |r: &[(f64, f64)]| {
         (r.iter().map(|x| x.1 * x.1).sum::<f64>() / r.len().max(1) as f64).sqrt()
     };
-    let worst_edge = cal
-        .positions
+    let worst_edge = edges
         .iter()
-        .filter(|p| !p.edge_residuals.is_empty() && p.edge_radius_mm.is_some())
-        .max_by(|a, b| rms(&a.edge_residuals).total_cmp(&rms(&b.edge_residuals)));
+        .filter(|p| !p.residuals.is_empty())
+        .max_by(|a, b| rms(&a.residuals).total_cmp(&rms(&b.residuals)));
     let mut charts_extra = Vec::new();
     if let Some(p) = worst_edge {
-        let radius = p.edge_radius_mm.unwrap_or(1.0);
-        let largest = p
-            .edge_residuals
-            .iter()
-            .map(|r| r.1.abs())
-            .fold(0.0, f64::max);
+        let radius = p.radius_mm;
+        let largest = p.residuals.iter().map(|r| r.1.abs()).fold(0.0, f64::max);
         let gain = round_gain(0.15 * radius, largest);
         let at = |angle_deg: f64, rr: f64| {
             let a = angle_deg.to_radians();
@@ -230,14 +242,14 @@ pub fn calibration_section(cal: &Calibration) -> Section {
                 title: format!(
                     "Edge of {} (the most scattered, RMS {:.4} mm): points and fitted circle, residuals × {gain}",
                     p.name,
-                    rms(&p.edge_residuals)
+                    rms(&p.residuals)
                 ),
                 x_label: "in the face plane (mm)".into(),
                 y_label: "in the face plane (mm)".into(),
                 series: vec![
                     Series {
                         name: "edge points".into(),
-                        points: p.edge_residuals.iter().map(|&(a, r)| at(a, radius + gain * r)).collect(),
+                        points: p.residuals.iter().map(|&(a, r)| at(a, radius + gain * r)).collect(),
                         error: Vec::new(),
                         mark: Mark::Dots,
                     },
@@ -261,7 +273,7 @@ pub fn calibration_section(cal: &Calibration) -> Section {
         tables: vec![uncertainty, matrix, positions],
         charts: vec![
             ("calibration-residuals".into(), residuals),
-            ("calibration-edges".into(), edges),
+            ("calibration-edges".into(), edge_chart),
             (
                 "calibration-layout-xy".into(),
                 layout(
@@ -510,14 +522,20 @@ pub fn ring_section(c: &RingCheck) -> Section {
         ],
         ..Chart::default()
     };
+    let errors = match (c.diameter_error_mm, c.mean_error_mm) {
+        (Some(worst), Some(mean)) => format!(
+            "worst |mean − nominal| {:.1} µm, mean error {:+.1} µm",
+            worst * 1000.0,
+            mean * 1000.0
+        ),
+        _ => "no cloud gave a measurement".into(),
+    };
     let mut paragraphs = vec![format!(
-        "Certified bore {:.4} mm, tolerance ±{:.4} mm, {} repeats per cloud ({} method): worst |mean − nominal| {:.1} µm, mean error {:+.1} µm. Result: {}.",
+        "Certified bore {:.4} mm, tolerance ±{:.4} mm, {} repeats per cloud ({} method): {errors}. Result: {}.",
         c.nominal_diameter,
         c.tolerance_mm,
         c.repeat,
         c.method,
-        c.diameter_error_mm * 1000.0,
-        c.mean_error_mm * 1000.0,
         if c.pass { "PASS" } else { "FAIL" }
     )];
     paragraphs.extend(

@@ -124,10 +124,10 @@ pub struct RingCheck {
     pub positions: Vec<RingPosition>,
     /// Clouds that gave no measurement, with the reason.
     pub failures: Vec<RingFailure>,
-    /// Worst |mean − nominal| over the clouds (mm).
-    pub diameter_error_mm: f64,
-    /// Mean of the clouds' errors (mm).
-    pub mean_error_mm: f64,
+    /// Worst |mean − nominal| over the clouds measured (mm); null when none was.
+    pub diameter_error_mm: Option<f64>,
+    /// Mean of the clouds' errors (mm); null when none was measured.
+    pub mean_error_mm: Option<f64>,
     /// Every cloud measured, within tolerance, and through the gate.
     pub pass: bool,
     /// When the clouds are scans of one position: their scan-to-scan repeatability.
@@ -145,7 +145,10 @@ pub struct RingFailure {
 
 /// The seed of repeat `r` of cloud `k`.
 pub fn repeat_seed(seed: u64, cloud: usize, r: usize) -> u64 {
-    crate::seed::derive(crate::seed::derive(seed, cloud as u64), r as u64)
+    crate::seed::derive_path(
+        seed,
+        &[crate::seed::Stream::Ring as u64, cloud as u64, r as u64],
+    )
 }
 
 /// Measures one cloud (`points` in the scanner frame, mm; `k` its index, for the seeds).
@@ -211,33 +214,40 @@ pub fn check_cloud(
     })
 }
 
-/// Reads and checks every cloud of `paths` in turn (cloud `k` gets the seeds of index `k`),
-/// calls `warnings` with each reader's warnings and `progress(done, total)` after each cloud,
-/// and judges them with [`summarise`]. A cloud that gives no measurement is a failure with its
-/// reason; one that cannot be read is an error naming it.
-pub fn check_clouds(
-    paths: &[std::path::PathBuf],
-    read: &crate::io::ReadOptions,
+/// Checks every cloud of `clouds` (name, points in the scanner frame in mm) in turn (cloud `k`
+/// gets the seeds of index `k`), calls `progress(done, total)` after each, and judges them with
+/// [`summarise`]. A cloud that gives no measurement is a failure with its reason.
+pub fn check_ring(
+    clouds: &[(String, &[Point3<f64>])],
     settings: &RingCheckSettings,
     same_position: bool,
-    warnings: &dyn Fn(&[String]),
     progress: &dyn Fn(usize, usize),
-) -> Result<RingCheck, crate::io::CloudError> {
+) -> RingCheck {
     let (mut positions, mut failures) = (Vec::new(), Vec::new());
-    for (k, path) in paths.iter().enumerate() {
-        let loaded = crate::io::read_cloud(path, read)?;
-        warnings(&loaded.report.warnings);
-        let name = path.display().to_string();
-        match check_cloud(&name, &loaded.cloud.points, k, settings) {
+    for (k, (name, points)) in clouds.iter().enumerate() {
+        match check_cloud(name, points, k, settings) {
             Ok(p) => positions.push(p),
             Err(e) => failures.push(RingFailure {
-                cloud: name,
+                cloud: name.clone(),
                 reason: e.to_string(),
             }),
         }
-        progress(k + 1, paths.len());
+        progress(k + 1, clouds.len());
     }
-    Ok(summarise(positions, failures, settings, same_position))
+    summarise(positions, failures, settings, same_position)
+}
+
+/// Seconds one repeat of one cloud takes: the measurement of `points` with the first repeat's
+/// seed, timed (for the estimate of a long check before it starts).
+pub fn time_one_repeat(points: &[Point3<f64>], settings: &RingCheckSettings) -> f64 {
+    let t0 = Instant::now();
+    let cleaned = clean_points(points, &settings.tcp);
+    let tcp = TcpSettings {
+        seed: repeat_seed(settings.tcp.seed, 0, 0),
+        ..settings.tcp.clone()
+    };
+    let _ = measure_cleaned(&cleaned, points.len(), &tcp);
+    t0.elapsed().as_secs_f64()
 }
 
 /// Judges the measured clouds: pass when every cloud was measured, passed its gate and lies
@@ -248,15 +258,16 @@ pub fn summarise(
     settings: &RingCheckSettings,
     same_position: bool,
 ) -> RingCheck {
-    let worst = positions
-        .iter()
-        .map(|p| p.diameter_error_mm.abs())
-        .fold(0.0, f64::max);
-    let mean_error = if positions.is_empty() {
-        0.0
-    } else {
+    let measured = !positions.is_empty();
+    let worst = measured.then(|| {
+        positions
+            .iter()
+            .map(|p| p.diameter_error_mm.abs())
+            .fold(0.0, f64::max)
+    });
+    let mean_error = measured.then(|| {
         positions.iter().map(|p| p.diameter_error_mm).sum::<f64>() / positions.len() as f64
-    };
+    });
     let scan_to_scan = (same_position && positions.len() > 1).then(|| {
         let of = |f: &dyn Fn(&RingPosition) -> f64| {
             Spread::of(&positions.iter().map(f).collect::<Vec<_>>())

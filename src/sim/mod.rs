@@ -6,6 +6,7 @@
 //! Ray casting is analytic rather than through a mesh library: the centring-hole edge of a
 //! simulated flange is an exact circle, so the truth radius is exact too.
 
+pub mod compare;
 pub mod parts;
 pub mod scanner;
 pub mod session;

@@ -190,7 +190,10 @@ pub enum SimError {
     #[error(transparent)]
     Session(#[from] SessionError),
     /// Writing a file failed.
-    #[error("{path}: {cause}")]
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
+    /// Creating the output folder failed.
+    #[error("{path}: cannot create the folder: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -440,6 +443,6 @@ pub fn generate(
     };
     let path = out.join("truth.json");
     let text = serde_json::to_string_pretty(&truth).expect("truth serialises") + "\n";
-    std::fs::write(&path, text).map_err(io(&path))?;
+    crate::io::write_file(&path, text.as_bytes(), true)?;
     Ok(truth)
 }

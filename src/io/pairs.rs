@@ -1,0 +1,178 @@
+//! The pairs CSV that `study` takes: one row per position with its TCP in the scanner frame and
+//! as the robot reported it, header `name,sx,sy,sz,rx,ry,rz` (mm). Lines starting with `#` are
+//! comments. Every error names the file and the line.
+
+use crate::calib::Correspondence;
+use nalgebra::Point3;
+use std::path::{Path, PathBuf};
+
+/// The header, as written.
+pub const PAIRS_HEADER: [&str; 7] = ["name", "sx", "sy", "sz", "rx", "ry", "rz"];
+
+/// Why a pairs file could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PairsError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {cause}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        cause: std::io::Error,
+    },
+    /// A line is malformed.
+    #[error("{path}: line {line}: {message}")]
+    Line {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// True when `text` starts (after comments and blank lines) with the pairs header.
+pub fn looks_like_pairs(text: &str) -> bool {
+    text.lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .is_some_and(|l| header_matches(l.split(',')))
+}
+
+fn header_matches<'a>(fields: impl Iterator<Item = &'a str>) -> bool {
+    let f: Vec<String> = fields.map(|s| s.trim().to_ascii_lowercase()).collect();
+    f == PAIRS_HEADER
+}
+
+/// Reads the pairs file at `path`.
+pub fn read_pairs(path: &Path) -> Result<Vec<Correspondence>, PairsError> {
+    let text = std::fs::read_to_string(path).map_err(|cause| PairsError::Io {
+        path: path.to_path_buf(),
+        cause,
+    })?;
+    parse_pairs(path, &text)
+}
+
+/// Parses `text`, the content of the pairs file `path`.
+pub fn parse_pairs(path: &Path, text: &str) -> Result<Vec<Correspondence>, PairsError> {
+    let err = |line: u64, message: String| PairsError::Line {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut header_seen = false;
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            err(line, e.to_string())
+        })?;
+        let line = record.position().map_or(0, |p| p.line());
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        if !header_seen {
+            if !header_matches(record.iter()) {
+                return Err(err(
+                    line,
+                    format!(
+                        "expected the header '{}', found '{}'",
+                        PAIRS_HEADER.join(","),
+                        record.iter().collect::<Vec<_>>().join(",")
+                    ),
+                ));
+            }
+            header_seen = true;
+            continue;
+        }
+        if record.len() != 7 {
+            return Err(err(
+                line,
+                format!(
+                    "expected 7 fields ({}), found {}",
+                    PAIRS_HEADER.join(","),
+                    record.len()
+                ),
+            ));
+        }
+        let name = &record[0];
+        if name.is_empty() {
+            return Err(err(line, "the name is empty".into()));
+        }
+        let mut v = [0.0; 6];
+        for (k, x) in v.iter_mut().enumerate() {
+            let field = &record[k + 1];
+            *x = field
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    err(
+                        line,
+                        format!(
+                            "expected a finite number for '{}', found '{field}'",
+                            PAIRS_HEADER[k + 1]
+                        ),
+                    )
+                })?;
+        }
+        out.push(Correspondence::new(
+            name,
+            Point3::new(v[0], v[1], v[2]),
+            Point3::new(v[3], v[4], v[5]),
+        ));
+    }
+    if !header_seen {
+        return Err(err(
+            1,
+            format!("expected the header '{}'", PAIRS_HEADER.join(",")),
+        ));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_pairs_and_names_bad_lines() {
+        let p = Path::new("pairs.csv");
+        let ok = parse_pairs(
+            p,
+            "# made by hand\nName, sx,sy,sz,rx,ry,rz\np1,1,2,3,4,5,6\n\np2,-1e3,0,0.5,7,8,9\n",
+        )
+        .unwrap();
+        assert_eq!(ok.len(), 2);
+        assert_eq!(ok[1].scanner, Point3::new(-1000.0, 0.0, 0.5));
+        assert!(looks_like_pairs("# c\nname,sx,sy,sz,rx,ry,rz\n"));
+        for (text, needle) in [
+            (
+                "name,sx,sy,sz,rx,ry,rz\np1,1,2,3,4,5\n",
+                "line 2: expected 7 fields",
+            ),
+            (
+                "name,sx,sy,sz,rx,ry,rz\np1,1,2,x,4,5,6\n",
+                "line 2: expected a finite number for 'sz'",
+            ),
+            ("name,sx,sy,sz,rx,ry,rz\np1,1,2,3,4,5,nan\n", "'rz'"),
+            ("name,sx,sy,sz,rx,ry,rz\n,1,2,3,4,5,6\n", "name is empty"),
+            ("a,b\n", "expected the header"),
+            ("", "expected the header"),
+        ] {
+            let e = parse_pairs(p, text).unwrap_err().to_string();
+            assert!(
+                e.contains(needle) && e.contains("pairs.csv"),
+                "{text:?}: {e}"
+            );
+        }
+    }
+}
