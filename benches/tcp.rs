@@ -37,8 +37,11 @@ fn bench_tcp(c: &mut Criterion) {
         b.iter(|| measure_tcp(&points, &paper).unwrap())
     });
     g.finish();
-    let t = measure_tcp(&points, &improved).unwrap();
-    println!("stages (improved, one run): clean {:.3} s, planes + face + coarse hole {:.3} s, edge {:.3} s", t.timings.clean_s, t.timings.face_s, t.timings.edge_s);
+    let t = measure_tcp(&points, &improved)
+        .unwrap()
+        .timings
+        .unwrap_or_default();
+    println!("stages (improved, one run): clean {:.3} s, planes + face + coarse hole {:.3} s, edge {:.3} s", t.clean_s, t.face_s, t.edge_s);
 }
 
 criterion_group!(benches, bench_tcp);

@@ -161,7 +161,7 @@ impl MeasuredSession {
                     name: p.name.clone(),
                     scanner: Point3::from(t.center),
                     robot: p.robot_tcp_mm,
-                    scanner_std_mm: Some(Vector3::from(t.center_std)),
+                    scanner_std_mm: Some(Vector3::from(t.center_std_mm)),
                 })
             })
             .collect()
@@ -327,7 +327,7 @@ impl MeasuredSession {
                 let c = t.debug.circle?;
                 Some(crate::report::EdgeProfile {
                     name: p.name.clone(),
-                    residuals: crate::flange::ring::radial_residuals(&t.debug.ring, &c),
+                    residuals: crate::flange::edge::radial_residuals(&t.debug.ring, &c),
                     radius_mm: c.radius_mm,
                 })
             })

@@ -82,12 +82,36 @@ fn a_transform_that_is_not_rigid_is_refused() {
 fn a_file_that_is_no_calibration_exits_2_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     for (name, text, needle) in [
-        ("other.json", r#"{"schema": "flangecal.study/1"}"#, "flangecal.study/1 document, not a flangecal.calibration/1"),
-        ("truth.json", r#"{"schema": "flangecal.truth/1", "scanner_to_base": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#, "flangecal.truth/1"),
-        ("bare.json", r#"{"scanner_to_base": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#, "without \"schema\""),
-        ("newer.json", r#"{"schema": "flangecal.calibration/2"}"#, "newer flangecal"),
-        ("partial.json", r#"{"schema": "flangecal.calibration/1"}"#, "scanner_to_base"),
-        ("broken.json", r#"{"schema": "flangecal.calibration/1", "scanner_to_base": [[1,0,0,0],[0,1,0,0]"#, "line 1"),
+        (
+            "other.json",
+            r#"{"schema": "flangecal.study/1"}"#,
+            "flangecal.study/1 document, not a flangecal.calibration/1",
+        ),
+        (
+            "truth.json",
+            r#"{"schema": "flangecal.truth/1", "scanner_to_base": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#,
+            "flangecal.truth/1",
+        ),
+        (
+            "bare.json",
+            r#"{"scanner_to_base": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#,
+            "without \"schema\"",
+        ),
+        (
+            "newer.json",
+            r#"{"schema": "flangecal.calibration/2"}"#,
+            "newer flangecal",
+        ),
+        (
+            "partial.json",
+            r#"{"schema": "flangecal.calibration/1"}"#,
+            "scanner_to_base",
+        ),
+        (
+            "broken.json",
+            r#"{"schema": "flangecal.calibration/1", "scanner_to_base": [[1,0,0,0],[0,1,0,0]"#,
+            "line 1",
+        ),
     ] {
         let path = dir.path().join(name);
         std::fs::write(&path, text).unwrap();

@@ -53,8 +53,8 @@ fn errors_and_z(cases: &[Case], settings: &TcpSettings) -> ((f64, f64, f64, f64)
         let t = measure_tcp(&c.points, settings).unwrap_or_else(|err| panic!("{err}"));
         let err = Point3::from(t.center) - c.tcp;
         e.push(err.norm() * 1000.0);
-        r.push((t.radius - c.radius) * 1000.0);
-        z.push(err.norm_squared() / Vector3::from(t.center_std).norm_squared());
+        r.push((t.radius_mm - c.radius) * 1000.0);
+        z.push(err.norm_squared() / Vector3::from(t.center_std_mm).norm_squared());
     }
     let n = e.len() as f64;
     (

@@ -182,7 +182,7 @@ fn rigid_motions_far_from_the_origin_move_the_result_by_the_same_motion() {
     for g in motions.into_iter().chain(random) {
         let moved: Vec<Point3<f64>> = s.cloud.points.iter().map(|q| g * q).collect();
         let settings = TcpSettings {
-            viewpoint: g * Point3::origin(),
+            viewpoint: Some(g * Point3::origin()),
             ..base.clone()
         };
         let t = measure_tcp(&moved, &settings).unwrap();
@@ -191,7 +191,7 @@ fn rigid_motions_far_from_the_origin_move_the_result_by_the_same_motion() {
         assert!(d < 1e-6, "centre moved by {d} mm more than the motion");
         let n = g.rotation * Vector3::from(t0.normal);
         assert!(Vector3::from(t.normal).dot(&n) > 1.0 - 1e-12);
-        assert!((t.radius - t0.radius).abs() < 1e-6);
+        assert!((t.radius_mm - t0.radius_mm).abs() < 1e-6);
     }
 }
 
@@ -235,9 +235,17 @@ fn inputs_without_a_flange_fail_with_the_reason() {
     let cloud: Vec<Point3<f64>> = (0..20_000)
         .map(|_| Point3::new(rnd() * 100.0, rnd() * 100.0, 700.0 + rnd() * 100.0))
         .collect();
-    let e = measure_tcp(&cloud, &TcpSettings::default()).unwrap_err();
-    assert!(
-        matches!(e, TcpError::NoPlane { .. } | TcpError::NoHole { .. }),
-        "{e}"
-    );
+    // Either no plane or hole is found, or the "edge" fails the gate and says why (its slab of
+    // random points is as thick as their spacing: too coarse to resolve any circle).
+    match measure_tcp(&cloud, &TcpSettings::default()) {
+        Err(e) => assert!(
+            matches!(e, TcpError::NoPlane { .. } | TcpError::NoHole { .. }),
+            "{e}"
+        ),
+        Ok(t) => assert!(
+            !t.quality.ok && t.quality.failed.contains(&"resolution".to_string()),
+            "{:?}",
+            t.quality
+        ),
+    }
 }

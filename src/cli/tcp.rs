@@ -3,7 +3,7 @@
 use super::{print_warnings, CloudPath, MeasurementFailed, ReadArgs};
 use flangecal::filter::Crop;
 use flangecal::flange::tcp::Clean;
-use flangecal::flange::{measure_tcp, FlangeSpec, Method, TcpSettings};
+use flangecal::flange::{measure_tcp, EdgeChoice, FlangeSpec, Method, TcpSettings};
 use flangecal::io::{read_cloud, write_cloud, WriteOptions};
 use flangecal::PointCloud;
 use nalgebra::{Point3, Vector3};
@@ -17,6 +17,17 @@ pub enum MethodArg {
     Paper,
     /// The earlier variant: the outer flange circle of known radius (needs --radius).
     Outer,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EdgeArg {
+    /// By the scan's evidence (lattice where it shows a lattice seen from the viewpoint and
+    /// something seen through the hole; boundary otherwise).
+    Auto,
+    /// The ray-projected lattice nodes across the edge.
+    Lattice,
+    /// The boundary of the face points (no viewpoint or lattice needed).
+    Boundary,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -41,6 +52,9 @@ pub struct TcpArgs {
     /// Edge-location method.
     #[arg(long, value_enum, default_value_t = MethodArg::Improved)]
     pub method: MethodArg,
+    /// The improved method's edge estimator.
+    #[arg(long, value_enum, default_value_t = EdgeArg::Auto)]
+    pub edge: EdgeArg,
     /// Radius of the flange's outer circle for --method outer (mm; default: the nominal flange's).
     #[arg(long, value_parser = super::positive_mm)]
     pub radius: Option<f64>,
@@ -56,9 +70,9 @@ pub struct TcpArgs {
     /// Thin to one point per voxel of this size (mm).
     #[arg(long, value_parser = super::positive_mm)]
     pub voxel: Option<f64>,
-    /// MSAC inlier threshold for the planes (mm).
-    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm)]
-    pub plane_threshold: f64,
+    /// MSAC inlier threshold for the planes (mm; default: 3.5 × the scan's noise σ).
+    #[arg(long, value_parser = super::positive_mm)]
+    pub plane_threshold: Option<f64>,
     /// Largest allowed radius error against the nominal flange (mm).
     #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm)]
     pub radius_tolerance: f64,
@@ -71,6 +85,9 @@ pub struct TcpArgs {
     /// Overwrite files in the --save-debug folder.
     #[arg(long)]
     pub force: bool,
+    /// Include the stage timings in --json (they differ from run to run).
+    #[arg(long)]
+    pub timings: bool,
 }
 
 fn parse_numbers(s: &str, n: usize) -> Result<Vec<f64>, String> {
@@ -121,16 +138,19 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
                 Method::Outer { radius_mm }
             }
         },
+        edge: match args.edge {
+            EdgeArg::Auto => EdgeChoice::Auto,
+            EdgeArg::Lattice => EdgeChoice::Lattice,
+            EdgeArg::Boundary => EdgeChoice::Boundary,
+        },
         flange,
+        viewpoint: args.viewpoint,
         crop: args.crop_sphere,
         voxel_mm: args.voxel,
         plane_threshold_mm: args.plane_threshold,
         seed,
         ..TcpSettings::default()
     };
-    if let Some(v) = args.viewpoint {
-        settings.viewpoint = v;
-    }
     settings.clean = args.clean.map(|c| match c {
         CleanArg::None => Clean::None,
         CleanArg::Sor => Clean::Statistical { k: 16, alpha: 2.0 },
@@ -141,60 +161,20 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     });
     settings.limits.radius_tolerance_mm = args.radius_tolerance;
     settings.limits.min_coverage_deg = args.min_coverage;
-    let t = measure_tcp(&loaded.cloud.points, &settings)?;
+    let mut t = measure_tcp(&loaded.cloud.points, &settings)?;
     if let Some(dir) = &args.save_debug {
         save_debug(dir, &t.debug, args.force)?;
     }
+    print_warnings(&t.warnings);
+    let timings = t.timings.take().unwrap_or_default();
     if json {
+        if args.timings {
+            t.timings = Some(timings);
+        }
         let text = super::document("flangecal.tcp/1", "file", &args.cloud, &t)?;
         outln!("{}", text.trim_end());
     } else {
-        outln!("file         {}", args.cloud.display());
-        outln!("method       {}", t.method.name());
-        outln!("TCP          {} mm (scanner frame)", fmt3(&t.center, 4));
-        outln!("  std error  {} mm", fmt3(&t.center_std, 4));
-        outln!("normal       {} (towards the scanner)", fmt3(&t.normal, 6));
-        outln!(
-            "diameter     {:.4} mm (radius {:.4} ± {:.4})",
-            t.diameter,
-            t.radius,
-            t.radius_std
-        );
-        outln!(
-            "edge         {} points, coverage {:.0}°, fit RMS {:.4} mm",
-            t.ring_points,
-            t.coverage_deg,
-            t.fit_rms
-        );
-        outln!(
-            "face         {} of {} points, plane RMS {:.4} mm, spacing {:.3} mm",
-            t.face_points,
-            t.points_in,
-            t.plane_rms,
-            t.spacing
-        );
-        for (k, p) in t.planes.iter().enumerate() {
-            outln!(
-                "plane {}      {} points, {:.1}° from facing the scanner: {}",
-                k + 1,
-                p.points,
-                p.view_angle_deg,
-                p.verdict
-            );
-        }
-        outln!(
-            "time         {:.3} s clean, {:.3} s face, {:.3} s edge",
-            t.timings.clean_s,
-            t.timings.face_s,
-            t.timings.edge_s
-        );
-        if t.quality.ok {
-            outln!("quality      ok");
-        } else {
-            for r in &t.quality.reasons {
-                outln!("quality      FAILED: {r}");
-            }
-        }
+        print_estimate(args, &t, &timings)?;
     }
     if !t.quality.ok {
         return Err(MeasurementFailed(format!(
@@ -202,6 +182,93 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             t.quality.failed.join(", ")
         ))
         .into());
+    }
+    Ok(())
+}
+
+fn print_estimate(
+    args: &TcpArgs,
+    t: &flangecal::flange::TcpEstimate,
+    timings: &flangecal::flange::tcp::Timings,
+) -> anyhow::Result<()> {
+    outln!("file         {}", args.cloud.display());
+    outln!(
+        "method       {} (edge: {}, {})",
+        t.method.name(),
+        t.edge.name,
+        t.edge.reason
+    );
+    outln!("TCP          {} mm (scanner frame)", fmt3(&t.center, 4));
+    outln!("  std error  {} mm", fmt3(&t.center_std_mm, 4));
+    outln!("normal       {} (towards the scanner)", fmt3(&t.normal, 6));
+    outln!(
+        "diameter     {:.4} mm (radius {:.4} ± {:.4})",
+        t.diameter_mm,
+        t.radius_mm,
+        t.radius_std_mm
+    );
+    outln!(
+        "edge         {} points, coverage {:.0}°, fit RMS {:.4} mm",
+        t.ring_points,
+        t.coverage_deg,
+        t.fit_rms_mm
+    );
+    outln!(
+        "scan         spacing {:.3} mm, noise σ {:.4} mm (from its dominant plane of {} points)",
+        t.scan.spacing_mm,
+        t.scan.noise_mm,
+        t.scan.plane_points
+    );
+    outln!(
+        "face         {} of {} points, plane RMS {:.4} mm, flatness {:.4} mm, spacing {:.3} mm",
+        t.face_points,
+        t.points_in,
+        t.plane_rms_mm,
+        t.flatness_mm,
+        t.spacing_mm
+    );
+    let th = &t.thresholds;
+    outln!(
+        "thresholds   plane {:.4} mm, face band {:.4} mm, edge points ≥ {}, fit RMS ≤ {:.4} mm, coverage ≥ {:.0}° in {:.1}° bins, flatness ≤ {:.4} mm",
+        th.plane_mm,
+        th.face_band_mm,
+        th.gate.min_ring_points,
+        th.gate.max_fit_rms_mm,
+        th.gate.min_coverage_deg,
+        th.gate.coverage_bin_deg,
+        th.gate.max_flatness_mm
+    );
+    if let Some(e) = &t.evidence {
+        let m = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.3}"));
+        outln!(
+            "evidence     lattice misfit {} (rays) / {} (orthogonal) spacing, viewpoint {:?}, {} points seen through the hole",
+            m(e.lattice_ray),
+            m(e.lattice_orthogonal),
+            e.viewpoint,
+            e.seen_through
+        );
+    }
+    for (k, p) in t.planes.iter().enumerate() {
+        outln!(
+            "plane {}      {} points, {:.1}° from facing the scanner: {}",
+            k + 1,
+            p.points,
+            p.view_angle_deg,
+            p.verdict
+        );
+    }
+    outln!(
+        "time         {:.3} s clean, {:.3} s face, {:.3} s edge",
+        timings.clean_s,
+        timings.face_s,
+        timings.edge_s
+    );
+    if t.quality.ok {
+        outln!("quality      ok");
+    } else {
+        for r in &t.quality.reasons {
+            outln!("quality      FAILED: {r}");
+        }
     }
     Ok(())
 }

@@ -4,11 +4,16 @@
 //! plausible size (the nominal one when the flange is known), and of such candidates it is the
 //! one whose hole is nearest the scanner. Every candidate is reported with the reason it was or
 //! was not chosen.
+//!
+//! One surface is one plane: planes whose normals agree within 1° and whose offsets differ by
+//! less than four noise σ are merged before the face is chosen (a threshold that is tight for
+//! the scan's noise splits one face into slabs, and the slab nearest the scanner would win).
 
 use super::hole::{find_hole, spacing_mm, HoleGuess, Occupancy, PlaneFrame};
 use super::tcp::TcpError;
 use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::{fit_plane, Plane};
+use crate::seed::{derive_path, Stream};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3};
 
@@ -17,6 +22,8 @@ use nalgebra::{Point2, Point3};
 pub struct FaceSettings {
     /// MSAC inlier threshold for plane extraction (mm).
     pub threshold_mm: f64,
+    /// The scan's noise σ (mm): planes closer than 4σ (and parallel within 1°) are merged.
+    pub noise_mm: f64,
     /// Most planes extracted.
     pub max_planes: usize,
     /// A plane needs at least this many inliers.
@@ -74,20 +81,21 @@ fn radius_range(settings: &FaceSettings, extent_mm: f64) -> (f64, f64) {
     }
 }
 
-/// Extracts up to `max_planes` planes and chooses the face.
-pub fn select_face(
-    points: &[Point3<f64>],
-    settings: &FaceSettings,
-) -> Result<FaceSelection, TcpError> {
+/// Extracts up to `max_planes` planes by MSAC, each from the points the earlier ones left;
+/// returns their inlier index sets.
+fn extract_planes(points: &[Point3<f64>], settings: &FaceSettings) -> Vec<Vec<usize>> {
     let mut remaining: Vec<usize> = (0..points.len()).collect();
-    let mut candidates = Vec::new();
+    let mut planes = Vec::new();
     for k in 0..settings.max_planes {
         if remaining.len() < settings.min_plane_points.max(3) {
             break;
         }
         let subset: Vec<Point3<f64>> = remaining.iter().map(|&i| points[i]).collect();
         let msac = Msac::<PlaneModel>::new(settings.threshold_mm)
-            .seed(settings.seed.wrapping_add(k as u64))
+            .seed(derive_path(
+                settings.seed,
+                &[Stream::Plane as u64, k as u64],
+            ))
             .score_sample(20_000)
             .iterations(50, 1000);
         let Some(found) = msac.fit(&subset, |_| true) else {
@@ -97,9 +105,61 @@ pub fn select_face(
             break;
         }
         let inliers: Vec<usize> = found.inliers.iter().map(|&j| remaining[j]).collect();
+        let taken: std::collections::HashSet<usize> = inliers.iter().copied().collect();
+        remaining.retain(|i| !taken.contains(i));
+        planes.push(inliers);
+    }
+    planes
+}
+
+/// Merges planes that are one surface: normals within 1°, each centroid within 4σ of the other
+/// plane. Merged sets keep the order of their first member.
+fn merge_planes(
+    points: &[Point3<f64>],
+    mut planes: Vec<Vec<usize>>,
+    noise_mm: f64,
+) -> Vec<Vec<usize>> {
+    let max_sin = 1f64.to_radians().sin();
+    loop {
+        let fits: Vec<Option<crate::geometry::PlaneFit>> = planes
+            .iter()
+            .map(|set| fit_plane(&set.iter().map(|&i| points[i]).collect::<Vec<_>>()))
+            .collect();
+        let mut pair = None;
+        'search: for i in 0..planes.len() {
+            for j in i + 1..planes.len() {
+                let (Some(a), Some(b)) = (&fits[i], &fits[j]) else {
+                    continue;
+                };
+                let parallel = a.plane.normal.cross(&b.plane.normal).norm() <= max_sin;
+                let close = a.plane.signed_distance(&b.centroid).abs() <= 4.0 * noise_mm
+                    && b.plane.signed_distance(&a.centroid).abs() <= 4.0 * noise_mm;
+                if parallel && close {
+                    pair = Some((i, j));
+                    break 'search;
+                }
+            }
+        }
+        let Some((i, j)) = pair else {
+            return planes;
+        };
+        let moved = planes.remove(j);
+        planes[i].extend(moved);
+    }
+}
+
+/// Extracts up to `max_planes` planes, merges those that are one surface, and chooses the face.
+pub fn select_face(
+    points: &[Point3<f64>],
+    settings: &FaceSettings,
+) -> Result<FaceSelection, TcpError> {
+    let planes = merge_planes(points, extract_planes(points, settings), settings.noise_mm);
+    let mut candidates = Vec::new();
+    for (k, inliers) in planes.into_iter().enumerate() {
         let in_pts: Vec<Point3<f64>> = inliers.iter().map(|&i| points[i]).collect();
         let fit = fit_plane(&in_pts)
             .ok_or_else(|| TcpError::Degenerate("the points of a plane are collinear".into()))?;
+        let seed = derive_path(settings.seed, &[Stream::Hole as u64, k as u64]);
         let plane = fit.plane.facing(&settings.viewpoint);
         let to_view = (settings.viewpoint - fit.centroid).normalize();
         let view_angle_deg = plane
@@ -111,7 +171,7 @@ pub fn select_face(
         let frame = PlaneFrame::new(plane, &fit.centroid, &settings.viewpoint);
         let flat: Vec<Point2<f64>> = in_pts.iter().map(|p| frame.to_2d(p)).collect();
         let tree = Tree::new(&flat.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
-        let spacing = spacing_mm(&flat, &tree, settings.seed);
+        let spacing = spacing_mm(&flat, &tree, seed);
         let (lo, hi) = flat.iter().fold(
             (
                 Point2::new(f64::MAX, f64::MAX),
@@ -134,7 +194,7 @@ pub fn select_face(
             cand.verdict = format!("seen edge-on ({view_angle_deg:.0}° from facing the scanner)");
         } else if spacing.is_finite() {
             let grid = Occupancy::new(&flat, 2.0 * spacing);
-            match find_hole(&grid, radius_range(settings, extent), settings.seed) {
+            match find_hole(&grid, radius_range(settings, extent), seed) {
                 Some(h) => {
                     cand.distance_mm = (settings.viewpoint - frame.to_3d(&h.center)).norm();
                     cand.hole = Some((h, frame));
@@ -144,8 +204,6 @@ pub fn select_face(
         } else {
             cand.verdict = "too few distinct points to judge".into();
         }
-        let taken: std::collections::HashSet<usize> = cand.inliers.iter().copied().collect();
-        remaining.retain(|i| !taken.contains(i));
         candidates.push(cand);
     }
     if candidates.is_empty() {

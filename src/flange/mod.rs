@@ -1,14 +1,17 @@
 //! The flange: nominal geometry (ISO 9409-1), shared with the virtual scanner, and the TCP
 //! pipeline that finds the centre of its centring hole in a scan.
 
+pub mod edge;
+pub mod evidence;
 pub mod face;
 pub mod hole;
 pub mod iso9409;
 pub mod quality;
-pub mod ring;
+pub mod scan;
 pub mod tcp;
 
 pub use iso9409::{FlangeSpec, UnknownFlange};
 pub use tcp::{
-    clean_points, measure_cleaned, measure_tcp, Method, TcpError, TcpEstimate, TcpSettings,
+    clean_points, measure_cleaned, measure_tcp, EdgeChoice, Method, TcpError, TcpEstimate,
+    TcpSettings,
 };

@@ -1,11 +1,19 @@
 //! One flange scan to its TCP: the centre of the centring-hole edge on the face plane (scanner
-//! frame, mm). Stages: optional crop and voxel thinning and outlier removal, plane extraction and
-//! face choice ([`super::face`]), coarse hole ([`super::hole`]), edge ([`super::ring`]), quality
-//! gate ([`super::quality`]).
+//! frame, mm). Stages: optional crop, voxel thinning and outlier removal; the scan's own spacing
+//! and noise ([`super::scan`]), from which every threshold follows; plane extraction, merging
+//! and face choice ([`super::face`]); the coarse hole ([`super::hole`]); the evidence of how the
+//! scan was taken ([`super::evidence`]) and the edge method it supports ([`super::edge`]); the
+//! quality gate ([`super::quality`]).
 
+use super::edge::boundary::{locate_boundary, BoundarySetup};
+use super::edge::coverage_deg;
+use super::edge::lattice::{locate_edge, EdgeSetup};
+use super::edge::outer::outer_circle;
+use super::edge::paper::{paper_circle, paper_ring};
+use super::evidence::{gather, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings};
-use super::quality::{Figures, Quality, QualityLimits};
-use super::ring::{coverage_deg, locate_edge, outer_circle, paper_circle, paper_ring, EdgeSetup};
+use super::quality::{AppliedLimits, Figures, Quality, QualityLimits};
+use super::scan::{robust_sigma, scan_stats, ScanStats};
 use super::FlangeSpec;
 use crate::filter::{radius_outliers, statistical_outliers, voxel_thin, Crop};
 use crate::geometry::{fit_circle_geometric, fit_plane, Circle3};
@@ -52,7 +60,8 @@ pub enum TcpError {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "lowercase", tag = "name")]
 pub enum Method {
-    /// Ray-projected pair midpoints, geometric fit (the default; see [`super::ring`]).
+    /// flangecal's own: the lattice or the boundary method, as the scan's evidence supports
+    /// ([`EdgeChoice`]).
     Improved,
     /// The published phases 1–3, for comparison and reproduction.
     Paper,
@@ -61,6 +70,19 @@ pub enum Method {
         /// Radius of the flange's outer circle (mm).
         radius_mm: f64,
     },
+}
+
+/// Which of flangecal's edge methods the improved method uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EdgeChoice {
+    /// By the scan's evidence: the lattice method where the scan shows a regular lattice seen
+    /// from the viewpoint and something seen through the hole, the boundary method otherwise.
+    Auto,
+    /// Always the lattice method ([`super::edge::lattice`]).
+    Lattice,
+    /// Always the boundary method ([`super::edge::boundary`]).
+    Boundary,
 }
 
 /// Outlier removal before the fit.
@@ -90,10 +112,13 @@ pub enum Clean {
 pub struct TcpSettings {
     /// Method.
     pub method: Method,
+    /// The improved method's choice of edge method.
+    pub edge: EdgeChoice,
     /// Nominal flange, when known.
     pub flange: Option<FlangeSpec>,
-    /// The scanner's viewpoint in the cloud's frame (mm; the origin for scanner exports).
-    pub viewpoint: Point3<f64>,
+    /// The scanner's viewpoint in the cloud's frame (mm); `None`: the origin, as for a scanner
+    /// export, which the scan's evidence then checks.
+    pub viewpoint: Option<Point3<f64>>,
     /// Keep only this region.
     pub crop: Option<Crop>,
     /// Thin to one point per voxel of this size (mm).
@@ -101,8 +126,8 @@ pub struct TcpSettings {
     /// Outlier removal (default: none for the improved method, statistical k = 16, α = 2 for
     /// the paper's).
     pub clean: Option<Clean>,
-    /// MSAC plane threshold (mm).
-    pub plane_threshold_mm: f64,
+    /// MSAC plane threshold (mm); `None`: 3.5 × the scan's noise σ.
+    pub plane_threshold_mm: Option<f64>,
     /// Most planes extracted when looking for the face.
     pub max_planes: usize,
     /// Circle samples of the paper's phase 2.
@@ -128,12 +153,13 @@ impl Default for TcpSettings {
     fn default() -> Self {
         TcpSettings {
             method: Method::Improved,
+            edge: EdgeChoice::Auto,
             flange: None,
-            viewpoint: Point3::origin(),
+            viewpoint: None,
             crop: None,
             voxel_mm: None,
             clean: None,
-            plane_threshold_mm: 0.1,
+            plane_threshold_mm: None,
             max_planes: 4,
             paper_samples: 1000,
             limits: QualityLimits::default(),
@@ -141,6 +167,9 @@ impl Default for TcpSettings {
         }
     }
 }
+
+/// A plane's points are within this many noise σ of it (the MSAC threshold and the face band).
+pub const BAND_SIGMAS: f64 = 3.5;
 
 /// A plane seen while looking for the face.
 #[derive(Debug, Clone, Serialize)]
@@ -164,10 +193,40 @@ pub struct PlaneReport {
 pub struct Timings {
     /// Crop, thinning, outlier removal.
     pub clean_s: f64,
-    /// Plane extraction, face choice, coarse hole.
+    /// Scan statistics, plane extraction, face choice, coarse hole.
     pub face_s: f64,
-    /// Edge location and circle fit.
+    /// Evidence, edge location and circle fit.
     pub edge_s: f64,
+}
+
+/// The edge method used and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EdgeUsed {
+    /// `lattice`, `boundary`, `paper` or `outer`.
+    pub name: &'static str,
+    /// Why this one.
+    pub reason: String,
+}
+
+/// The thresholds derived for this scan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Thresholds {
+    /// MSAC plane threshold (mm).
+    pub plane_mm: f64,
+    /// Points within this distance of the face plane are face points (mm).
+    pub face_band_mm: f64,
+    /// The gate's limits.
+    #[serde(flatten)]
+    pub gate: AppliedLimits,
+}
+
+/// The viewpoint the rays were taken from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Viewpoint {
+    /// Its position in the cloud's frame (mm).
+    pub point: [f64; 3],
+    /// True when it was not given but assumed (the origin).
+    pub assumed: bool,
 }
 
 /// The TCP of one flange scan.
@@ -175,38 +234,60 @@ pub struct Timings {
 pub struct TcpEstimate {
     /// The method used.
     pub method: Method,
+    /// The edge method used and why.
+    pub edge: EdgeUsed,
     /// TCP: centre of the centring-hole edge on the face plane (scanner frame, mm).
     pub center: [f64; 3],
     /// Face normal, towards the scanner.
     pub normal: [f64; 3],
     /// Edge radius (mm).
-    pub radius: f64,
+    #[serde(rename = "radius")]
+    pub radius_mm: f64,
     /// Edge diameter (mm).
-    pub diameter: f64,
+    #[serde(rename = "diameter")]
+    pub diameter_mm: f64,
     /// Points in the input.
     pub points_in: usize,
     /// Inliers of the face plane.
     pub face_points: usize,
-    /// Points on the edge (pair midpoints, or the paper's ring points).
+    /// Points on the edge (pair midpoints, boundary samples, or the paper's ring points).
     pub ring_points: usize,
     /// RMS of the circle fit (mm).
-    pub fit_rms: f64,
+    #[serde(rename = "fit_rms")]
+    pub fit_rms_mm: f64,
     /// Angular coverage of the edge (deg).
     pub coverage_deg: f64,
     /// Standard errors of the centre (mm), from the fit.
-    pub center_std: [f64; 3],
+    #[serde(rename = "center_std")]
+    pub center_std_mm: [f64; 3],
     /// Standard error of the radius (mm).
-    pub radius_std: f64,
+    #[serde(rename = "radius_std")]
+    pub radius_std_mm: f64,
     /// RMS of the face plane (mm).
-    pub plane_rms: f64,
+    #[serde(rename = "plane_rms")]
+    pub plane_rms_mm: f64,
+    /// Departure of the face from its plane: RMS of a quadric fit's difference from it (mm).
+    pub flatness_mm: f64,
     /// Point spacing on the face (mm; along its coarser direction).
-    pub spacing: f64,
+    #[serde(rename = "spacing")]
+    pub spacing_mm: f64,
+    /// The scan's own spacing and noise.
+    pub scan: ScanStats,
+    /// The thresholds derived from them.
+    pub thresholds: Thresholds,
+    /// What the scan shows about how it was taken (the improved method only).
+    pub evidence: Option<Evidence>,
+    /// The viewpoint.
+    pub viewpoint: Viewpoint,
     /// The planes seen.
     pub planes: Vec<PlaneReport>,
     /// The gate.
     pub quality: Quality,
-    /// Stage timings.
-    pub timings: Timings,
+    /// Things a person should know (a contradicted viewpoint …).
+    pub warnings: Vec<String>,
+    /// Stage timings (left out of JSON unless asked for: they differ run to run).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timings: Option<Timings>,
     /// Debug data (not serialised): face inliers, edge points, fitted circle.
     #[serde(skip)]
     pub debug: TcpDebug,
@@ -217,7 +298,7 @@ pub struct TcpEstimate {
 pub struct TcpDebug {
     /// Face inliers (scanner frame).
     pub face: Vec<Point3<f64>>,
-    /// Edge points (pair midpoints or ring points).
+    /// Edge points (pair midpoints, boundary samples or ring points).
     pub ring: Vec<Point3<f64>>,
     /// The fitted circle.
     pub circle: Option<Circle3>,
@@ -287,8 +368,132 @@ pub fn measure_tcp(
     let pts = clean_points(points, settings);
     let clean_s = t0.elapsed().as_secs_f64();
     let mut estimate = measure_cleaned(&pts, points.len(), settings)?;
-    estimate.timings.clean_s = clean_s;
+    if let Some(t) = &mut estimate.timings {
+        t.clean_s = clean_s;
+    }
     Ok(estimate)
+}
+
+/// The departure of `points` from their `frame`'s plane (mm): the RMS over the points of a
+/// least-squares quadric z = a x² + b xy + c y² + d x + e y + f (plane coordinates about the
+/// centroid) — zero for a flat face, the sag for a bent one, whatever the noise.
+fn flatness(points: &[Point3<f64>], frame: &super::hole::PlaneFrame) -> f64 {
+    if points.len() < 10 {
+        return 0.0;
+    }
+    let q: Vec<(f64, f64, f64)> = points
+        .iter()
+        .map(|p| {
+            let v = frame.to_2d(p);
+            (v.x, v.y, frame.plane.signed_distance(p))
+        })
+        .collect();
+    let n = q.len() as f64;
+    let (mx, my) = q
+        .iter()
+        .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let row = |x: f64, y: f64| {
+        nalgebra::SVector::<f64, 6>::from_column_slice(&[x * x, x * y, y * y, x, y, 1.0])
+    };
+    // Scaled to the extent so the normal equations stay well conditioned.
+    let scale = q
+        .iter()
+        .map(|p| (p.0 - mx).abs().max((p.1 - my).abs()))
+        .fold(1e-9, f64::max);
+    let mut ata = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+    let mut atb = nalgebra::SVector::<f64, 6>::zeros();
+    for &(x, y, z) in &q {
+        let r = row((x - mx) / scale, (y - my) / scale);
+        ata += r * r.transpose();
+        atb += r * z;
+    }
+    let Some(c) = ata.lu().solve(&atb) else {
+        return 0.0;
+    };
+    // The quadric's departure from the best plane through the same points.
+    let plane_part = |x: f64, y: f64| c[3] * x + c[4] * y + c[5];
+    let quad: Vec<(f64, f64, f64)> = q
+        .iter()
+        .map(|&(x, y, _)| {
+            let (u, v) = ((x - mx) / scale, (y - my) / scale);
+            (u, v, row(u, v).dot(&c) - plane_part(u, v))
+        })
+        .collect();
+    // Remove the plane that best fits the pure quadratic part (a tilt and offset are not sag).
+    let mut a3 = nalgebra::Matrix3::<f64>::zeros();
+    let mut b3 = nalgebra::Vector3::<f64>::zeros();
+    for &(u, v, z) in &quad {
+        let r = nalgebra::Vector3::new(u, v, 1.0);
+        a3 += r * r.transpose();
+        b3 += r * z;
+    }
+    let p = a3.lu().solve(&b3).unwrap_or_else(nalgebra::Vector3::zeros);
+    (quad
+        .iter()
+        .map(|&(u, v, z)| (z - (p[0] * u + p[1] * v + p[2])).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt()
+}
+
+/// The located edge, whatever the method: its circle, fit figures and samples.
+struct Located {
+    circle: Circle3,
+    fit_rms_mm: f64,
+    center_std_mm: Vector3<f64>,
+    radius_std_mm: f64,
+    samples: Vec<Point3<f64>>,
+    /// The samples' lateral noise on a clean edge (mm), for the fit-RMS limit.
+    lateral_noise_mm: f64,
+    /// Samples the method takes on a whole, clean edge.
+    expected_samples: usize,
+    /// The edge is the face's own boundary (radius may exceed the bore's on a rounded rim).
+    boundary_edge: bool,
+    used: EdgeUsed,
+}
+
+/// The edge method the evidence supports, and why.
+fn choose_edge(requested: EdgeChoice, ev: &Evidence, expected_inside: usize) -> EdgeUsed {
+    let lattice = |reason: String| EdgeUsed {
+        name: "lattice",
+        reason,
+    };
+    let boundary = |reason: String| EdgeUsed {
+        name: "boundary",
+        reason,
+    };
+    match requested {
+        EdgeChoice::Lattice => return lattice("asked for".into()),
+        EdgeChoice::Boundary => return boundary("asked for".into()),
+        EdgeChoice::Auto => {}
+    }
+    let misfit = |m: Option<f64>| m.map_or("-".into(), |m| format!("{m:.3}"));
+    if !ev.lattice {
+        return boundary(format!(
+            "no regular point lattice (second-difference misfit {} spacing along the rays, {} orthogonally)",
+            misfit(ev.lattice_ray),
+            misfit(ev.lattice_orthogonal)
+        ));
+    }
+    if ev.viewpoint == ViewpointCheck::Contradicted {
+        return boundary(format!(
+            "the viewpoint does not fit the scan (lattice misfit {} spacing along its rays, {} orthogonally)",
+            misfit(ev.lattice_ray),
+            misfit(ev.lattice_orthogonal)
+        ));
+    }
+    if ev.seen_through < expected_inside {
+        return boundary(format!(
+            "nothing seen through the hole ({} points behind the face inside it, {} expected of a full scan): a face-only export",
+            ev.seen_through, expected_inside
+        ));
+    }
+    lattice(format!(
+        "a regular lattice (misfit {} spacing along the rays, {} orthogonally) seen from the viewpoint, {} points seen through the hole",
+        misfit(ev.lattice_ray),
+        misfit(ev.lattice_orthogonal),
+        ev.seen_through
+    ))
 }
 
 /// [`measure_tcp`] after its cleaning stage: `pts` is the output of [`clean_points`] for these
@@ -305,21 +510,32 @@ pub fn measure_cleaned(
             needed: 100,
         });
     }
+    let viewpoint = settings.viewpoint.unwrap_or_else(Point3::origin);
+    let stats = scan_stats(pts, settings.seed)?;
+    let plane_threshold = settings
+        .plane_threshold_mm
+        .unwrap_or(BAND_SIGMAS * stats.noise_mm);
     let nominal = settings.flange.as_ref().map(|f| f.centring_radius_mm());
     let face_settings = FaceSettings {
-        threshold_mm: settings.plane_threshold_mm,
+        threshold_mm: plane_threshold,
+        noise_mm: stats.noise_mm,
         max_planes: settings.max_planes,
         min_plane_points: (pts.len() / 100).max(100),
         nominal_radius_mm: nominal,
-        viewpoint: settings.viewpoint,
+        viewpoint,
         seed: settings.seed,
     };
     let sel = select_face(pts, &face_settings)?;
     let face = sel.face();
     let (hole, frame0) = face.hole.expect("the chosen face has a hole");
-    // Refit the face plane to the points within 3.5 × its RMS (at least 0.02 mm).
+    // The face's own noise, and its plane refitted to the points within the band of it.
     let face_pts: Vec<Point3<f64>> = face.inliers.iter().map(|&i| pts[i]).collect();
-    let band = (3.5 * face.rms_mm).max(0.02);
+    let mut d: Vec<f64> = face_pts
+        .iter()
+        .map(|p| face.plane.signed_distance(p))
+        .collect();
+    let face_noise = robust_sigma(&mut d).max(0.01 * face.spacing_mm);
+    let band = BAND_SIGMAS * face_noise;
     let tight: Vec<Point3<f64>> = face_pts
         .iter()
         .filter(|p| face.plane.signed_distance(p).abs() <= band)
@@ -327,34 +543,106 @@ pub fn measure_cleaned(
         .collect();
     let refit = fit_plane(&tight)
         .ok_or_else(|| TcpError::Degenerate("the face points are collinear".into()))?;
-    let plane = refit.plane.facing(&settings.viewpoint);
-    let frame =
-        super::hole::PlaneFrame::new(plane, &frame0.to_3d(&hole.center), &settings.viewpoint);
+    let plane = refit.plane.facing(&viewpoint);
+    let frame = super::hole::PlaneFrame::new(plane, &frame0.to_3d(&hole.center), &viewpoint);
     let coarse_center = frame.to_2d(&frame0.to_3d(&hole.center));
-    let to_view = (settings.viewpoint - frame.to_3d(&coarse_center)).normalize();
-    let cos_view = plane.normal.dot(&to_view).abs().max(0.3);
-    let spacing = face.spacing_mm / cos_view;
+    let flatness_mm = flatness(&tight, &frame);
     let t2 = Instant::now();
-    let (circle, fit_rms, center_std, radius_std, ring, ring_points) = match settings.method {
+    let mut warnings = Vec::new();
+    let evidence = (settings.method == Method::Improved).then(|| {
+        gather(
+            pts,
+            &frame,
+            &viewpoint,
+            band,
+            face.spacing_mm,
+            (coarse_center, hole.radius_mm),
+        )
+    });
+    if let Some(ev) = &evidence {
+        if ev.viewpoint == ViewpointCheck::Contradicted {
+            warnings.push(format!(
+                "the scan does not look as if seen from {} ({:.1}, {:.1}, {:.1}) mm: along its rays the point lattice is blurrier ({} spacing) than orthogonally ({}); the viewpoint-free boundary method is used{}",
+                if settings.viewpoint.is_some() { "the given viewpoint" } else { "the origin of its frame" },
+                viewpoint.x,
+                viewpoint.y,
+                viewpoint.z,
+                ev.lattice_ray.map_or("-".into(), |m| format!("{m:.3}")),
+                ev.lattice_orthogonal.map_or("-".into(), |m| format!("{m:.3}")),
+                if settings.viewpoint.is_some() { "" } else { "; pass the scanner's position in the cloud's frame with --viewpoint if it is known" }
+            ));
+        }
+    }
+    // The view angle: from the viewpoint, unless the scan contradicts it; then from the
+    // orthogonal smear of the lattice (√6 × σ tan θ, in spacings), where there is a lattice.
+    let to_view = (viewpoint - frame.to_3d(&coarse_center)).normalize();
+    let view_cos = plane.normal.dot(&to_view).abs().min(1.0);
+    let tan_view = match evidence {
+        Some(ev) if ev.viewpoint == ViewpointCheck::Contradicted => ev
+            .lattice_orthogonal
+            .map(|m| m * face.spacing_mm / (6f64.sqrt() * face_noise))
+            .unwrap_or(view_cos.acos().tan()),
+        _ => view_cos.acos().tan(),
+    };
+    let view_angle_deg = tan_view.atan().to_degrees();
+    let spacing = face.spacing_mm * (1.0 + tan_view * tan_view).sqrt().min(1.0 / 0.3);
+    let circumference_spacings = (std::f64::consts::TAU * hole.radius_mm / spacing).ceil() as usize;
+    let located = match settings.method {
         Method::Improved => {
-            let setup = EdgeSetup {
-                frame,
-                viewpoint: settings.viewpoint,
-                face_band_mm: band,
-                spacing_mm: spacing,
-                face_spacing_mm: face.spacing_mm,
-                coarse: (coarse_center, hole.radius_mm),
-            };
-            let edge = locate_edge(pts, &setup)?;
-            let n = edge.midpoints.len();
-            (
-                edge.fit.circle,
-                edge.fit.rms_mm,
-                edge.fit.center_std_mm,
-                edge.fit.radius_std_mm,
-                edge.midpoints,
-                n,
-            )
+            let ev = evidence.expect("gathered for the improved method");
+            // A full scan sees about one lattice node per spacing² of the opening beyond four
+            // spacings inside the edge; a tenth of that ring is plenty of evidence.
+            let inner = (hole.radius_mm - 4.0 * spacing).max(0.0);
+            let expected_inside = ((0.1 * std::f64::consts::PI * inner * inner)
+                / (spacing * face.spacing_mm))
+                .ceil()
+                .max(30.0) as usize;
+            let used = choose_edge(settings.edge, &ev, expected_inside);
+            if used.name == "lattice" {
+                let setup = EdgeSetup {
+                    frame,
+                    viewpoint,
+                    face_band_mm: band,
+                    spacing_mm: spacing,
+                    face_spacing_mm: face.spacing_mm,
+                    coarse: (coarse_center, hole.radius_mm),
+                };
+                let edge = locate_edge(pts, &setup)?;
+                Located {
+                    circle: edge.fit.circle,
+                    fit_rms_mm: edge.fit.rms_mm,
+                    center_std_mm: edge.fit.center_std_mm,
+                    radius_std_mm: edge.fit.radius_std_mm,
+                    samples: edge.midpoints,
+                    lateral_noise_mm: 0.0,
+                    expected_samples: circumference_spacings,
+                    boundary_edge: false,
+                    used,
+                }
+            } else {
+                let setup = BoundarySetup {
+                    frame,
+                    face_band_mm: band,
+                    spacing_mm: face.spacing_mm,
+                    coarse: (coarse_center, hole.radius_mm),
+                };
+                let edge = locate_boundary(pts, &setup)?;
+                Located {
+                    circle: edge.fit.circle,
+                    fit_rms_mm: edge.fit.rms_mm,
+                    center_std_mm: edge.fit.center_std_mm,
+                    radius_std_mm: edge.fit.radius_std_mm,
+                    samples: edge.samples,
+                    // Orthogonal projection moves each sample by its depth noise × tan θ.
+                    lateral_noise_mm: face_noise * tan_view,
+                    expected_samples: super::edge::boundary::bin_count(
+                        edge.fit.circle.radius_mm,
+                        face.spacing_mm,
+                    ),
+                    boundary_edge: true,
+                    used,
+                }
+            }
         }
         Method::Paper => {
             let tree = Tree::new(&face_pts.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>());
@@ -369,8 +657,20 @@ pub fn measure_cleaned(
             let (cs, rs) = stats.map_or((Vector3::repeat(f64::NAN), f64::NAN), |s| {
                 (s.center_std_mm, s.radius_std_mm)
             });
-            let n = ring.len();
-            (c, rms, cs, rs, ring, n)
+            Located {
+                circle: c,
+                fit_rms_mm: rms,
+                center_std_mm: cs,
+                radius_std_mm: rs,
+                samples: ring,
+                lateral_noise_mm: face_noise * tan_view,
+                expected_samples: circumference_spacings,
+                boundary_edge: true,
+                used: EdgeUsed {
+                    name: "paper",
+                    reason: "asked for".into(),
+                },
+            }
         }
         Method::Outer { radius_mm } => {
             let (c, rim) =
@@ -382,68 +682,92 @@ pub fn measure_cleaned(
             let (cs, rs) = stats.map_or((Vector3::repeat(f64::NAN), f64::NAN), |s| {
                 (s.center_std_mm, s.radius_std_mm)
             });
-            let n = rim.len();
-            (c, rms, cs, rs, rim, n)
+            Located {
+                circle: c,
+                fit_rms_mm: rms,
+                center_std_mm: cs,
+                radius_std_mm: rs,
+                samples: rim,
+                lateral_noise_mm: face_noise * tan_view,
+                expected_samples: circumference_spacings,
+                boundary_edge: true,
+                used: EdgeUsed {
+                    name: "outer",
+                    reason: "asked for".into(),
+                },
+            }
         }
     };
     let t3 = Instant::now();
+    let circle = located.circle;
     let normal = if circle.normal.dot(&plane.normal) >= 0.0 {
         circle.normal
     } else {
         -circle.normal
     };
     // Bins of four point spacings of arc, and at least 5°: the edge samples cluster with the
-    // lattice's moiré, and narrower bins left empty ones on complete edges (296° seen on an
-    // unoccluded scan).
-    let coverage = coverage_deg(
-        &ring,
-        &circle,
-        (4.0 * spacing / circle.radius_mm).to_degrees().max(5.0),
-    );
-    let quality = settings.limits.judge(&Figures {
-        ring_points,
+    // lattice's moiré, and narrower bins leave empty ones on complete edges.
+    let coverage_bin_deg = (4.0 * spacing / circle.radius_mm).to_degrees().max(5.0);
+    let coverage = coverage_deg(&located.samples, &circle, coverage_bin_deg);
+    let (quality, gate) = settings.limits.judge(&Figures {
+        coarse_radius_mm: hole.radius_mm,
+        coarse_shift_mm: (frame.to_2d(&circle.center) - coarse_center).norm(),
+        ring_points: located.samples.len(),
+        expected_ring_points: located.expected_samples,
         coverage_deg: coverage,
-        fit_rms_mm: fit_rms,
+        coverage_bin_deg,
+        fit_rms_mm: located.fit_rms_mm,
+        lateral_noise_mm: located.lateral_noise_mm,
         spacing_mm: spacing,
-        plane_rms_mm: refit.rms_mm,
-        view_angle_deg: plane
-            .normal
-            .dot(&to_view)
-            .abs()
-            .min(1.0)
-            .acos()
-            .to_degrees(),
+        noise_mm: face_noise,
+        flatness_mm,
+        view_angle_deg,
         radius_mm: circle.radius_mm,
         nominal_radius_mm: match settings.method {
             Method::Outer { radius_mm } => Some(radius_mm),
             _ => nominal,
         },
+        boundary_edge: located.boundary_edge,
     });
     Ok(TcpEstimate {
         method: settings.method,
+        edge: located.used,
         center: [circle.center.x, circle.center.y, circle.center.z],
         normal: arr(&normal),
-        radius: circle.radius_mm,
-        diameter: 2.0 * circle.radius_mm,
+        radius_mm: circle.radius_mm,
+        diameter_mm: 2.0 * circle.radius_mm,
         points_in,
         face_points: face.inliers.len(),
-        ring_points,
-        fit_rms,
+        ring_points: located.samples.len(),
+        fit_rms_mm: located.fit_rms_mm,
         coverage_deg: coverage,
-        center_std: arr(&center_std),
-        radius_std,
-        plane_rms: refit.rms_mm,
-        spacing,
+        center_std_mm: arr(&located.center_std_mm),
+        radius_std_mm: located.radius_std_mm,
+        plane_rms_mm: refit.rms_mm,
+        flatness_mm,
+        spacing_mm: spacing,
+        scan: stats,
+        thresholds: Thresholds {
+            plane_mm: plane_threshold,
+            face_band_mm: band,
+            gate,
+        },
+        evidence,
+        viewpoint: Viewpoint {
+            point: [viewpoint.x, viewpoint.y, viewpoint.z],
+            assumed: settings.viewpoint.is_none(),
+        },
         planes: plane_reports(&sel),
         quality,
-        timings: Timings {
+        warnings,
+        timings: Some(Timings {
             clean_s: 0.0,
             face_s: (t2 - t1).as_secs_f64(),
             edge_s: (t3 - t2).as_secs_f64(),
-        },
+        }),
         debug: TcpDebug {
             face: face_pts,
-            ring,
+            ring: located.samples,
             circle: Some(circle),
         },
     })

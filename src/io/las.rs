@@ -38,7 +38,42 @@ fn raw_layout(path: &Path, source: &mut (impl Read + Seek)) -> Result<(u64, u64)
     source
         .seek(SeekFrom::Start(0))
         .map_err(|e| CloudError::io(path, e))?;
+    let file_len = source
+        .seek(SeekFrom::End(0))
+        .and_then(|n| source.seek(SeekFrom::Start(0)).map(|_| n))
+        .map_err(|e| CloudError::io(path, e))?;
+    let (major, minor) = (head[24], head[25]);
+    if major != 1 || minor > 4 {
+        return Err(CloudError::parse(
+            path,
+            Location::Byte(24),
+            "LAS version 1.0 to 1.4",
+            format!("version {major}.{minor} (not a LAS file, or a damaged one)"),
+        ));
+    }
+    let header_size = u16::from_le_bytes(head[94..96].try_into().expect("2 bytes")) as u64;
+    let smallest = match minor {
+        0..=2 => 227,
+        3 => 235,
+        _ => 375,
+    };
+    if header_size < smallest || header_size > file_len {
+        return Err(CloudError::parse(
+            path,
+            Location::Byte(94),
+            format!("a LAS 1.{minor} header size of at least {smallest} bytes within the file's {file_len}"),
+            format!("{header_size}"),
+        ));
+    }
     let offset = u32::from_le_bytes(head[96..100].try_into().expect("4 bytes")) as u64;
+    if offset < header_size || offset > file_len {
+        return Err(CloudError::parse(
+            path,
+            Location::Byte(96),
+            format!("an offset to the point data between the header size {header_size} and the file size {file_len}"),
+            format!("{offset}"),
+        ));
+    }
     let record_len = u16::from_le_bytes(head[105..107].try_into().expect("2 bytes")) as u64;
     Ok((offset, record_len))
 }

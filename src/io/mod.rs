@@ -190,7 +190,15 @@ pub fn read_cloud(path: &Path, options: &ReadOptions) -> Result<LoadedCloud, Clo
             path: path.to_path_buf(),
         });
     }
-    let file = File::open(path).map_err(|e| CloudError::io(path, e))?;
+    let mut file = File::open(path).map_err(|e| CloudError::io(path, e))?;
+    if !meta.is_file() {
+        // A pipe, /dev/stdin or another stream: its length is not known up front, so it is read
+        // whole into memory first.
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes)
+            .map_err(|e| CloudError::io(path, e))?;
+        return read_cloud_from_bytes(path, &bytes, options);
+    }
     read_source(
         path,
         BufReader::with_capacity(1 << 20, file),

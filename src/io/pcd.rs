@@ -233,6 +233,15 @@ fn parse_header(path: &Path, reader: &mut impl BufRead) -> Result<Header, CloudE
         });
     }
     let points = match (points, width, height) {
+        (Some(p), Some(w), h) if w.checked_mul(h.unwrap_or(1)) != Some(p) => {
+            // PCL refuses such a header too: the organised layout and the count disagree.
+            return Err(CloudError::parse(
+                path,
+                Location::File,
+                "POINTS equal to WIDTH × HEIGHT",
+                format!("POINTS {p}, WIDTH {w}, HEIGHT {}", h.unwrap_or(1)),
+            ));
+        }
         (Some(p), _, _) => p,
         (None, Some(w), h) => w.checked_mul(h.unwrap_or(1)).ok_or_else(|| {
             CloudError::parse(

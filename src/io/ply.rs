@@ -289,6 +289,14 @@ fn parse_header(path: &Path, reader: &mut impl BufRead) -> Result<Header, CloudE
                         format!("'{text}'"),
                     ));
                 };
+                if element.properties.iter().any(|p| p.name == name) {
+                    return Err(CloudError::parse(
+                        path,
+                        at,
+                        format!("a property name not yet used in element '{}'", element.name),
+                        format!("'{name}' a second time"),
+                    ));
+                }
                 element.properties.push(Property {
                     name: name.to_string(),
                     kind,
@@ -411,7 +419,7 @@ pub(crate) fn read<R: BufRead + Seek>(
         ));
     }
     let body_len = file_len.saturating_sub(header.body_offset);
-    let builder = match header.encoding {
+    let (builder, tail) = match header.encoding {
         Encoding::Ascii => read_ascii_body(
             path,
             &mut reader,
@@ -431,6 +439,7 @@ pub(crate) fn read<R: BufRead + Seek>(
             settings,
         )?,
     };
+    warnings.extend(tail);
     let (cloud, dropped_non_finite) = builder.finish();
     Ok(FormatRead {
         cloud,
@@ -451,7 +460,7 @@ fn read_binary_body(
     attribute_names: &[String],
     file_len: u64,
     settings: &ReaderSettings,
-) -> Result<CloudBuilder, CloudError> {
+) -> Result<(CloudBuilder, Option<String>), CloudError> {
     let big = header.encoding == Encoding::BinaryBigEndian;
     let mut pos = header.body_offset;
     for element in &header.elements[..layout.element] {
@@ -471,7 +480,7 @@ fn read_binary_body(
     };
     let Some(stride) = element.fixed_stride() else {
         // Rare: list properties inside the point element; decode row by row.
-        return read_binary_rows_with_lists(
+        let builder = read_binary_rows_with_lists(
             path,
             reader,
             element,
@@ -481,7 +490,8 @@ fn read_binary_body(
             pos,
             file_len,
             settings,
-        );
+        )?;
+        return Ok((builder, None));
     };
     let needed = element.count.checked_mul(stride as u64);
     let available = file_len.saturating_sub(pos);
@@ -540,7 +550,88 @@ fn read_binary_body(
         done += rows;
         pos += chunk.len() as u64;
     }
-    Ok(builder)
+    let later = &header.elements[layout.element + 1..];
+    let remaining = file_len.saturating_sub(pos);
+    Ok((builder, binary_tail(element, later, remaining)))
+}
+
+/// A warning when the bytes after the points (`remaining`) cannot hold the `later` elements the
+/// header declares, or hold more than they need.
+fn binary_tail(points: &Element, later: &[Element], remaining: u64) -> Option<String> {
+    // Each row needs at least its scalars and its lists' counts.
+    let min_row = |e: &Element| -> u64 {
+        e.properties
+            .iter()
+            .map(|p| match p.kind {
+                Kind::Scalar(s) => s.size() as u64,
+                Kind::List { count, .. } => count.size() as u64,
+            })
+            .sum()
+    };
+    let needed = later
+        .iter()
+        .map(|e| e.count.saturating_mul(min_row(e)))
+        .fold(0u64, u64::saturating_add);
+    let exact = later.iter().all(|e| e.fixed_stride().is_some());
+    let names = || {
+        later
+            .iter()
+            .map(|e| format!("{} '{}'", e.count, e.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if remaining < needed {
+        Some(format!(
+            "the header declares {} after the {} '{}' records, but only {remaining} bytes follow them: the file is cut short after the points (the points are complete)",
+            names(),
+            points.count,
+            points.name
+        ))
+    } else if exact && remaining > needed {
+        Some(format!(
+            "{} bytes follow the last record the header declares ({} '{}'{}): the header's counts may be wrong",
+            remaining - needed,
+            points.count,
+            points.name,
+            if later.is_empty() { String::new() } else { format!(", then {}", names()) }
+        ))
+    } else {
+        None
+    }
+}
+
+/// A warning when the non-blank lines after the points (`remaining`) are fewer or more than the
+/// rows of the `later` elements the header declares.
+fn ascii_tail(points: &Element, later: &[Element], remaining: u64) -> Option<String> {
+    let expected = later
+        .iter()
+        .map(|e| e.count)
+        .fold(0u64, u64::saturating_add);
+    let names = || {
+        later
+            .iter()
+            .map(|e| format!("{} '{}'", e.count, e.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if remaining < expected {
+        Some(format!(
+            "the header declares {} rows after the {} '{}' rows, but only {remaining} lines follow: the file is cut short after the points (the points are complete)",
+            names(),
+            points.count,
+            points.name
+        ))
+    } else if remaining > expected {
+        Some(format!(
+            "{} lines follow the last row the header declares ({} '{}'{}): the header's counts may be wrong, and only the declared rows were read",
+            remaining - expected,
+            points.count,
+            points.name,
+            if later.is_empty() { String::new() } else { format!(", then {}", names()) }
+        ))
+    } else {
+        None
+    }
 }
 
 /// Reads exactly `n` bytes at `*pos` into `buf`, or reports where the file ended.
@@ -799,7 +890,7 @@ fn read_ascii_body(
     attribute_names: &[String],
     body_len: u64,
     settings: &ReaderSettings,
-) -> Result<CloudBuilder, CloudError> {
+) -> Result<(CloudBuilder, Option<String>), CloudError> {
     let mut line_no = header.lines;
     let mut buf = Vec::new();
     let mut values = Vec::new();
@@ -838,7 +929,12 @@ fn read_ascii_body(
         parse_ascii_row(path, line, line_no, element, &mut values)?;
         push_row(&mut builder, layout, &values);
     }
-    Ok(builder)
+    let mut remaining = 0u64;
+    while next_ascii_line(path, reader, &mut buf, &mut line_no)?.is_some() {
+        remaining += 1;
+    }
+    let later = &header.elements[layout.element + 1..];
+    Ok((builder, ascii_tail(element, later, remaining)))
 }
 
 /// `cloud` as binary little-endian PLY with double x, y, z (mm) and one double property per

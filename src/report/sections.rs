@@ -4,7 +4,7 @@
 use super::document::{Section, Table};
 use super::svg::{Chart, Mark, Series};
 use crate::calib::Study;
-use crate::flange::ring::median_by_angle;
+use crate::flange::edge::median_by_angle;
 use crate::ring_check::{RingCheck, Wall};
 use crate::schema::CalibrationDoc;
 use nalgebra::Vector3;

@@ -177,7 +177,7 @@ pub fn check_cloud(
     };
     let ok: Vec<&crate::flange::TcpEstimate> =
         runs.iter().filter_map(|r| r.as_ref().ok()).collect();
-    let diameters: Vec<f64> = ok.iter().map(|e| e.diameter).collect();
+    let diameters: Vec<f64> = ok.iter().map(|e| e.diameter_mm).collect();
     let d = Spread::of(&diameters);
     let centre: Vec<Spread> = (0..3)
         .map(|i| Spread::of(&ok.iter().map(|e| e.center[i]).collect::<Vec<_>>()))
@@ -187,9 +187,9 @@ pub fn check_cloud(
         fit_wall(
             &cleaned,
             &circle,
-            &settings.tcp.viewpoint,
-            (3.0 * first.spacing).max(0.3),
-            (3.0 * first.plane_rms).max(0.05),
+            &settings.tcp.viewpoint.unwrap_or_else(Point3::origin),
+            3.0 * first.spacing_mm,
+            3.0 * first.plane_rms_mm,
             repeat_seed(settings.tcp.seed, k, usize::MAX),
         )
     });
@@ -203,10 +203,10 @@ pub fn check_cloud(
         center_mean: [centre[0].mean, centre[1].mean, centre[2].mean],
         center_std: [centre[0].std, centre[1].std, centre[2].std],
         diameter_error_mm: error,
-        diameter_fit_std: 2.0 * first.radius_std,
+        diameter_fit_std: 2.0 * first.radius_std_mm,
         ring_points: first.ring_points,
         coverage_deg: first.coverage_deg,
-        fit_rms: first.fit_rms,
+        fit_rms: first.fit_rms_mm,
         pass: error.abs() <= settings.tolerance_mm && first.quality.ok,
         quality: first.quality,
         wall,

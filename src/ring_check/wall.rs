@@ -7,7 +7,7 @@
 //! beside the edge diameter with its own standard error, never instead of it.
 
 use crate::consensus::{CylinderModel, Model, Msac, OrientedPoint};
-use crate::flange::ring::coverage_deg;
+use crate::flange::edge::coverage_deg;
 use crate::geometry::{estimate_normals, fit_cylinder, Circle3};
 use nalgebra::Point3;
 use serde::Serialize;

@@ -1,6 +1,6 @@
-//! Locating the centring-hole edge.
+//! The lattice edge method (the default where the scan allows it).
 //!
-//! **Improved (default).** Every point is projected along its viewing ray (from the scanner's
+//! Every point is projected along its viewing ray (from the scanner's
 //! viewpoint) onto the face plane. A point on the face is a sample *outside* the hole; a point
 //! behind the face plane whose ray meets the plane near the hole (the hole bottom, the visible
 //! wall, anything seen through the opening) is a sample *inside* it. The projection puts every
@@ -15,18 +15,12 @@
 //! and the fit repeated until the centre moves less than 0.01 µm. Only samples within a few
 //! spacings of the hole edge take part, which keeps bolt and pin holes out.
 //!
-//! **Paper** (Đalić, Jovanović, Marić 2024, phases 1–3): C_f = centroid of the face inliers;
-//! r_f = distance from C_f to its nearest face point; n_cp samples on the circle C_f + r_f
-//! (sin a v1 + cos a v2) with v1, v2 the principal axes of the face; the nearest face point of
-//! each sample is a ring point; the algebraic circle through the ring points is the result. The
-//! ring points sit on material, never in the hole, so the radius comes out large by about half
-//! the point spacing, and a visible wall shifts the centre.
 
-use super::hole::PlaneFrame;
-use super::tcp::TcpError;
-use crate::geometry::{fit_circle_algebraic, fit_circle_geometric, Circle3, CircleFit, Plane};
+use super::super::hole::PlaneFrame;
+use super::super::tcp::TcpError;
+use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
 use crate::spatial::Tree;
-use nalgebra::{Matrix3, Point2, Point3, SymmetricEigen, Vector3};
+use nalgebra::{Point2, Point3, Vector3};
 use rayon::prelude::*;
 
 /// What the improved edge location needs.
@@ -62,65 +56,6 @@ pub struct Edge {
     /// The circle of the pair midpoints alone, before the sector refinement: the distance of its
     /// centre from the final one measures how much the lattice's moiré moves the estimate.
     pub pairs_circle: Circle3,
-}
-
-/// Angular coverage of `points` about `circle` (deg): the total width of the occupied bins, with
-/// bins `bin_deg` wide (at least 1°; callers pass a few point spacings of arc, so sparse but
-/// complete edges count as complete).
-pub fn coverage_deg(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> f64 {
-    let bins = (360.0 / bin_deg.max(1.0)).floor().max(1.0) as usize;
-    let width = 360.0 / bins as f64;
-    let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
-    let mut occupied = vec![false; bins];
-    for p in points {
-        let d = p - circle.center;
-        let a = d.dot(&e2).atan2(d.dot(&e1)).to_degrees().rem_euclid(360.0);
-        occupied[((a / width) as usize).min(bins - 1)] = true;
-    }
-    occupied.iter().filter(|b| **b).count() as f64 * width
-}
-
-/// Each point's angle around `circle` (deg, in the plane basis of its normal,
-/// [`Plane::basis`]) and radial residual (distance from the axis − radius, mm).
-pub fn radial_residuals(points: &[Point3<f64>], circle: &Circle3) -> Vec<(f64, f64)> {
-    let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
-    points
-        .iter()
-        .map(|p| {
-            let d = p - circle.center;
-            let (x, y) = (d.dot(&e1), d.dot(&e2));
-            (
-                y.atan2(x).to_degrees().rem_euclid(360.0),
-                x.hypot(y) - circle.radius_mm,
-            )
-        })
-        .collect()
-}
-
-/// The median residual of `residuals` (angle in deg, residual) in each `bin_deg`-wide angular
-/// bin that holds one: (bin centre in deg, median).
-pub fn median_by_angle(residuals: &[(f64, f64)], bin_deg: f64) -> Vec<(f64, f64)> {
-    let bins = (360.0 / bin_deg.max(1.0)).floor().max(1.0) as usize;
-    let width = 360.0 / bins as f64;
-    let mut by_bin: Vec<Vec<f64>> = vec![Vec::new(); bins];
-    for &(a, r) in residuals {
-        by_bin[((a / width) as usize).min(bins - 1)].push(r);
-    }
-    by_bin
-        .iter_mut()
-        .enumerate()
-        .filter(|(_, r)| !r.is_empty())
-        .map(|(b, r)| {
-            r.sort_by(f64::total_cmp);
-            let m = r.len() / 2;
-            let median = if r.len() % 2 == 1 {
-                r[m]
-            } else {
-                0.5 * (r[m - 1] + r[m])
-            };
-            ((b as f64 + 0.5) * width, median)
-        })
-        .collect()
 }
 
 /// What a point says about the lattice node its ray crosses the face plane at.
@@ -449,127 +384,4 @@ fn distinct<T: Ord>(v: &mut Vec<T>) -> usize {
     v.sort_unstable();
     v.dedup();
     v.len()
-}
-
-/// The earlier published variant, for comparison: the outer circle of the face, of known radius
-/// `radius_mm`, found by MSAC on the face's boundary cells (radius within ±5 % of the known
-/// one), then fitted geometrically to the face points within two spacings of it. Returns the
-/// circle and the points it was fitted to.
-pub fn outer_circle(
-    face: &[Point3<f64>],
-    frame: &PlaneFrame,
-    spacing_mm: f64,
-    radius_mm: f64,
-    seed: u64,
-) -> Result<(Circle3, Vec<Point3<f64>>), TcpError> {
-    let flat: Vec<Point2<f64>> = face.iter().map(|p| frame.to_2d(p)).collect();
-    let grid = super::hole::Occupancy::new(&flat, 2.0 * spacing_mm);
-    let boundary = grid.boundary();
-    let window = 0.05 * radius_mm;
-    let found = crate::consensus::Msac::<crate::consensus::Circle2Model>::new(1.5 * grid.cell_mm())
-        .seed(seed)
-        .iterations(100, 3000)
-        .fit(&boundary, |m| (m.radius_mm - radius_mm).abs() <= window)
-        .ok_or_else(|| {
-            TcpError::NoEdge(format!(
-                "no outer circle of radius {radius_mm} ± {window:.2} mm on the face's boundary"
-            ))
-        })?;
-    let rim: Vec<Point3<f64>> = face
-        .iter()
-        .zip(&flat)
-        .filter(|(_, q)| {
-            ((*q - found.model.center).norm() - found.model.radius_mm).abs() <= 2.0 * spacing_mm
-        })
-        .map(|(p, _)| p - frame.plane.normal * frame.plane.signed_distance(p))
-        .collect();
-    let start = Circle3 {
-        center: frame.to_3d(&found.model.center),
-        normal: frame.plane.normal,
-        radius_mm: found.model.radius_mm,
-    };
-    let fit = fit_circle_geometric(&rim, Some(start), Some(0.5 * spacing_mm)).ok_or_else(|| {
-        TcpError::Degenerate("the outer rim points do not define a circle".into())
-    })?;
-    Ok((
-        Circle3 {
-            normal: frame.plane.normal,
-            ..fit.circle
-        },
-        rim,
-    ))
-}
-
-/// The ring of the paper's phases 1 and 2: (ring point indices into `face`, C_f, r_f).
-pub fn paper_ring(
-    face: &[Point3<f64>],
-    tree: &Tree<3>,
-    samples: usize,
-) -> Result<(Vec<usize>, Point3<f64>, f64), TcpError> {
-    if face.len() < 3 {
-        return Err(TcpError::TooFewPoints {
-            found: face.len(),
-            needed: 3,
-        });
-    }
-    let n = face.len() as f64;
-    let cf = Point3::from(face.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n);
-    let (_, rf) = tree.nearest(&[cf.x, cf.y, cf.z], 1)[0];
-    // v1, v2: the principal axes (largest two singular directions of C_LP − C_f).
-    let mut m = Matrix3::zeros();
-    for p in face {
-        let d = p - cf;
-        m += d * d.transpose();
-    }
-    let eig = SymmetricEigen::new(m);
-    let mut order = [0usize, 1, 2];
-    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
-    let v1 = eig.eigenvectors.column(order[0]).into_owned();
-    let v2 = eig.eigenvectors.column(order[1]).into_owned();
-    let mut ring = Vec::with_capacity(samples);
-    for i in 0..samples {
-        let a = i as f64 * std::f64::consts::TAU / samples as f64;
-        let q = cf + (v1 * a.sin() + v2 * a.cos()) * rf;
-        let (j, _) = tree.nearest(&[q.x, q.y, q.z], 1)[0];
-        if !ring.contains(&j) {
-            ring.push(j);
-        }
-    }
-    Ok((ring, cf, rf))
-}
-
-/// The paper's phase 3 on the ring points: the algebraic circle.
-pub fn paper_circle(ring: &[Point3<f64>]) -> Result<Circle3, TcpError> {
-    fit_circle_algebraic(ring).ok_or_else(|| {
-        TcpError::Degenerate(format!("the {} ring points are collinear", ring.len()))
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn radial_residuals_binned_by_angle() {
-        let circle = Circle3 {
-            center: Point3::new(10.0, -5.0, 700.0),
-            normal: Vector3::new(0.0, 0.3, 1.0).normalize(),
-            radius_mm: 20.0,
-        };
-        let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
-        // 0.01 mm outside on the first half turn, 0.02 mm inside on the second; none in 350–360°.
-        let points: Vec<Point3<f64>> = (0..350)
-            .map(|d| {
-                let a = (d as f64 + 0.5).to_radians();
-                let r = if d < 180 { 20.01 } else { 19.98 };
-                circle.center + (e1 * a.cos() + e2 * a.sin()) * r
-            })
-            .collect();
-        let profile = median_by_angle(&radial_residuals(&points, &circle), 10.0);
-        assert_eq!(profile.len(), 35);
-        for (angle, residual) in profile {
-            let expect = if angle < 180.0 { 0.01 } else { -0.02 };
-            assert!((residual - expect).abs() < 1e-9, "{angle}: {residual}");
-        }
-    }
 }

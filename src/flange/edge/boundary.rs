@@ -1,0 +1,276 @@
+//! The boundary edge method: the edge of the face points themselves, for clouds in which the
+//! lattice method has nothing to stand on — resampled or merged exports without a pixel
+//! lattice, clouds not in the scanner's frame, and face-only exports in which nothing is seen
+//! through the hole.
+//!
+//! The face points (within the face band of the plane, which leaves out the roll-off of rounded
+//! or chamfered rims) are projected orthogonally onto the face plane, so no viewpoint is
+//! needed. Around the coarse hole the circle is cut into bins three point spacings of arc
+//! wide; the innermost face point of each bin is a boundary sample. A geometric circle fit
+//! (Levenberg–Marquardt, Huber weights of 0.3 spacing) of the samples gives the edge. Where the
+//! bins fall against the sampling lattice makes the samples' gaps vary around the circle (a
+//! moiré), so the partition is repeated at eight phases an eighth of a bin apart and the circles
+//! averaged; then the bins are re-cut about the new centre and the fit repeated until it
+//! settles. On noise-free lattices of random orientation and stretch (prototyped before it was
+//! written here) bins of 3 spacings with 8 phases left a mean centre error of 0.03 spacing,
+//! against 0.05 to 0.06 for bins of one spacing.
+//!
+//! The innermost of the sampled points of a bin lies beyond the true edge, into the material:
+//! for points of areal density ρ in a bin of arc width w, by about a²/(w + a) with a² = 1/ρ
+//! (the least of w/a independent uniform gaps of a lattice of cell a² against the edge). The
+//! gap is the same on opposite sides of the hole, so the centre is unbiased; the radius is
+//! corrected by the gap, with ρ counted on the face just outside the edge.
+
+use super::super::hole::PlaneFrame;
+use super::super::tcp::TcpError;
+use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
+use nalgebra::{Point2, Point3};
+
+/// What the boundary method needs.
+#[derive(Debug, Clone, Copy)]
+pub struct BoundarySetup {
+    /// The face plane (normal towards the scanner side) and its plane coordinates.
+    pub frame: PlaneFrame,
+    /// Points within this distance of the face plane are face points (mm).
+    pub face_band_mm: f64,
+    /// Point spacing on the face (mm).
+    pub spacing_mm: f64,
+    /// Coarse hole centre (plane coordinates) and radius (mm).
+    pub coarse: (Point2<f64>, f64),
+}
+
+/// The located edge.
+#[derive(Debug, Clone)]
+pub struct BoundaryEdge {
+    /// The fitted edge circle, its radius corrected for the sampling gap (normal = the face
+    /// plane's).
+    pub fit: CircleFit,
+    /// The boundary samples the circle was fitted to (on the face plane, scanner frame).
+    pub samples: Vec<Point3<f64>>,
+    /// The radius correction applied for the sampling gap (mm).
+    pub gap_mm: f64,
+    /// Fit rounds.
+    pub iterations: usize,
+}
+
+/// The boundary method (see the module docs).
+pub fn locate_boundary(
+    points: &[Point3<f64>],
+    setup: &BoundarySetup,
+) -> Result<BoundaryEdge, TcpError> {
+    let BoundarySetup {
+        frame,
+        face_band_mm: band,
+        spacing_mm: s,
+        coarse: (c0, r0),
+    } = *setup;
+    // The coarse hole is good to about a grid cell (two spacings); look well beyond that.
+    let window = 6.0 * s;
+    let face: Vec<Point2<f64>> = points
+        .iter()
+        .filter(|p| frame.plane.signed_distance(p).abs() <= band)
+        .map(|p| frame.to_2d(p))
+        .filter(|q| ((q - c0).norm() - r0).abs() <= window + 4.0 * s)
+        .collect();
+    if face.len() < 20 {
+        return Err(TcpError::NoEdge(format!(
+            "only {} face points near the hole edge",
+            face.len()
+        )));
+    }
+    let mut circle = Circle3 {
+        center: frame.to_3d(&c0),
+        normal: frame.plane.normal,
+        radius_mm: r0,
+    };
+    let mut last: Option<(CircleFit, Vec<Point3<f64>>)> = None;
+    let mut iterations = 0;
+    for it in 0..8 {
+        iterations = it + 1;
+        let c = frame.to_2d(&circle.center);
+        let r = circle.radius_mm;
+        let bins = bin_count(r, s);
+        let mut fits = Vec::with_capacity(PHASES);
+        let mut taken = vec![false; face.len()];
+        for phase in 0..PHASES {
+            let inner = innermost(&face, &c, r, s, window, bins, phase as f64 / PHASES as f64);
+            for &i in &inner {
+                taken[i] = true;
+            }
+            let samples: Vec<Point3<f64>> = inner.iter().map(|&i| frame.to_3d(&face[i])).collect();
+            if samples.len() < 12 {
+                return Err(TcpError::NoEdge(format!(
+                    "only {} boundary samples around the hole",
+                    samples.len()
+                )));
+            }
+            fits.push(
+                fit_circle_geometric(&samples, Some(circle), Some(0.3 * s)).ok_or_else(|| {
+                    TcpError::Degenerate("the boundary samples do not define a circle".into())
+                })?,
+            );
+        }
+        let n = fits.len() as f64;
+        let center = Point3::from(
+            fits.iter().fold(nalgebra::Vector3::zeros(), |a, f| {
+                a + f.circle.center.coords
+            }) / n,
+        );
+        let radius_mm = fits.iter().map(|f| f.circle.radius_mm).sum::<f64>() / n;
+        let moved = (center - circle.center).norm() + (radius_mm - circle.radius_mm).abs();
+        circle = Circle3 {
+            center,
+            normal: frame.plane.normal,
+            radius_mm,
+        };
+        // Figures of the first partition (its samples are independent of one another).
+        let samples: Vec<Point3<f64>> = (0..face.len())
+            .filter(|&i| taken[i])
+            .map(|i| frame.to_3d(&face[i]))
+            .collect();
+        last = Some((CircleFit { circle, ..fits[0] }, samples));
+        if moved < 1e-4 * s {
+            break;
+        }
+    }
+    let (fit, samples) = last.ok_or_else(|| TcpError::NoEdge("no iteration ran".into()))?;
+    let gap_mm = sampling_gap(&face, &frame.to_2d(&circle.center), circle.radius_mm, s);
+    Ok(BoundaryEdge {
+        fit: CircleFit {
+            circle: Circle3 {
+                normal: frame.plane.normal,
+                radius_mm: fit.circle.radius_mm - gap_mm,
+                ..fit.circle
+            },
+            ..fit
+        },
+        samples,
+        gap_mm,
+        iterations,
+    })
+}
+
+/// Bin partitions averaged, an eighth of a bin apart.
+const PHASES: usize = 8;
+
+/// Bins of about three spacings `s` of arc on a circle of radius `r` (at least 36): the samples
+/// one partition takes on a whole edge.
+pub fn bin_count(r: f64, s: f64) -> usize {
+    ((std::f64::consts::TAU * r / (3.0 * s)).floor() as usize).max(36)
+}
+
+/// Indices into `face` of the innermost point of each of `bins` angular bins about `c`,
+/// shifted by `phase` of a bin, among the points from 2 spacings inside the circle of radius `r`
+/// to `window` outside it. Face points deep inside the circle are not the hole's edge (a cable,
+/// a point of another surface within the band).
+fn innermost(
+    face: &[Point2<f64>],
+    c: &Point2<f64>,
+    r: f64,
+    s: f64,
+    window: f64,
+    bins: usize,
+    phase: f64,
+) -> Vec<usize> {
+    let mut inner: Vec<Option<(f64, usize)>> = vec![None; bins];
+    for (i, q) in face.iter().enumerate() {
+        let d = q - c;
+        let rq = d.norm();
+        if rq < r - 2.0 * s || rq > r + window {
+            continue;
+        }
+        let a = d.y.atan2(d.x).rem_euclid(std::f64::consts::TAU);
+        let k = ((a / std::f64::consts::TAU * bins as f64 + phase) as usize) % bins;
+        if inner[k].is_none_or(|(best, _)| rq < best) {
+            inner[k] = Some((rq, i));
+        }
+    }
+    inner.iter().flatten().map(|&(_, i)| i).collect()
+}
+
+/// The expected gap (mm) between the edge circle of radius `r` about `c` and the innermost
+/// sample of a bin of [`bin_count`]: a²/(w + a), with a² the area per point counted on the
+/// annulus from r + s to r + 5s (bins of the annulus that hold no point, such as those of an
+/// occluded sector or a bolt hole, are left out of the area).
+fn sampling_gap(face: &[Point2<f64>], c: &Point2<f64>, r: f64, s: f64) -> f64 {
+    let bins = bin_count(r, s);
+    let (inner, outer) = (r + s, r + 5.0 * s);
+    let mut counts = vec![0usize; bins];
+    for q in face {
+        let d = q - c;
+        let rq = d.norm();
+        if rq >= inner && rq <= outer {
+            let a = d.y.atan2(d.x).rem_euclid(std::f64::consts::TAU);
+            counts[((a / std::f64::consts::TAU * bins as f64) as usize).min(bins - 1)] += 1;
+        }
+    }
+    let occupied = counts.iter().filter(|&&n| n > 0).count();
+    let points: usize = counts.iter().sum();
+    if points == 0 {
+        return 0.0;
+    }
+    let area =
+        std::f64::consts::PI * (outer * outer - inner * inner) * occupied as f64 / bins as f64;
+    let cell = area / points as f64;
+    let w = std::f64::consts::TAU * r / bins as f64;
+    cell / (w + cell.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Plane;
+    use nalgebra::Vector3;
+
+    /// A square lattice of step `a` rotated by `turn` rad, with an annulus of inner radius
+    /// `r_in` about (cx, cy) kept.
+    fn annulus(a: f64, turn: f64, cx: f64, cy: f64, r_in: f64) -> Vec<Point3<f64>> {
+        let (st, ct) = turn.sin_cos();
+        let n = (40.0 / a) as i64;
+        let mut out = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                let (u, v) = (i as f64 * a + 0.37 * a, j as f64 * a + 0.11 * a);
+                let (x, y) = (ct * u - st * v, st * u + ct * v);
+                let r = (x - cx).hypot(y - cy);
+                if r >= r_in && r <= 30.0 {
+                    out.push(Point3::new(x, y, 500.0));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_sampled_hole_edge_gives_the_centre_and_the_corrected_radius() {
+        for (a, turn) in [(0.5, 0.3), (0.12, 1.1), (0.4, 0.0)] {
+            let (cx, cy, r_in) = (0.83, -1.27, 15.75);
+            let pts = annulus(a, turn, cx, cy, r_in);
+            let plane = Plane::through(&Point3::new(0.0, 0.0, 500.0), &Vector3::z());
+            let frame = PlaneFrame::new(plane, &Point3::new(0.0, 0.0, 500.0), &Point3::origin());
+            let setup = BoundarySetup {
+                frame,
+                face_band_mm: 0.1,
+                spacing_mm: a,
+                coarse: (
+                    frame.to_2d(&Point3::new(cx + 0.3, cy - 0.2, 500.0)),
+                    r_in + 0.4,
+                ),
+            };
+            let e = locate_boundary(&pts, &setup).unwrap();
+            let c = e.fit.circle.center;
+            let centre_err = (c - Point3::new(cx, cy, 500.0)).norm();
+            let radius_err = e.fit.circle.radius_mm - r_in;
+            println!("spacing {a}: centre {centre_err:.5} mm, radius {radius_err:+.5} mm");
+            assert!(
+                centre_err < 0.06 * a,
+                "spacing {a}: centre off by {centre_err:.5} mm"
+            );
+            assert!(
+                radius_err.abs() < 0.15 * a,
+                "spacing {a}: radius off by {radius_err:.5} mm (gap {:.4})",
+                e.gap_mm
+            );
+        }
+    }
+}

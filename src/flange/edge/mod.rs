@@ -1,0 +1,108 @@
+//! Locating the centring-hole edge: one method per file, and what they share.
+//!
+//! - [`lattice`]: the scanner's pixel lattice, ray-projected onto the face plane, with nodes
+//!   seen through the hole; unbiased pair midpoints refined by sector extremes. Needs the
+//!   scan in the scanner's frame (rays from the viewpoint) and a regular lattice.
+//! - [`boundary`]: the boundary of the face points themselves, orthogonally projected, for
+//!   clouds without a lattice or a viewpoint (resampled, merged, face-only exports).
+//! - [`paper`]: the published pipeline of Đalić, Jovanović and Marić (2024), for comparison.
+//! - [`outer`]: the earlier published variant that fits the outer circle of known radius.
+//!
+//! The choice between the first two is made per scan by evidence ([`super::evidence`]).
+
+pub mod boundary;
+pub mod lattice;
+pub mod outer;
+pub mod paper;
+
+use crate::geometry::{Circle3, Plane};
+use nalgebra::Point3;
+
+/// Angular coverage of `points` about `circle` (deg): the total width of the occupied bins, with
+/// bins `bin_deg` wide (at least 1°; callers pass a few point spacings of arc, so sparse but
+/// complete edges count as complete).
+pub fn coverage_deg(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> f64 {
+    let bins = (360.0 / bin_deg.max(1.0)).floor().max(1.0) as usize;
+    let width = 360.0 / bins as f64;
+    let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
+    let mut occupied = vec![false; bins];
+    for p in points {
+        let d = p - circle.center;
+        let a = d.dot(&e2).atan2(d.dot(&e1)).to_degrees().rem_euclid(360.0);
+        occupied[((a / width) as usize).min(bins - 1)] = true;
+    }
+    occupied.iter().filter(|b| **b).count() as f64 * width
+}
+
+/// Each point's angle around `circle` (deg, in the plane basis of its normal,
+/// [`Plane::basis`]) and radial residual (distance from the axis − radius, mm).
+pub fn radial_residuals(points: &[Point3<f64>], circle: &Circle3) -> Vec<(f64, f64)> {
+    let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
+    points
+        .iter()
+        .map(|p| {
+            let d = p - circle.center;
+            let (x, y) = (d.dot(&e1), d.dot(&e2));
+            (
+                y.atan2(x).to_degrees().rem_euclid(360.0),
+                x.hypot(y) - circle.radius_mm,
+            )
+        })
+        .collect()
+}
+
+/// The median residual of `residuals` (angle in deg, residual) in each `bin_deg`-wide angular
+/// bin that holds one: (bin centre in deg, median).
+pub fn median_by_angle(residuals: &[(f64, f64)], bin_deg: f64) -> Vec<(f64, f64)> {
+    let bins = (360.0 / bin_deg.max(1.0)).floor().max(1.0) as usize;
+    let width = 360.0 / bins as f64;
+    let mut by_bin: Vec<Vec<f64>> = vec![Vec::new(); bins];
+    for &(a, r) in residuals {
+        by_bin[((a / width) as usize).min(bins - 1)].push(r);
+    }
+    by_bin
+        .iter_mut()
+        .enumerate()
+        .filter(|(_, r)| !r.is_empty())
+        .map(|(b, r)| {
+            r.sort_by(f64::total_cmp);
+            let m = r.len() / 2;
+            let median = if r.len() % 2 == 1 {
+                r[m]
+            } else {
+                0.5 * (r[m - 1] + r[m])
+            };
+            ((b as f64 + 0.5) * width, median)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn radial_residuals_binned_by_angle() {
+        let circle = Circle3 {
+            center: Point3::new(10.0, -5.0, 700.0),
+            normal: Vector3::new(0.0, 0.3, 1.0).normalize(),
+            radius_mm: 20.0,
+        };
+        let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
+        // 0.01 mm outside on the first half turn, 0.02 mm inside on the second; none in 350–360°.
+        let points: Vec<Point3<f64>> = (0..350)
+            .map(|d| {
+                let a = (d as f64 + 0.5).to_radians();
+                let r = if d < 180 { 20.01 } else { 19.98 };
+                circle.center + (e1 * a.cos() + e2 * a.sin()) * r
+            })
+            .collect();
+        let profile = median_by_angle(&radial_residuals(&points, &circle), 10.0);
+        assert_eq!(profile.len(), 35);
+        for (angle, residual) in profile {
+            let expect = if angle < 180.0 { 0.01 } else { -0.02 };
+            assert!((residual - expect).abs() < 1e-9, "{angle}: {residual}");
+        }
+    }
+}
