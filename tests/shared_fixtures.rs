@@ -22,17 +22,11 @@ use nalgebra::Point3;
 use std::path::{Path, PathBuf};
 use table::{Expect, EXPECTED};
 
+#[path = "support/shared.rs"]
+mod shared;
+
 fn fixtures_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/fixtures");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "note: {} is absent; shared-fixture tests skipped",
-            dir.display()
-        );
-        None
-    }
+    shared::shared_dir("fixtures")
 }
 
 fn as_file_units() -> ReadOptions {

@@ -66,6 +66,7 @@ fn spec(part: Part, positions: usize, spacing: f64, seed: u64) -> SessionSpec {
         robot_error: flangecal::sim::RobotError::None,
         background: false,
         format: flangecal::io::Format::Laz,
+        export: Default::default(),
         seed,
     }
 }

@@ -4,7 +4,7 @@
 use flangecal::flange::FlangeSpec;
 use flangecal::io::Format;
 use flangecal::sim::{
-    generate, FlangeModel, Part, RingModel, RobotError, ScannerModel, SessionSpec,
+    generate, Export, FlangeModel, Part, RingModel, RobotError, ScannerModel, SessionSpec,
 };
 use std::path::PathBuf;
 
@@ -63,6 +63,29 @@ pub struct SimulateArgs {
     /// 45° chamfer width at the centring-hole edge (mm).
     #[arg(long, default_value_t = 0.0, value_parser = super::non_negative)]
     pub chamfer: f64,
+    /// Rounded centring-hole edge of this radius (mm).
+    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative, conflicts_with = "chamfer")]
+    pub round: f64,
+    /// Extra cut-outs in the face, "N:D:R": N holes of diameter D on a circle of radius R (mm),
+    /// 3 mm deep (pockets; a narrow land next to the centring hole).
+    #[arg(long, value_parser = parse_holes)]
+    pub holes: Option<(usize, f64, f64)>,
+    /// Radial lens distortion k₁ (on tan θ; e.g. 0.3): a non-uniform ray grid.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_distortion)]
+    pub distortion: f64,
+    /// A second camera this far along x (mm), merged into the first camera's frame.
+    #[arg(long, value_parser = super::positive_mm)]
+    pub second_camera: Option<f64>,
+    /// Export only the points within this distance (mm) of the face plane (a face-only export:
+    /// no hole bottom, wall or wrist).
+    #[arg(long, value_parser = super::positive_mm)]
+    pub face_only: Option<f64>,
+    /// Resample to one point per cube of this size (mm): no pixel lattice.
+    #[arg(long, value_parser = super::positive_mm)]
+    pub resample: Option<f64>,
+    /// Write each cloud's points in a random order.
+    #[arg(long)]
+    pub shuffle: bool,
     /// Leave out the robot wrist behind the flange.
     #[arg(long)]
     pub no_wrist: bool,
@@ -83,6 +106,28 @@ pub struct SimulateArgs {
     pub force: bool,
 }
 
+fn parse_distortion(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v.abs() <= 10.0 => Ok(v),
+        _ => Err(format!("expected a distortion k1 between -10 and 10, found '{s}'")),
+    }
+}
+
+fn parse_holes(s: &str) -> Result<(usize, f64, f64), String> {
+    let f: Vec<&str> = s.split(':').collect();
+    let bad = || format!("expected N:D:R (count, diameter mm, pitch radius mm), found '{s}'");
+    if f.len() != 3 {
+        return Err(bad());
+    }
+    let n: usize = f[0].trim().parse().map_err(|_| bad())?;
+    let d = super::positive_mm(f[1]).map_err(|_| bad())?;
+    let r = super::positive_mm(f[2]).map_err(|_| bad())?;
+    if n == 0 {
+        return Err(bad());
+    }
+    Ok((n, d, r))
+}
+
 fn parse_sector(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(':')
@@ -100,6 +145,8 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         Kind::Flange => {
             let mut m = FlangeModel::new(FlangeSpec::from_designation(&args.flange)?);
             m.chamfer_mm = args.chamfer;
+            m.round_mm = args.round;
+            m.extra_holes = args.holes;
             m.wrist = !args.no_wrist;
             m.cable_radius_mm = args.cable;
             m.occluded_sector_rad = args.occlude;
@@ -122,6 +169,8 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             flying_probability: args.flying,
             max_incidence_deg: args.max_incidence,
             quantisation_mm: args.quantise,
+            distortion: args.distortion,
+            baseline_mm: args.second_camera,
             ..ScannerModel::default()
         },
         tilt_deg: args.tilt,
@@ -129,6 +178,11 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         robot_error: args.robot_error,
         background: args.background,
         format: args.format,
+        export: Export {
+            face_only_mm: args.face_only,
+            resample_mm: args.resample,
+            shuffle: args.shuffle,
+        },
         seed,
     };
     let progress = super::progress_bar("simulating position", json);

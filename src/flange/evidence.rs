@@ -5,9 +5,11 @@
 //! plane, the points fall back onto the pixel lattice exactly; projected orthogonally (or along
 //! the rays of a wrong viewpoint) the noise smears them across it. The lattice's sharpness is
 //! measured by second differences: for a face point p and its nearest neighbour q, a regular
-//! lattice has a point at 2q − p; the median distance from there to the nearest point, in
-//! spacings, is 0 for a perfect lattice, about √6 × the lateral noise for a smeared one, and
-//! large for clouds without a lattice (resampled, merged from two cameras). Comparing it along
+//! lattice has a point at 2q − p; the distance from there to the nearest point, in spacings, is
+//! 0 for a perfect lattice, about √6 × the lateral noise for a smeared one, and large for clouds
+//! without a lattice (resampled, merged from two cameras). Its 80th percentile is the misfit:
+//! two merged lattices line up by chance in patches where their offset is small, which a median
+//! would count as a lattice. Comparing it along
 //! the viewpoint's rays and orthogonally confirms or contradicts the viewpoint; no scanner
 //! metadata is needed. Points behind the face seen through the opening show whether the hole
 //! was open to the scanner (a full export) or cut away (a face-only export).
@@ -33,8 +35,8 @@ pub enum ViewpointCheck {
 /// The evidence gathered from one scan.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Evidence {
-    /// Lattice misfit along the viewpoint's rays: median second-difference distance in
-    /// spacings (0 for a perfect lattice); `None` when too few face points.
+    /// Lattice misfit along the viewpoint's rays: 80th percentile of the second-difference
+    /// distance in spacings (0 for a perfect lattice); `None` when too few face points.
     pub lattice_ray: Option<f64>,
     /// The same for orthogonal projection.
     pub lattice_orthogonal: Option<f64>,
@@ -50,8 +52,8 @@ pub struct Evidence {
 /// A lattice misfit below this (in spacings) counts as a regular lattice.
 const LATTICE_MISFIT: f64 = 0.15;
 
-/// Median second-difference misfit (in spacings `s`) of the 2D points `pts`, sampling every
-/// point up to 3000.
+/// The 80th percentile of the second-difference misfit (in spacings `s`) of the 2D points
+/// `pts`, sampling every point up to 3000.
 fn lattice_misfit(pts: &[Point2<f64>], s: f64) -> Option<f64> {
     if pts.len() < 50 {
         return None;
@@ -76,7 +78,7 @@ fn lattice_misfit(pts: &[Point2<f64>], s: f64) -> Option<f64> {
         return None;
     }
     misfit.sort_by(f64::total_cmp);
-    Some(misfit[misfit.len() / 2])
+    Some(misfit[misfit.len() * 4 / 5])
 }
 
 /// Gathers the evidence of `points` about the face plane of `frame`, for the viewpoint

@@ -9,7 +9,7 @@
 //! less than four noise σ are merged before the face is chosen (a threshold that is tight for
 //! the scan's noise splits one face into slabs, and the slab nearest the scanner would win).
 
-use super::hole::{find_hole, spacing_mm, HoleGuess, Occupancy, PlaneFrame};
+use super::hole::{find_hole, sampling_spacing_mm, spacing_mm, HoleGuess, Occupancy, PlaneFrame};
 use super::tcp::TcpError;
 use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::{fit_plane, Plane};
@@ -47,8 +47,11 @@ pub struct PlaneCandidate {
     pub rms_mm: f64,
     /// Angle between its normal and the direction to the viewpoint (deg).
     pub view_angle_deg: f64,
-    /// Point spacing on it (mm).
+    /// Sampling spacing on it (mm): the larger of the nearest-neighbour distance and
+    /// √(area per point) ([`sampling_spacing_mm`]).
     pub spacing_mm: f64,
+    /// Nearest-neighbour distance on it (mm): the step of a pixel lattice.
+    pub lattice_step_mm: f64,
     /// The hole found in it, with the frame of its plane coordinates.
     pub hole: Option<(HoleGuess, PlaneFrame)>,
     /// Distance from the viewpoint to the hole centre, or to the inliers' centroid (mm).
@@ -171,7 +174,8 @@ pub fn select_face(
         let frame = PlaneFrame::new(plane, &fit.centroid, &settings.viewpoint);
         let flat: Vec<Point2<f64>> = in_pts.iter().map(|p| frame.to_2d(p)).collect();
         let tree = Tree::new(&flat.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
-        let spacing = spacing_mm(&flat, &tree, seed);
+        let step = spacing_mm(&flat, &tree, seed);
+        let spacing = step.max(sampling_spacing_mm(&flat, &tree, seed));
         let (lo, hi) = flat.iter().fold(
             (
                 Point2::new(f64::MAX, f64::MAX),
@@ -186,6 +190,7 @@ pub fn select_face(
             rms_mm: fit.rms_mm,
             view_angle_deg,
             spacing_mm: spacing,
+            lattice_step_mm: step,
             hole: None,
             distance_mm: (settings.viewpoint - fit.centroid).norm(),
             verdict: String::new(),

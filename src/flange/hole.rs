@@ -84,6 +84,35 @@ pub fn spacing_mm(points: &[Point2<f64>], tree: &Tree<2>, seed: u64) -> f64 {
     d[d.len() / 2]
 }
 
+/// The sampling spacing of a scanned surface (mm): √(area per point), from the distance r₁₆
+/// to the 16th nearest neighbour of (up to) 2000 seeded samples, median of r₁₆ √(π / 16). For
+/// one pixel lattice of step a it is about a (√(a·b) for a stretched lattice of steps a, b);
+/// unlike the nearest-neighbour distance it stays the sampling's scale where clouds from two
+/// cameras are merged (two interleaved lattices have near neighbours much closer than their
+/// steps).
+pub fn sampling_spacing_mm(points: &[Point2<f64>], tree: &Tree<2>, seed: u64) -> f64 {
+    const K: usize = 16;
+    if points.len() <= K {
+        return f64::NAN;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xde5_1717);
+    let n = points.len().min(2000);
+    let mut d: Vec<f64> = (0..n)
+        .filter_map(|_| {
+            let p = points[rng.random_range(0..points.len())];
+            tree.nearest(&[p.x, p.y], K + 1)
+                .get(K)
+                .map(|&(_, d)| d * (std::f64::consts::PI / K as f64).sqrt())
+        })
+        .filter(|d| *d > 0.0 && d.is_finite())
+        .collect();
+    if d.is_empty() {
+        return f64::NAN;
+    }
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
+}
+
 /// Occupancy of plane cells by face points.
 pub struct Occupancy {
     x0: f64,

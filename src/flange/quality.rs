@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 /// Limits of the gate; `None` derives the limit from the scan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QualityLimits {
-    /// Fewest edge points; default: half the samples the edge method takes on a whole circle.
+    /// Fewest edge points; default: a quarter of the samples the edge method takes on a whole,
+    /// sharp edge (a rounded rim gives the lattice method fewer pairs; the coverage check is what
+    /// finds a missing sector).
     pub min_ring_points: Option<usize>,
     /// Smallest angular coverage of the edge (deg). Default 300.
     pub min_coverage_deg: f64,
@@ -24,8 +26,8 @@ pub struct QualityLimits {
     /// the scan's noise σ. Default 0.5.
     pub max_flatness_noise: f64,
     /// Largest difference between the fitted and the nominal radius, when known (mm). Default
-    /// 0.1; an edge found as the boundary of the face may also lie up to a rounded rim's width
-    /// (1 mm) outside the bore.
+    /// 0.1; the face's edge may also lie up to a rounded or chamfered rim's width (1 mm) outside
+    /// the bore.
     pub radius_tolerance_mm: f64,
 }
 
@@ -113,9 +115,6 @@ pub struct Figures {
     pub radius_mm: f64,
     /// Nominal radius (mm), if known.
     pub nominal_radius_mm: Option<f64>,
-    /// Whether the edge is the face's own boundary (which may end outside the bore on a
-    /// rounded rim).
-    pub boundary_edge: bool,
 }
 
 /// `value ≤ limit`, false when either is NaN (a figure that could not be computed fails).
@@ -129,7 +128,7 @@ impl QualityLimits {
         AppliedLimits {
             min_ring_points: self
                 .min_ring_points
-                .unwrap_or((0.5 * f.expected_ring_points as f64).ceil() as usize),
+                .unwrap_or((0.25 * f.expected_ring_points as f64).ceil() as usize),
             max_fit_rms_mm: self
                 .max_fit_rms_mm
                 .unwrap_or(0.6 * f.spacing_mm + 2.0 * f.lateral_noise_mm),
@@ -163,7 +162,7 @@ impl QualityLimits {
             fail(
                 "ring_points",
                 format!(
-                    "{} edge points, fewer than the {} needed (half of the {} a whole edge gives)",
+                    "{} edge points, fewer than the {} needed (a quarter of the {} a whole, sharp edge gives)",
                     f.ring_points, limits.min_ring_points, f.expected_ring_points
                 ),
             );
@@ -187,14 +186,13 @@ impl QualityLimits {
             fail("flatness", format!("the face departs from its plane by {:.4} mm RMS (a quadric fit), more than {} × the scan's {:.4} mm noise: it is not flat", f.flatness_mm, self.max_flatness_noise, f.noise_mm));
         }
         if let Some(n) = f.nominal_radius_mm {
-            let above = if f.boundary_edge { MAX_RIM_MM } else { 0.0 };
             let d = f.radius_mm - n;
-            if d < -self.radius_tolerance_mm || d > self.radius_tolerance_mm + above {
+            if d < -self.radius_tolerance_mm || d > self.radius_tolerance_mm + MAX_RIM_MM {
                 fail(
                     "radius",
                     format!(
                         "radius {:.4} mm differs from the nominal {:.4} mm by {:+.4} mm, outside −{} to +{} mm",
-                        f.radius_mm, n, d, self.radius_tolerance_mm, self.radius_tolerance_mm + above
+                        f.radius_mm, n, d, self.radius_tolerance_mm, self.radius_tolerance_mm + MAX_RIM_MM
                     ),
                 );
             }

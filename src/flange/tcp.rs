@@ -447,8 +447,8 @@ struct Located {
     lateral_noise_mm: f64,
     /// Samples the method takes on a whole, clean edge.
     expected_samples: usize,
-    /// The edge is the face's own boundary (radius may exceed the bore's on a rounded rim).
-    boundary_edge: bool,
+    /// The sampling scale the gate judges the edge by (mm).
+    spacing_mm: f64,
     used: EdgeUsed,
 }
 
@@ -555,7 +555,7 @@ pub fn measure_cleaned(
             &frame,
             &viewpoint,
             band,
-            face.spacing_mm,
+            face.lattice_step_mm,
             (coarse_center, hole.radius_mm),
         )
     });
@@ -580,12 +580,14 @@ pub fn measure_cleaned(
     let tan_view = match evidence {
         Some(ev) if ev.viewpoint == ViewpointCheck::Contradicted => ev
             .lattice_orthogonal
-            .map(|m| m * face.spacing_mm / (6f64.sqrt() * face_noise))
+            .map(|m| m * face.lattice_step_mm / (6f64.sqrt() * face_noise))
             .unwrap_or(view_cos.acos().tan()),
         _ => view_cos.acos().tan(),
     };
     let view_angle_deg = tan_view.atan().to_degrees();
-    let spacing = face.spacing_mm * (1.0 + tan_view * tan_view).sqrt().min(1.0 / 0.3);
+    // The lattice's coarser step on the face (the finer one stretched by the view angle), and
+    // the sampling spacing for everything that is not the lattice method's.
+    let spacing = face.lattice_step_mm * (1.0 + tan_view * tan_view).sqrt().min(1.0 / 0.3);
     let circumference_spacings = (std::f64::consts::TAU * hole.radius_mm / spacing).ceil() as usize;
     let located = match settings.method {
         Method::Improved => {
@@ -604,7 +606,7 @@ pub fn measure_cleaned(
                     viewpoint,
                     face_band_mm: band,
                     spacing_mm: spacing,
-                    face_spacing_mm: face.spacing_mm,
+                    face_spacing_mm: face.lattice_step_mm,
                     coarse: (coarse_center, hole.radius_mm),
                 };
                 let edge = locate_edge(pts, &setup)?;
@@ -616,7 +618,7 @@ pub fn measure_cleaned(
                     samples: edge.midpoints,
                     lateral_noise_mm: 0.0,
                     expected_samples: circumference_spacings,
-                    boundary_edge: false,
+                    spacing_mm: spacing,
                     used,
                 }
             } else {
@@ -639,7 +641,7 @@ pub fn measure_cleaned(
                         edge.fit.circle.radius_mm,
                         face.spacing_mm,
                     ),
-                    boundary_edge: true,
+                    spacing_mm: face.spacing_mm,
                     used,
                 }
             }
@@ -665,7 +667,7 @@ pub fn measure_cleaned(
                 samples: ring,
                 lateral_noise_mm: face_noise * tan_view,
                 expected_samples: circumference_spacings,
-                boundary_edge: true,
+                spacing_mm: spacing,
                 used: EdgeUsed {
                     name: "paper",
                     reason: "asked for".into(),
@@ -690,7 +692,7 @@ pub fn measure_cleaned(
                 samples: rim,
                 lateral_noise_mm: face_noise * tan_view,
                 expected_samples: circumference_spacings,
-                boundary_edge: true,
+                spacing_mm: spacing,
                 used: EdgeUsed {
                     name: "outer",
                     reason: "asked for".into(),
@@ -707,7 +709,9 @@ pub fn measure_cleaned(
     };
     // Bins of four point spacings of arc, and at least 5°: the edge samples cluster with the
     // lattice's moiré, and narrower bins leave empty ones on complete edges.
-    let coverage_bin_deg = (4.0 * spacing / circle.radius_mm).to_degrees().max(5.0);
+    let coverage_bin_deg = (4.0 * located.spacing_mm / circle.radius_mm)
+        .to_degrees()
+        .max(5.0);
     let coverage = coverage_deg(&located.samples, &circle, coverage_bin_deg);
     let (quality, gate) = settings.limits.judge(&Figures {
         coarse_radius_mm: hole.radius_mm,
@@ -718,7 +722,7 @@ pub fn measure_cleaned(
         coverage_bin_deg,
         fit_rms_mm: located.fit_rms_mm,
         lateral_noise_mm: located.lateral_noise_mm,
-        spacing_mm: spacing,
+        spacing_mm: located.spacing_mm,
         noise_mm: face_noise,
         flatness_mm,
         view_angle_deg,
@@ -727,7 +731,6 @@ pub fn measure_cleaned(
             Method::Outer { radius_mm } => Some(radius_mm),
             _ => nominal,
         },
-        boundary_edge: located.boundary_edge,
     });
     Ok(TcpEstimate {
         method: settings.method,
@@ -745,7 +748,7 @@ pub fn measure_cleaned(
         radius_std_mm: located.radius_std_mm,
         plane_rms_mm: refit.rms_mm,
         flatness_mm,
-        spacing_mm: spacing,
+        spacing_mm: located.spacing_mm,
         scan: stats,
         thresholds: Thresholds {
             plane_mm: plane_threshold,

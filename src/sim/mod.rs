@@ -14,5 +14,5 @@ pub mod surface;
 
 pub use parts::{background_plane, facing_pose, FlangeModel, Object, RingModel, Scene};
 pub use scanner::{scan, Scan, ScanStats, ScannerModel};
-pub use session::{generate, Part, RobotError, SessionSpec, SimError, Truth};
+pub use session::{generate, Export, Part, RobotError, SessionSpec, SimError, Truth};
 pub use surface::Label;

@@ -32,6 +32,12 @@ pub struct FlangeModel {
     pub spec: FlangeSpec,
     /// 45° chamfer at the centring-hole edge, width in mm (0: a sharp edge).
     pub chamfer_mm: f64,
+    /// Rounded (filleted) centring-hole edge of this radius in mm (0: none), modelled by six
+    /// cone segments of the quarter circle; not with a chamfer.
+    pub round_mm: f64,
+    /// Extra cut-outs in the face: (count, diameter, pitch radius) in mm, 3 mm deep, evenly
+    /// spaced and turned half a step from the bolt holes (pockets, a narrow land).
+    pub extra_holes: Option<(usize, f64, f64)>,
     /// Whether the robot wrist is modelled behind the flange.
     pub wrist: bool,
     /// Distance of the wrist shoulder behind the face (mm; ISO-style wrists: 10–15).
@@ -50,6 +56,8 @@ impl FlangeModel {
         FlangeModel {
             spec,
             chamfer_mm: 0.0,
+            round_mm: 0.0,
+            extra_holes: None,
             wrist: true,
             shoulder_depth_mm: 12.0,
             wrist_extra_radius_mm: 6.0,
@@ -61,7 +69,7 @@ impl FlangeModel {
     /// Radius of the true centring-hole edge circle (mm): where the face meets the hole (or the
     /// chamfer, when there is one, since that is the edge a scanner sees on the face).
     pub fn edge_radius_mm(&self) -> f64 {
-        self.spec.centring_radius_mm() + self.chamfer_mm
+        self.spec.centring_radius_mm() + self.chamfer_mm + self.round_mm
     }
 
     /// The flange (and its wrist, cable, occluder) as an object posed by `pose` (F → S).
@@ -69,7 +77,8 @@ impl FlangeModel {
         let s = &self.spec;
         let r_c = s.centring_radius_mm();
         let r_out = s.outer_diameter_mm / 2.0;
-        let c = self.chamfer_mm;
+        // The face ends where the chamfer or the rounding begins.
+        let c = self.chamfer_mm + self.round_mm;
         let r_pitch = s.pitch_circle_mm / 2.0;
         let mut small: Vec<(f64, f64, f64, f64)> = s
             .bolt_angles_rad()
@@ -90,6 +99,13 @@ impl FlangeModel {
             s.pin_diameter_mm / 2.0,
             s.pin_depth_mm,
         ));
+        if let Some((n, d, r)) = self.extra_holes {
+            let first = s.bolt_angles_rad().first().copied().unwrap_or(0.0);
+            for k in 0..n {
+                let a = first + (k as f64 + 0.5) * std::f64::consts::TAU / n.max(1) as f64;
+                small.push((r * a.cos(), r * a.sin(), d / 2.0, 3.0));
+            }
+        }
         let mut patches = vec![
             (
                 Surface::Planar {
@@ -137,7 +153,27 @@ impl FlangeModel {
                 Label::Rim,
             ),
         ];
-        if c > 0.0 {
+        if self.round_mm > 0.0 {
+            // The quarter circle from (r_c + ρ, 0) down to (r_c, −ρ) about (r_c + ρ, −ρ).
+            let rho = self.round_mm;
+            let at = |phi: f64| (r_c + rho - rho * phi.sin(), -rho + rho * phi.cos());
+            for k in 0..6 {
+                let (a, b) = (
+                    (k as f64) * std::f64::consts::FRAC_PI_2 / 6.0,
+                    (k as f64 + 1.0) * std::f64::consts::FRAC_PI_2 / 6.0,
+                );
+                let ((r_high, z_high), (r_low, z_low)) = (at(a), at(b));
+                patches.push((
+                    Surface::Cone {
+                        r_low,
+                        z_low,
+                        r_high,
+                        z_high,
+                    },
+                    Label::Chamfer,
+                ));
+            }
+        } else if c > 0.0 {
             patches.push((
                 Surface::Cone {
                     r_low: r_c,

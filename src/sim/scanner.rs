@@ -5,6 +5,12 @@
 //! maximum incidence, flying pixels between foreground and background at depth jumps, a fraction
 //! of gross outliers, the measuring volume, and optional quantisation of the coordinates.
 //!
+//! Realism beyond an ideal pinhole: radial lens distortion (a non-uniform ray grid:
+//! `distortion` k₁ moves a pixel at angle tan θ from the axis to tan θ (1 + k₁ tan² θ)), and a
+//! second camera `baseline_mm` along x whose points are merged into the first camera's frame,
+//! as two-camera structured-light systems export them (two interleaved lattices, no single
+//! viewpoint).
+//!
 //! Randomness is drawn per image row from a generator seeded by (seed, row), and rows are
 //! processed in parallel and collected in order, so the same scene and seed give the same
 //! cloud on any number of threads.
@@ -43,6 +49,10 @@ pub struct ScannerModel {
     pub quantisation_mm: Option<f64>,
     /// Extra border (mm) around the target object's bounding sphere that the scan window covers.
     pub margin_mm: f64,
+    /// Radial lens distortion k₁ (unitless, on tan θ): 0 for an ideal pinhole.
+    pub distortion: f64,
+    /// A second camera this far along x (mm), merged into the first camera's frame; none.
+    pub baseline_mm: Option<f64>,
 }
 
 impl Default for ScannerModel {
@@ -59,6 +69,8 @@ impl Default for ScannerModel {
             outlier_range_mm: 5.0,
             quantisation_mm: None,
             margin_mm: 15.0,
+            distortion: 0.0,
+            baseline_mm: None,
         }
     }
 }
@@ -177,10 +189,57 @@ fn window(scene: &Scene, model: &ScannerModel) -> (i64, i64, i64, i64) {
 
 /// Scans `scene` with `model`; the same inputs and `seed` give the same scan.
 pub fn scan(scene: &Scene, model: &ScannerModel, seed: u64) -> Scan {
+    let first = scan_one(scene, model, seed);
+    let Some(b) = model.baseline_mm else {
+        return first;
+    };
+    // The second camera at (b, 0, 0) sees the scene shifted by −b; its points are shifted
+    // back into the first camera's frame and appended.
+    let shift = nalgebra::Translation3::new(-b, 0.0, 0.0);
+    let moved = Scene {
+        objects: scene
+            .objects
+            .iter()
+            .map(|o| super::parts::Object {
+                pose: shift * o.pose,
+                ..o.clone()
+            })
+            .collect(),
+    };
+    let second = scan_one(&moved, model, crate::seed::derive(seed, 0x02ca_3e7a));
+    let mut points = first.cloud.points;
+    points.extend(
+        second
+            .cloud
+            .points
+            .iter()
+            .map(|p| Point3::new(p.x + b, p.y, p.z)),
+    );
+    let mut stats = first.stats;
+    stats.add(&second.stats);
+    Scan {
+        cloud: PointCloud::from_points(points),
+        labels: first.labels.into_iter().chain(second.labels).collect(),
+        disturbed: first
+            .disturbed
+            .into_iter()
+            .chain(second.disturbed)
+            .collect(),
+        stats,
+    }
+}
+
+/// One camera's scan.
+fn scan_one(scene: &Scene, model: &ScannerModel, seed: u64) -> Scan {
     let pitch = model.spacing_mm / model.working_distance_mm;
     let (i0, i1, j0, j1) = window(scene, model);
     let width = (i1 - i0 + 1).max(0) as usize;
-    let dir = |i: i64, j: i64| Vector3::new(i as f64 * pitch, j as f64 * pitch, 1.0).normalize();
+    let k1 = model.distortion;
+    let dir = |i: i64, j: i64| {
+        let (u, v) = (i as f64 * pitch, j as f64 * pitch);
+        let f = 1.0 + k1 * (u * u + v * v);
+        Vector3::new(u * f, v * f, 1.0).normalize()
+    };
     // Pass 1: clean depths, no randomness.
     let clean: Vec<Vec<Option<Hit>>> = (j0..=j1)
         .into_par_iter()

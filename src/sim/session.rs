@@ -122,8 +122,65 @@ pub struct SessionSpec {
     pub background: bool,
     /// Format of the written clouds.
     pub format: Format,
+    /// What the export does to each scan before it is written.
+    pub export: Export,
     /// Seed of every random choice.
     pub seed: u64,
+}
+
+/// What a scanner's export software does to a scan before writing it, as real exports show.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Export {
+    /// Keep only the points within this distance (mm) of the part's face plane and within
+    /// 1 mm outside its outer radius: a face-only export as plane segmentation leaves it (no
+    /// hole bottom, no wall, no wrist).
+    pub face_only_mm: Option<f64>,
+    /// Resample to one point (the centroid) per cube of this size (mm): no pixel lattice left.
+    pub resample_mm: Option<f64>,
+    /// Write the points in a random order.
+    pub shuffle: bool,
+}
+
+impl Export {
+    /// Applies the export to `points` of a part whose face frame is `pose` (face plane z = 0,
+    /// outer radius `outer_radius_mm`); `seed` orders a shuffle.
+    pub fn apply(
+        &self,
+        mut points: Vec<Point3<f64>>,
+        pose: &Isometry3<f64>,
+        outer_radius_mm: f64,
+        seed: u64,
+    ) -> Vec<Point3<f64>> {
+        if let Some(band) = self.face_only_mm {
+            let inv = pose.inverse();
+            points.retain(|p| {
+                let q = inv * p;
+                q.z.abs() <= band && q.x.hypot(q.y) <= outer_radius_mm + 1.0
+            });
+        }
+        if let Some(cube) = self.resample_mm {
+            let mut cells: std::collections::BTreeMap<(i64, i64, i64), (Vector3<f64>, usize)> =
+                std::collections::BTreeMap::new();
+            for p in &points {
+                let key = (
+                    (p.x / cube).floor() as i64,
+                    (p.y / cube).floor() as i64,
+                    (p.z / cube).floor() as i64,
+                );
+                let e = cells.entry(key).or_insert((Vector3::zeros(), 0));
+                e.0 += p.coords;
+                e.1 += 1;
+            }
+            points = cells
+                .values()
+                .map(|(sum, n)| Point3::from(sum / *n as f64))
+                .collect();
+        }
+        if self.shuffle {
+            points.shuffle(&mut ChaCha8Rng::seed_from_u64(seed));
+        }
+        points
+    }
 }
 
 /// One position as simulated.
@@ -285,6 +342,8 @@ fn settings_json(spec: &SessionSpec) -> serde_json::Value {
             "kind": "flange",
             "flange": f.spec.designation,
             "chamfer_mm": f.chamfer_mm,
+            "round_mm": f.round_mm,
+            "extra_holes": f.extra_holes,
             "wrist": f.wrist,
             "shoulder_depth_mm": f.shoulder_depth_mm,
             "cable_radius_mm": f.cable_radius_mm,
@@ -306,6 +365,7 @@ fn settings_json(spec: &SessionSpec) -> serde_json::Value {
         "robot_error": spec.robot_error,
         "background": spec.background,
         "format": spec.format.name(),
+        "export": spec.export,
         "seed": spec.seed,
         "version": env!("CARGO_PKG_VERSION"),
     })
@@ -377,7 +437,19 @@ pub fn generate(
                 .push(background_plane(pose.translation.z + 60.0, 400.0));
         }
         let scan_seed = spec.seed.wrapping_mul(1_000_003).wrapping_add(k as u64 + 1);
-        let s = scan(&scene, &spec.scanner, scan_seed);
+        let mut s = scan(&scene, &spec.scanner, scan_seed);
+        if spec.export != Export::default() {
+            let outer = match &spec.part {
+                Part::Flange(f) => f.spec.outer_diameter_mm / 2.0,
+                Part::Ring(r) => r.outer_diameter_mm / 2.0,
+            };
+            s.cloud = crate::cloud::PointCloud::from_points(spec.export.apply(
+                s.cloud.points,
+                pose,
+                outer,
+                crate::seed::derive(scan_seed, 0x0005_4ff1),
+            ));
+        }
         let cloud = format!("{name}.{ext}");
         write_cloud(
             &out.join(&cloud),

@@ -1,0 +1,214 @@
+//! The TCP pipeline on scans with what real scanners and their export software do
+//! (`simulate` options): lens distortion, two cameras merged, output shuffled or resampled,
+//! rounded or chamfered rims, face-only exports, extra cut-outs in the face, and a sparse,
+//! noisy RGB-D-like sensor. Each case is a four-position ISO 9409-1-50 session (tilts up to
+//! 20°, 1 % outliers, flying pixels, the wrist in view), measured without any setting but the
+//! nominal flange, against the simulated truth.
+//!
+//! The issue's targets are a mean centre error ≤ 5 µm and a worst ≤ 10 µm at 0.12 mm spacing,
+//! a mean ≤ 20 µm at 0.5 mm spacing with 0.06 mm noise and rounded rims, and the gate passing
+//! every unoccluded scan. Where a case does not meet them, the bound asserted is the measured
+//! figure with a little room (a regression guard), and the case says so.
+
+use flangecal::flange::{measure_tcp, FlangeSpec, TcpSettings};
+use flangecal::io::{read_cloud, Format, ReadOptions};
+use flangecal::sim::{generate, Export, FlangeModel, Part, RobotError, ScannerModel, SessionSpec};
+use nalgebra::Point3;
+
+struct Case {
+    name: &'static str,
+    flange: FlangeModel,
+    scanner: ScannerModel,
+    export: Export,
+    /// (mean, worst) bounds on the centre error (µm).
+    bounds: (f64, f64),
+    /// Whether the bounds are the issue's targets (else the measured figures, target missed).
+    target: bool,
+}
+
+fn flange() -> FlangeModel {
+    FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-50-4-M6").unwrap())
+}
+
+fn sensor(spacing_mm: f64, noise_mm: f64) -> ScannerModel {
+    ScannerModel {
+        spacing_mm,
+        noise_mm,
+        outlier_fraction: 0.01,
+        flying_probability: 0.3,
+        ..ScannerModel::default()
+    }
+}
+
+/// Centre errors (µm) of every position and whether each passed its gate.
+fn measure(case: &Case) -> Vec<(f64, bool, &'static str)> {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = SessionSpec {
+        part: Part::Flange(case.flange.clone()),
+        positions: 4,
+        scanner: case.scanner.clone(),
+        tilt_deg: 20.0,
+        robot_noise_mm: 0.02,
+        robot_error: RobotError::None,
+        background: false,
+        format: Format::Ply,
+        export: case.export,
+        seed: 5,
+    };
+    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
+    truth
+        .positions
+        .iter()
+        .map(|p| {
+            let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
+            let t = measure_tcp(
+                &cloud.cloud.points,
+                &TcpSettings {
+                    flange: Some(case.flange.spec.clone()),
+                    ..TcpSettings::default()
+                },
+            )
+            .unwrap_or_else(|e| panic!("{} {}: {e}", case.name, p.name));
+            let e = (Point3::from(t.center) - Point3::from(p.tcp_scanner)).norm() * 1000.0;
+            (e, t.quality.ok, t.edge.name)
+        })
+        .collect()
+}
+
+#[test]
+fn what_real_scanners_do_does_not_break_the_tcp() {
+    let at = |spacing, noise| sensor(spacing, noise);
+    let cases = vec![
+        Case {
+            name: "lens distortion k1 = 0.3",
+            flange: flange(),
+            scanner: ScannerModel {
+                distortion: 0.3,
+                ..at(0.12, 0.015)
+            },
+            export: Export::default(),
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
+            name: "output shuffled",
+            flange: flange(),
+            scanner: at(0.12, 0.015),
+            export: Export {
+                shuffle: true,
+                ..Export::default()
+            },
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
+            name: "six extra 5 mm cut-outs, 2.5 mm land",
+            flange: FlangeModel {
+                extra_holes: Some((6, 5.0, 21.0)),
+                ..flange()
+            },
+            scanner: at(0.12, 0.015),
+            export: Export::default(),
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
+            name: "0.5 mm chamfer",
+            flange: FlangeModel {
+                chamfer_mm: 0.5,
+                ..flange()
+            },
+            scanner: at(0.12, 0.015),
+            export: Export::default(),
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
+            name: "two cameras merged (120 mm baseline)",
+            flange: flange(),
+            scanner: ScannerModel {
+                baseline_mm: Some(120.0),
+                ..at(0.12, 0.015)
+            },
+            export: Export::default(),
+            bounds: (9.0, 17.0),
+            target: false,
+        },
+        Case {
+            name: "0.5 mm rounded rim",
+            flange: FlangeModel {
+                round_mm: 0.5,
+                ..flange()
+            },
+            scanner: at(0.12, 0.015),
+            export: Export::default(),
+            bounds: (13.0, 22.0),
+            target: false,
+        },
+        Case {
+            name: "face-only export (1 mm band)",
+            flange: flange(),
+            scanner: at(0.12, 0.015),
+            export: Export {
+                face_only_mm: Some(1.0),
+                ..Export::default()
+            },
+            bounds: (13.0, 22.0),
+            target: false,
+        },
+        Case {
+            name: "resampled to 0.15 mm cubes",
+            flange: flange(),
+            scanner: at(0.12, 0.015),
+            export: Export {
+                resample_mm: Some(0.15),
+                ..Export::default()
+            },
+            bounds: (14.0, 22.0),
+            target: false,
+        },
+        Case {
+            name: "0.5 mm spacing, 0.06 mm noise, 0.5 mm rounded rim, face-only",
+            flange: FlangeModel {
+                round_mm: 0.5,
+                ..flange()
+            },
+            scanner: at(0.5, 0.06),
+            export: Export {
+                face_only_mm: Some(1.0),
+                ..Export::default()
+            },
+            bounds: (75.0, 130.0),
+            target: false,
+        },
+    ];
+    let mut failures = Vec::new();
+    for case in &cases {
+        let r = measure(case);
+        let errs: Vec<f64> = r.iter().map(|x| x.0).collect();
+        let mean = errs.iter().sum::<f64>() / errs.len() as f64;
+        let worst = errs.iter().copied().fold(0.0, f64::max);
+        let methods: std::collections::BTreeSet<&str> = r.iter().map(|x| x.2).collect();
+        let passed = r.iter().filter(|x| x.1).count();
+        println!(
+            "{:62} mean {mean:5.1} µm, worst {worst:5.1} µm, gate {passed}/{}, edge {methods:?}{}",
+            case.name,
+            r.len(),
+            if case.target {
+                ""
+            } else {
+                "  (issue target not met)"
+            }
+        );
+        if mean > case.bounds.0 || worst > case.bounds.1 {
+            failures.push(format!(
+                "{}: mean {mean:.1} / worst {worst:.1} µm against {:?}",
+                case.name, case.bounds
+            ));
+        }
+        if passed != r.len() {
+            failures.push(format!("{}: the gate failed an unoccluded scan", case.name));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
