@@ -3,7 +3,8 @@
 
 use super::Model;
 use crate::geometry::{
-    cylinder_from_normals, fit_circle_geometric, fit_cylinder, fit_plane, Circle3, Cylinder, Plane,
+    cylinder_from_normals, fit_circle_geometric, fit_cylinder, fit_plane_refs, Circle3, Cylinder,
+    Plane,
 };
 use nalgebra::{Point2, Point3, Vector3};
 
@@ -30,8 +31,7 @@ impl Model for PlaneModel {
     }
 
     fn refine(inliers: &[&Point3<f64>]) -> Option<Self> {
-        let pts: Vec<Point3<f64>> = inliers.iter().map(|p| **p).collect();
-        fit_plane(&pts).map(|f| PlaneModel(f.plane))
+        fit_plane_refs(inliers).map(|f| PlaneModel(f.plane))
     }
 }
 

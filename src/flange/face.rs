@@ -9,12 +9,11 @@
 //! less than four noise σ are merged before the face is chosen (a threshold that is tight for
 //! the scan's noise splits one face into slabs, and the slab nearest the scanner would win).
 
-use super::hole::{find_hole, sampling_spacing_mm, spacing_mm, HoleGuess, Occupancy, PlaneFrame};
+use super::hole::{find_hole, spacings_mm, HoleGuess, Occupancy, PlaneFrame};
 use super::tcp::TcpError;
 use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::{fit_plane, Plane};
 use crate::seed::{derive_path, Stream};
-use crate::spatial::Tree;
 use nalgebra::{Point2, Point3};
 
 /// Settings of the plane extraction and face choice.
@@ -99,7 +98,7 @@ fn extract_planes(points: &[Point3<f64>], settings: &FaceSettings) -> Vec<Vec<us
                 settings.seed,
                 &[Stream::Plane as u64, k as u64],
             ))
-            .score_sample(20_000)
+            .score_sample(5_000)
             .iterations(50, 1000);
         let Some(found) = msac.fit(&subset, |_| true) else {
             break;
@@ -108,8 +107,15 @@ fn extract_planes(points: &[Point3<f64>], settings: &FaceSettings) -> Vec<Vec<us
             break;
         }
         let inliers: Vec<usize> = found.inliers.iter().map(|&j| remaining[j]).collect();
-        let taken: std::collections::HashSet<usize> = inliers.iter().copied().collect();
-        remaining.retain(|i| !taken.contains(i));
+        let mut taken = vec![false; remaining.len()];
+        for &j in &found.inliers {
+            taken[j] = true;
+        }
+        let mut k = 0;
+        remaining.retain(|_| {
+            k += 1;
+            !taken[k - 1]
+        });
         planes.push(inliers);
     }
     planes
@@ -173,9 +179,8 @@ pub fn select_face(
             .to_degrees();
         let frame = PlaneFrame::new(plane, &fit.centroid, &settings.viewpoint);
         let flat: Vec<Point2<f64>> = in_pts.iter().map(|p| frame.to_2d(p)).collect();
-        let tree = Tree::new(&flat.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
-        let step = spacing_mm(&flat, &tree, seed);
-        let spacing = step.max(sampling_spacing_mm(&flat, &tree, seed));
+        let (step, sampling) = spacings_mm(&flat, seed);
+        let spacing = step.max(sampling);
         let (lo, hi) = flat.iter().fold(
             (
                 Point2::new(f64::MAX, f64::MAX),

@@ -63,54 +63,92 @@ impl PlaneFrame {
     }
 }
 
-/// Median distance from a point to its nearest neighbour over (up to) 2000 seeded samples: the
-/// point spacing of a scanned surface (mm).
-pub fn spacing_mm(points: &[Point2<f64>], tree: &Tree<2>, seed: u64) -> f64 {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5ea5_0f5e);
-    let n = points.len().min(2000);
-    let mut d: Vec<f64> = (0..n)
-        .map(|_| {
-            let p = points[rng.random_range(0..points.len())];
-            tree.nearest(&[p.x, p.y], 2)
-                .get(1)
-                .map_or(f64::MAX, |&(_, d)| d)
-        })
-        .filter(|d| *d > 0.0 && d.is_finite())
-        .collect();
-    if d.is_empty() {
-        return f64::NAN;
-    }
-    d.sort_by(f64::total_cmp);
-    d[d.len() / 2]
-}
-
-/// The sampling spacing of a scanned surface (mm): √(area per point), from the distance r₁₆
-/// to the 16th nearest neighbour of (up to) 2000 seeded samples, median of r₁₆ √(π / 16). For
-/// one pixel lattice of step a it is about a (√(a·b) for a stretched lattice of steps a, b);
-/// unlike the nearest-neighbour distance it stays the sampling's scale where clouds from two
-/// cameras are merged (two interleaved lattices have near neighbours much closer than their
-/// steps).
-pub fn sampling_spacing_mm(points: &[Point2<f64>], tree: &Tree<2>, seed: u64) -> f64 {
+/// The spacings of a scanned surface's points `points` (plane coordinates, mm), from (up to)
+/// 2000 seeded sample points: the median nearest-neighbour distance (the step of a pixel
+/// lattice), and the sampling spacing √(area per point), the median of r₁₆ √(π / 16) with r₁₆
+/// the distance to the 16th neighbour. For one lattice of steps a ≤ b the first is a and the
+/// second about √(a·b); unlike the first, the second stays the sampling's scale where clouds
+/// from two cameras are merged (two interleaved lattices have near neighbours much closer than
+/// their steps). NaN when there are too few distinct points.
+///
+/// Large clouds are measured on a disc holding about 8000 of their points (the neighbours of a
+/// sample need the full density, not the whole surface), which keeps the cost independent of
+/// the cloud's size. Discs and the points' own scatter (not a bounding box) choose it, so a
+/// rigid motion of the cloud chooses the same points.
+pub fn spacings_mm(points: &[Point2<f64>], seed: u64) -> (f64, f64) {
     const K: usize = 16;
+    const WINDOW_POINTS: f64 = 8000.0;
     if points.len() <= K {
-        return f64::NAN;
+        return (f64::NAN, f64::NAN);
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xde5_1717);
-    let n = points.len().min(2000);
-    let mut d: Vec<f64> = (0..n)
-        .filter_map(|_| {
-            let p = points[rng.random_range(0..points.len())];
-            tree.nearest(&[p.x, p.y], K + 1)
-                .get(K)
-                .map(|&(_, d)| d * (std::f64::consts::PI / K as f64).sqrt())
-        })
-        .filter(|d| *d > 0.0 && d.is_finite())
-        .collect();
-    if d.is_empty() {
-        return f64::NAN;
+    // The area the points cover, from their scatter: 4π √det Σ (exact for a uniform disc).
+    let n = points.len() as f64;
+    let mean = points
+        .iter()
+        .fold(nalgebra::Vector2::zeros(), |a, p| a + p.coords)
+        / n;
+    let cov = points.iter().fold(nalgebra::Matrix2::zeros(), |a, p| {
+        let d = p.coords - mean;
+        a + d * d.transpose()
+    }) / n;
+    let area =
+        (4.0 * std::f64::consts::PI * cov.determinant().max(0.0).sqrt()).max(f64::MIN_POSITIVE);
+    // Radius of a disc expected to hold WINDOW_POINTS points at the mean density.
+    let half = (WINDOW_POINTS * area / (std::f64::consts::PI * n)).sqrt();
+    let in_square = |c: &Point2<f64>, h: f64, p: &Point2<f64>| (p - c).norm() <= h;
+    let (window, queries): (Vec<Point2<f64>>, Vec<Point2<f64>>) =
+        if (points.len() as f64) < 2.0 * WINDOW_POINTS {
+            (points.to_vec(), points.to_vec())
+        } else {
+            // Of three data points spread through the cloud, the one whose window holds most points
+            // (a window centred in a hole would hold none).
+            let centre = [points.len() / 4, points.len() / 2, 3 * points.len() / 4]
+                .iter()
+                .map(|&i| points[i])
+                .max_by_key(|c| points.iter().filter(|p| in_square(c, half, p)).count())
+                .expect("three candidates");
+            let window: Vec<Point2<f64>> = points
+                .iter()
+                .filter(|p| in_square(&centre, half, p))
+                .copied()
+                .collect();
+            // Queried only well inside the window, so their neighbours are all in it.
+            let queries: Vec<Point2<f64>> = window
+                .iter()
+                .filter(|p| in_square(&centre, 0.5 * half, p))
+                .copied()
+                .collect();
+            (window, queries)
+        };
+    if window.len() <= K || queries.is_empty() {
+        return (f64::NAN, f64::NAN);
     }
-    d.sort_by(f64::total_cmp);
-    d[d.len() / 2]
+    let tree = Tree::new(&window.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5ea5_0f5e);
+    let mut nn = Vec::with_capacity(2000);
+    let mut kth = Vec::with_capacity(2000);
+    for _ in 0..queries.len().min(2000) {
+        let p = queries[rng.random_range(0..queries.len())];
+        let near = tree.nearest(&[p.x, p.y], K + 1);
+        if let Some(&(_, d)) = near.get(1) {
+            if d > 0.0 && d.is_finite() {
+                nn.push(d);
+            }
+        }
+        if let Some(&(_, d)) = near.get(K) {
+            if d > 0.0 && d.is_finite() {
+                kth.push(d * (std::f64::consts::PI / K as f64).sqrt());
+            }
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        let mid = v.len() / 2;
+        *v.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    (median(nn), median(kth))
 }
 
 /// Occupancy of plane cells by face points.
@@ -193,17 +231,19 @@ impl Occupancy {
 
     /// Fraction of the sample positions `(radius factor, count)` around the circle that fall in
     /// occupied cells.
-    fn fill(&self, center: &Point2<f64>, radii: &[f64], angles: usize) -> f64 {
+    fn fill(
+        &self,
+        center: &Point2<f64>,
+        radii: &[f64],
+        directions: &[nalgebra::Vector2<f64>],
+    ) -> f64 {
         let mut hit = 0;
         for &r in radii {
-            for k in 0..angles {
-                let a = k as f64 * std::f64::consts::TAU / angles as f64;
-                hit += usize::from(
-                    self.occupied_at(&(center + nalgebra::Vector2::new(a.cos(), a.sin()) * r)),
-                );
+            for d in directions {
+                hit += usize::from(self.occupied_at(&(center + d * r)));
             }
         }
-        hit as f64 / (radii.len() * angles) as f64
+        hit as f64 / (radii.len() * directions.len()) as f64
     }
 }
 
@@ -225,6 +265,16 @@ pub struct HoleGuess {
 pub fn find_hole(grid: &Occupancy, radius_range_mm: (f64, f64), seed: u64) -> Option<HoleGuess> {
     let boundary = grid.boundary();
     let cell = grid.cell_mm();
+    // Unit directions at 24, 48 and 72 equal steps, computed once (the test runs per hypothesis).
+    let ring = |n: usize| -> Vec<nalgebra::Vector2<f64>> {
+        (0..n)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / n as f64;
+                nalgebra::Vector2::new(a.cos(), a.sin())
+            })
+            .collect()
+    };
+    let (d24, d48, d72) = (ring(24), ring(48), ring(72));
     let accept = |m: &Circle2Model| {
         let r = m.radius_mm;
         if !(radius_range_mm.0..=radius_range_mm.1).contains(&r) {
@@ -233,9 +283,9 @@ pub fn find_hole(grid: &Occupancy, radius_range_mm: (f64, f64), seed: u64) -> Op
         let empty = grid.fill(
             &m.center,
             &[0.0001, 0.3 * r, 0.6 * r, (r - 2.5 * cell).max(0.8 * r)],
-            24,
+            &d24,
         ) <= 0.1;
-        empty && grid.fill(&m.center, &[r + 2.0 * cell, r + 4.0 * cell], 48) >= 0.5
+        empty && grid.fill(&m.center, &[r + 2.0 * cell, r + 4.0 * cell], &d48) >= 0.5
     };
     let fit = Msac::<Circle2Model>::new(1.5 * cell)
         .seed(seed)
@@ -247,7 +297,7 @@ pub fn find_hole(grid: &Occupancy, radius_range_mm: (f64, f64), seed: u64) -> Op
             fit.model.radius_mm + 2.0 * cell,
             fit.model.radius_mm + 4.0 * cell,
         ],
-        72,
+        &d72,
     );
     Some(HoleGuess {
         center: fit.model.center,

@@ -10,12 +10,11 @@
 //! band also catches), and the median nearest-neighbour distance of its points in the plane
 //! gives the spacing.
 
-use super::hole::spacing_mm;
+use super::hole::spacings_mm;
 use super::tcp::TcpError;
 use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::Plane;
 use crate::seed::{derive_path, Stream};
-use crate::spatial::Tree;
 use nalgebra::{Point2, Point3};
 use serde::{Deserialize, Serialize};
 
@@ -36,16 +35,20 @@ pub struct ScanStats {
 /// (σ = 0) still get positive thresholds.
 const MIN_NOISE_SPACINGS: f64 = 0.01;
 
-/// A plane's robust noise: 1.4826 × the median absolute deviation of the signed distances.
+/// A plane's robust noise: 1.4826 × the median absolute deviation of the signed distances
+/// (by selection, in linear time; all of them, so that one point more or less changes it only
+/// by one order statistic).
 pub fn robust_sigma(distances: &mut [f64]) -> f64 {
     if distances.is_empty() {
         return 0.0;
     }
-    distances.sort_by(f64::total_cmp);
-    let median = distances[distances.len() / 2];
-    let mut dev: Vec<f64> = distances.iter().map(|d| (d - median).abs()).collect();
-    dev.sort_by(f64::total_cmp);
-    1.4826 * dev[dev.len() / 2]
+    let d = distances;
+    let mid = d.len() / 2;
+    let median = *d.select_nth_unstable_by(mid, f64::total_cmp).1;
+    for v in d.iter_mut() {
+        *v = (*v - median).abs();
+    }
+    1.4826 * *d.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 /// The spacing a uniform sampling of the cloud's two largest bounding-box extents would have
@@ -73,7 +76,7 @@ pub fn scan_stats(points: &[Point3<f64>], seed: u64) -> Result<ScanStats, TcpErr
     }
     let found = Msac::<PlaneModel>::new(provisional)
         .seed(derive_path(seed, &[Stream::Plane as u64, u64::MAX]))
-        .score_sample(20_000)
+        .score_sample(5_000)
         .iterations(50, 500)
         .fit(points, |_| true)
         .ok_or(TcpError::NoPlane {
@@ -97,8 +100,8 @@ pub fn scan_stats(points: &[Point3<f64>], seed: u64) -> Result<ScanStats, TcpErr
             Point2::new(v.dot(&e1), v.dot(&e2))
         })
         .collect();
-    let tree = Tree::new(&flat.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
-    let spacing = spacing_mm(&flat, &tree, derive_path(seed, &[Stream::Spacing as u64]));
+    let (step, sampling) = spacings_mm(&flat, derive_path(seed, &[Stream::Spacing as u64]));
+    let spacing = step.max(sampling);
     if !spacing.is_finite() {
         return Err(TcpError::Degenerate(
             "the dominant plane's points coincide: no spacing".into(),

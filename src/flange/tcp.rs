@@ -311,7 +311,17 @@ fn arr(v: &Vector3<f64>) -> [f64; 3] {
 /// Applies the crop, voxel thinning and outlier removal of `settings` (the first, deterministic
 /// stage of [`measure_tcp`]); [`measure_cleaned`] does the rest, so repeated measurements with
 /// other seeds can share one cleaned cloud.
-pub fn clean_points(points: &[Point3<f64>], settings: &TcpSettings) -> Vec<Point3<f64>> {
+pub fn clean_points<'a>(
+    points: &'a [Point3<f64>],
+    settings: &TcpSettings,
+) -> std::borrow::Cow<'a, [Point3<f64>]> {
+    let filter = settings.clean.unwrap_or(match settings.method {
+        Method::Paper => Clean::Statistical { k: 16, alpha: 2.0 },
+        Method::Improved | Method::Outer { .. } => Clean::None,
+    });
+    if settings.crop.is_none() && settings.voxel_mm.is_none() && filter == Clean::None {
+        return std::borrow::Cow::Borrowed(points);
+    }
     let mut pts: Vec<Point3<f64>> = match &settings.crop {
         Some(c) => points.iter().filter(|p| c.contains(p)).copied().collect(),
         None => points.to_vec(),
@@ -319,12 +329,8 @@ pub fn clean_points(points: &[Point3<f64>], settings: &TcpSettings) -> Vec<Point
     if let Some(v) = settings.voxel_mm {
         pts = voxel_thin(&pts, v).into_iter().map(|i| pts[i]).collect();
     }
-    let filter = settings.clean.unwrap_or(match settings.method {
-        Method::Paper => Clean::Statistical { k: 16, alpha: 2.0 },
-        Method::Improved | Method::Outer { .. } => Clean::None,
-    });
     if filter == Clean::None || pts.is_empty() {
-        return pts;
+        return std::borrow::Cow::Owned(pts);
     }
     let tree = Tree::new(&pts.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>());
     let keep = match filter {
@@ -335,11 +341,13 @@ pub fn clean_points(points: &[Point3<f64>], settings: &TcpSettings) -> Vec<Point
         } => radius_outliers(&pts, &tree, radius_mm, min_neighbours),
         Clean::None => unreachable!(),
     };
-    pts.into_iter()
-        .zip(keep)
-        .filter(|(_, k)| *k)
-        .map(|(p, _)| p)
-        .collect()
+    std::borrow::Cow::Owned(
+        pts.into_iter()
+            .zip(keep)
+            .filter(|(_, k)| *k)
+            .map(|(p, _)| p)
+            .collect(),
+    )
 }
 
 fn plane_reports(sel: &FaceSelection) -> Vec<PlaneReport> {

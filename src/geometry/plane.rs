@@ -90,15 +90,24 @@ pub struct PlaneFit {
 /// Total-least-squares plane through `points` (at least 3, not collinear); `None` otherwise.
 /// Coordinates are centred first, so points far from the origin (10⁶ mm) lose nothing.
 pub fn fit_plane(points: &[Point3<f64>]) -> Option<PlaneFit> {
-    if points.len() < 3 {
+    fit_plane_of(points.len(), |i| &points[i])
+}
+
+/// [`fit_plane`] of points given by reference (no copy of them is made).
+pub fn fit_plane_refs(points: &[&Point3<f64>]) -> Option<PlaneFit> {
+    fit_plane_of(points.len(), |i| points[i])
+}
+
+fn fit_plane_of<'a>(len: usize, at: impl Fn(usize) -> &'a Point3<f64>) -> Option<PlaneFit> {
+    if len < 3 {
         return None;
     }
-    let n = points.len() as f64;
+    let n = len as f64;
     // Two passes: the centroid, then the scatter about it.
-    let centroid = Point3::from(points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n);
+    let centroid = Point3::from((0..len).fold(Vector3::zeros(), |a, i| a + at(i).coords) / n);
     let mut m = Matrix3::zeros();
-    for p in points {
-        let d = p - centroid;
+    for i in 0..len {
+        let d = at(i) - centroid;
         m += d * d.transpose();
     }
     let eig = SymmetricEigen::new(m);
@@ -124,7 +133,7 @@ pub fn fit_plane(points: &[Point3<f64>]) -> Option<PlaneFit> {
         plane,
         centroid,
         rms_mm,
-        n: points.len(),
+        n: len,
     })
 }
 
