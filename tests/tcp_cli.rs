@@ -112,17 +112,22 @@ fn debug_output_and_failures() {
         String::from_utf8_lossy(&out.stderr)
     );
     // The quality gate failing also exits 1, after printing the result.
+    // (The outer circle is 31.5 mm; told it is 32.5, the radius check fails on the low side.)
     let out = flangecal(&[
         "tcp",
         cloud.to_str().unwrap(),
-        "--flange",
-        "50",
-        "--radius-tolerance",
-        "0.000001",
+        "--method",
+        "outer",
+        "--radius",
+        "32.5",
     ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stdout).contains("FAILED: radius"));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("quality gate failed: radius"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("quality gate failed:") && err.contains("radius"),
+        "{err}"
+    );
     // A coverage above the whole circle is no setting at all.
     let out = flangecal(&["tcp", cloud.to_str().unwrap(), "--min-coverage", "361"]);
     assert_eq!(out.status.code(), Some(2));

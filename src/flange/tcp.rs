@@ -722,7 +722,12 @@ pub fn measure_cleaned(
         .max(5.0);
     let coverage = coverage_deg(&located.samples, &circle, coverage_bin_deg);
     let (quality, gate) = settings.limits.judge(&Figures {
-        coarse_radius_mm: hole.radius_mm,
+        // The outer circle is compared with the one it was searched for, concentric with the
+        // hole; every other method's circle is the hole's.
+        coarse_radius_mm: match settings.method {
+            Method::Outer { radius_mm } => radius_mm,
+            _ => hole.radius_mm,
+        },
         coarse_shift_mm: (frame.to_2d(&circle.center) - coarse_center).norm(),
         ring_points: located.samples.len(),
         expected_ring_points: located.expected_samples,
