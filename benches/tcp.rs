@@ -1,9 +1,11 @@
-//! TCP pipeline speed on a 1-million-point ISO 9409-1-50 flange scan (0.062 mm spacing, default
-//! noise, 1 % outliers, flying pixels, the wrist in view), simulated once outside the loop.
-//! Prints the per-stage breakdown of one run after the benchmark.
+//! TCP pipeline speed on a ~300,000-point ISO 9409-1-50 flange scan (0.11 mm spacing, default
+//! noise, 1 % outliers, flying pixels, the wrist in view), simulated once outside the loop: the
+//! whole measurement with each edge method, and its first stage (the scan's spacing and noise)
+//! alone. Prints the per-stage breakdown of one run after the benchmark.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use flangecal::flange::{measure_tcp, FlangeSpec, Method, TcpSettings};
+use flangecal::flange::scan::scan_stats;
+use flangecal::flange::{measure_tcp, EdgeChoice, FlangeSpec, Method, TcpSettings};
 use flangecal::sim::{facing_pose, scan, FlangeModel, ScannerModel, Scene};
 use nalgebra::Vector3;
 
@@ -14,7 +16,7 @@ fn bench_tcp(c: &mut Criterion) {
         objects: vec![model.object(pose)],
     };
     let scanner = ScannerModel {
-        spacing_mm: 0.062,
+        spacing_mm: 0.11,
         outlier_fraction: 0.01,
         ..ScannerModel::default()
     };
@@ -23,6 +25,10 @@ fn bench_tcp(c: &mut Criterion) {
         flange: Some(model.spec.clone()),
         ..Default::default()
     };
+    let boundary = TcpSettings {
+        edge: EdgeChoice::Boundary,
+        ..improved.clone()
+    };
     let paper = TcpSettings {
         method: Method::Paper,
         ..improved.clone()
@@ -30,10 +36,17 @@ fn bench_tcp(c: &mut Criterion) {
     let mut g = c.benchmark_group("tcp");
     g.sample_size(10);
     g.throughput(Throughput::Elements(points.len() as u64));
-    g.bench_function(format!("improved_{}_points", points.len()), |b| {
+    let n = points.len();
+    g.bench_function(format!("scan_stats_{n}_points"), |b| {
+        b.iter(|| scan_stats(&points, 0).unwrap())
+    });
+    g.bench_function(format!("improved_lattice_{n}_points"), |b| {
         b.iter(|| measure_tcp(&points, &improved).unwrap())
     });
-    g.bench_function(format!("paper_{}_points", points.len()), |b| {
+    g.bench_function(format!("improved_boundary_{n}_points"), |b| {
+        b.iter(|| measure_tcp(&points, &boundary).unwrap())
+    });
+    g.bench_function(format!("paper_{n}_points"), |b| {
         b.iter(|| measure_tcp(&points, &paper).unwrap())
     });
     g.finish();
@@ -41,7 +54,10 @@ fn bench_tcp(c: &mut Criterion) {
         .unwrap()
         .timings
         .unwrap_or_default();
-    println!("stages (improved, one run): clean {:.3} s, planes + face + coarse hole {:.3} s, edge {:.3} s", t.clean_s, t.face_s, t.edge_s);
+    println!(
+        "stages (improved, one run): clean {:.3} s, scan figures + planes + face + coarse hole {:.3} s, evidence + edge {:.3} s",
+        t.clean_s, t.face_s, t.edge_s
+    );
 }
 
 criterion_group!(benches, bench_tcp);

@@ -73,8 +73,45 @@ fn demo_writes_reproducible_reports_that_render_in_a_browser() {
     for c in CHARTS {
         assert!(a.join(format!("{c}.svg")).is_file(), "{c}.svg");
     }
-    // The same seed again: identical reports and documents.
-    assert_eq!(demo(&b, &[]).status.code(), Some(0));
+    // The same seed again: identical reports and documents; this time with --json, whose
+    // headline is checked against what this configuration measures (0.2 mm spacing, 3 ring
+    // repeats, seed 0: TCP 6.2 / 9.6 µm, calibration 0.016 mm and 0.003° over the volume, k = 4,
+    // ring 3.1 µm), with about 10 % of room.
+    let again_json = demo(&b, &["--json"]);
+    assert_eq!(again_json.status.code(), Some(0));
+    #[derive(serde::Deserialize)]
+    struct Headline {
+        tcp_error_um: [f64; 2],
+        calibration_worst_mm: f64,
+        calibration_rotation_deg: f64,
+        recommended_k_0_1mm: Option<usize>,
+        ring_error_um: Option<f64>,
+    }
+    #[derive(serde::Deserialize)]
+    struct DemoDoc {
+        schema: String,
+        headline: Headline,
+    }
+    let doc: DemoDoc = serde_json::from_slice(&again_json.stdout).unwrap();
+    assert_eq!(doc.schema, "flangecal.demo/1");
+    let h = doc.headline;
+    assert!(
+        h.tcp_error_um[0] <= 7.0 && h.tcp_error_um[1] <= 10.5,
+        "{:?}",
+        h.tcp_error_um
+    );
+    assert!(h.calibration_worst_mm <= 0.02, "{}", h.calibration_worst_mm);
+    assert!(
+        h.calibration_rotation_deg <= 0.004,
+        "{}",
+        h.calibration_rotation_deg
+    );
+    assert_eq!(h.recommended_k_0_1mm, Some(4));
+    assert!(
+        h.ring_error_um.is_some_and(|e| e <= 4.0),
+        "{:?}",
+        h.ring_error_um
+    );
     for f in [
         "report.md",
         "report.html",

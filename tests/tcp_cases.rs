@@ -79,7 +79,7 @@ fn five_percent_outliers() {
 }
 
 #[test]
-fn a_quarter_of_the_face_occluded_fails_the_gate_with_the_reason_or_is_accurate() {
+fn a_quarter_of_the_face_occluded_fails_the_gate_naming_the_coverage() {
     let mut m = flange("50");
     m.occluded_sector_rad = Some((0.0, std::f64::consts::FRAC_PI_2));
     let p = pose(
@@ -96,13 +96,13 @@ fn a_quarter_of_the_face_occluded_fails_the_gate_with_the_reason_or_is_accurate(
         &p,
         &issue_scanner(),
     ) {
-        Ok(err) => assert!(err <= 10.0, "{err:.2} µm"),
+        Ok(err) => panic!("a quarter of the edge hidden, and the gate passed ({err:.2} µm)"),
         Err(reasons) => {
             println!("occluded quarter: {reasons:?}");
             assert!(
                 reasons
                     .iter()
-                    .any(|r| r.contains("coverage") || r.contains("occluded")),
+                    .any(|r| r.contains("the edge is seen over") && r.contains("occluded")),
                 "{reasons:?}"
             );
         }
