@@ -81,17 +81,17 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// scanner_to_base from every position of a session, with residuals and uncertainty.
     #[command(
-        after_help = "Examples:\n  flangecal calibrate clouds/flange_session/session.toml\n  flangecal calibrate session.toml --out reports/cal --json\n  flangecal calibrate session.csv --flange 50 --robot-repeatability 0.03 --scale\n\nExit codes: 0 ok; 1 no usable position; 2 bad input (manifest, clouds) or too few / collinear positions."
+        after_help = "Examples:\n  flangecal calibrate clouds/flange_session/session.toml\n  flangecal calibrate session.toml --out reports/cal --json\n  flangecal calibrate ../shared/real/photoneo-aubo/session.toml --robot-repeatability 0.2\n  flangecal calibrate session.csv --flange 50 --robot-repeatability 0.03 --scale\n\nExit codes: 0 ok; 1 fewer than 4 positions pass their quality gates (each reason listed), or the fit is inconsistent with the robot repeatability (too many outliers, residuals far beyond it; the message says what the data suggest); 2 bad input (manifest, clouds, too few or coincident or collinear positions, non-finite or out-of-range coordinates, a unit mix-up)."
     )]
     Calibrate(calibrate::CalibrateArgs),
     /// Leave-k-out over subsets of positions: how many positions, and which, for a given accuracy.
     #[command(
-        after_help = "Examples:\n  flangecal study clouds/flange_session/session.toml --k 4..10\n  flangecal study reports/cal/calibration.json --thresholds 0.05,0.1\n  flangecal study pairs.csv --k 4,6,8 --json   # CSV: name,sx,sy,sz,rx,ry,rz"
+        after_help = "Examples:\n  flangecal study clouds/flange_session/session.toml --k 4..10\n  flangecal study reports/cal/calibration.json --thresholds 0.05,0.1\n  flangecal study pairs.csv --k 4,6,8 --json   # CSV: name,sx,sy,sz,rx,ry,rz\n\nA study estimated to take more than a minute (or 4 GB) is refused with the estimate unless --force."
     )]
     Study(study::StudyArgs),
     /// The TCP of one flange scan: centre of the centring-hole edge, normal, radius, quality.
     #[command(
-        after_help = "Examples:\n  flangecal tcp clouds/flange_session/p01.laz --flange \"ISO 9409-1-50-4-M6\"\n  flangecal tcp scan.ply --json --save-debug /tmp/debug\n  flangecal tcp scan.ply --method paper\n\nExit codes: 0 ok; 1 no TCP found or the quality gate failed (the result is still printed); 2 bad input."
+        after_help = "Examples:\n  flangecal tcp clouds/flange_session/p01.laz --flange \"ISO 9409-1-50-4-M6\"\n  flangecal tcp scan.ply --json --save-debug /tmp/debug\n  flangecal tcp scan.ply --method paper\n  flangecal tcp ../shared/real/photoneo-aubo/a01.pcd --units m\n  flangecal tcp scan.ply --edge boundary   # viewpoint-free: resampled, merged or moved clouds\n\nExit codes: 0 ok; 1 no TCP found or the quality gate failed (the result is still printed); 2 bad input."
     )]
     Tcp(tcp::TcpArgs),
     /// The whole job on simulated data: session + ring, calibrate, study, ring check, reports.
@@ -106,12 +106,12 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Setting-ring check: bore diameter and centre, mean ± std over repeats, against the nominal.
     #[command(
-        after_help = "Examples:\n  flangecal ring clouds/ring/p01.laz --nominal 39.996\n  flangecal ring p1.ply p2.ply p3.ply p4.ply p5.ply --nominal 39.996 --repeat 100 --tolerance 0.010 --out reports/ring\n  flangecal ring scan*.ply --nominal 39.996 --same-position   # scan-to-scan repeatability\n  flangecal ring p1.ply --nominal 39.996 --method paper\n\nExit codes: 0 every cloud within tolerance; 1 a cloud outside tolerance, failing its quality gate or giving no measurement (the table is still printed); 2 bad input."
+        after_help = "Examples:\n  flangecal ring clouds/ring/p01.laz --nominal 39.996\n  flangecal ring p1.ply p2.ply p3.ply p4.ply p5.ply --nominal 39.996 --repeat 100 --tolerance 0.010 --out reports/ring\n  flangecal ring scan*.ply --nominal 39.996 --same-position   # scan-to-scan repeatability\n  flangecal ring p1.ply --nominal 39.996 --method paper\n\nA check estimated (from one timed repeat) to take more than a minute is refused unless --force.\n\nExit codes: 0 every cloud within tolerance; 1 a cloud outside tolerance, failing its quality gate or giving no measurement (the table is still printed); 2 bad input."
     )]
     Ring(ring::RingArgs),
     /// Virtual scanner: simulated flange or setting-ring scans with ground truth.
     #[command(
-        after_help = "Examples:\n  flangecal simulate --out /tmp/session --positions 13 --seed 1\n  flangecal simulate --kind ring --out /tmp/ring --positions 5\n  flangecal simulate --out /tmp/hard --flange 31.5 --tilt 35 --background --occlude 0:90 --outliers 0.05"
+        after_help = "Examples:\n  flangecal simulate --out /tmp/session --positions 13 --seed 1\n  flangecal simulate --kind ring --out /tmp/ring --positions 5\n  flangecal simulate --out /tmp/hard --flange 31.5 --tilt 35 --background --occlude 0:90 --outliers 0.05\n  flangecal simulate --out /tmp/real-like --spacing 0.5 --noise 0.06 --round 0.5 --face-only 1"
     )]
     Simulate(simulate::SimulateArgs),
 }
