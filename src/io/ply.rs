@@ -552,27 +552,47 @@ fn read_binary_body(
     }
     let later = &header.elements[layout.element + 1..];
     let remaining = file_len.saturating_sub(pos);
-    Ok((builder, binary_tail(element, later, remaining)))
+    Ok((
+        builder,
+        tail_warning(element, later, remaining, Tail::Binary),
+    ))
 }
 
-/// A warning when the bytes after the points (`remaining`) cannot hold the `later` elements the
-/// header declares, or hold more than they need.
-fn binary_tail(points: &Element, later: &[Element], remaining: u64) -> Option<String> {
-    // Each row needs at least its scalars and its lists' counts.
+/// How the part of a PLY body after the points is counted.
+#[derive(Clone, Copy)]
+enum Tail {
+    /// In bytes, against the size of the declared records (a minimum where they hold lists).
+    Binary,
+    /// In non-blank lines, one per declared row.
+    Ascii,
+}
+
+/// A warning when the part of the body after the points — `remaining` bytes or lines (`tail`)
+/// — cannot hold the `later` elements the header declares, or holds more than they need.
+fn tail_warning(points: &Element, later: &[Element], remaining: u64, tail: Tail) -> Option<String> {
+    let (row, unit) = match tail {
+        Tail::Binary => ("record", "bytes"),
+        Tail::Ascii => ("row", "lines"),
+    };
+    // Each binary row needs at least its scalars and its lists' counts; an ascii row one line.
     let min_row = |e: &Element| -> u64 {
-        e.properties
-            .iter()
-            .map(|p| match p.kind {
-                Kind::Scalar(s) => s.size() as u64,
-                Kind::List { count, .. } => count.size() as u64,
-            })
-            .sum()
+        match tail {
+            Tail::Ascii => 1,
+            Tail::Binary => e
+                .properties
+                .iter()
+                .map(|p| match p.kind {
+                    Kind::Scalar(s) => s.size() as u64,
+                    Kind::List { count, .. } => count.size() as u64,
+                })
+                .sum(),
+        }
     };
     let needed = later
         .iter()
         .map(|e| e.count.saturating_mul(min_row(e)))
         .fold(0u64, u64::saturating_add);
-    let exact = later.iter().all(|e| e.fixed_stride().is_some());
+    let exact = matches!(tail, Tail::Ascii) || later.iter().all(|e| e.fixed_stride().is_some());
     let names = || {
         later
             .iter()
@@ -582,49 +602,15 @@ fn binary_tail(points: &Element, later: &[Element], remaining: u64) -> Option<St
     };
     if remaining < needed {
         Some(format!(
-            "the header declares {} after the {} '{}' records, but only {remaining} bytes follow them: the file is cut short after the points (the points are complete)",
+            "the header declares {} after the {} '{}' {row}s, but only {remaining} {unit} follow them: the file is cut short after the points (the points are complete)",
             names(),
             points.count,
             points.name
         ))
     } else if exact && remaining > needed {
         Some(format!(
-            "{} bytes follow the last record the header declares ({} '{}'{}): the header's counts may be wrong",
+            "{} {unit} follow the last {row} the header declares ({} '{}'{}): the header's counts may be wrong, and only the declared {row}s were read",
             remaining - needed,
-            points.count,
-            points.name,
-            if later.is_empty() { String::new() } else { format!(", then {}", names()) }
-        ))
-    } else {
-        None
-    }
-}
-
-/// A warning when the non-blank lines after the points (`remaining`) are fewer or more than the
-/// rows of the `later` elements the header declares.
-fn ascii_tail(points: &Element, later: &[Element], remaining: u64) -> Option<String> {
-    let expected = later
-        .iter()
-        .map(|e| e.count)
-        .fold(0u64, u64::saturating_add);
-    let names = || {
-        later
-            .iter()
-            .map(|e| format!("{} '{}'", e.count, e.name))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    if remaining < expected {
-        Some(format!(
-            "the header declares {} rows after the {} '{}' rows, but only {remaining} lines follow: the file is cut short after the points (the points are complete)",
-            names(),
-            points.count,
-            points.name
-        ))
-    } else if remaining > expected {
-        Some(format!(
-            "{} lines follow the last row the header declares ({} '{}'{}): the header's counts may be wrong, and only the declared rows were read",
-            remaining - expected,
             points.count,
             points.name,
             if later.is_empty() { String::new() } else { format!(", then {}", names()) }
@@ -934,7 +920,10 @@ fn read_ascii_body(
         remaining += 1;
     }
     let later = &header.elements[layout.element + 1..];
-    Ok((builder, ascii_tail(element, later, remaining)))
+    Ok((
+        builder,
+        tail_warning(element, later, remaining, Tail::Ascii),
+    ))
 }
 
 /// `cloud` as binary little-endian PLY with double x, y, z (mm) and one double property per
