@@ -460,6 +460,46 @@ struct Located {
     used: EdgeUsed,
 }
 
+impl Located {
+    /// The edge of a published method (`name`), which gives a circle but no uncertainty: its
+    /// RMS and standard errors are the geometric fit's statistics at that circle (no iteration
+    /// taken), comparable with flangecal's own.
+    fn published(
+        name: &'static str,
+        circle: Circle3,
+        samples: Vec<Point3<f64>>,
+        lateral_noise_mm: f64,
+        expected_samples: usize,
+        spacing_mm: f64,
+    ) -> Located {
+        let stats = fit_circle_geometric(&samples, Some(circle), None);
+        let fit_rms_mm = (samples
+            .iter()
+            .map(|p| circle.distance(p).powi(2))
+            .sum::<f64>()
+            / samples.len().max(1) as f64)
+            .sqrt();
+        let (center_std_mm, radius_std_mm) = stats
+            .map_or((Vector3::repeat(f64::NAN), f64::NAN), |s| {
+                (s.center_std_mm, s.radius_std_mm)
+            });
+        Located {
+            circle,
+            fit_rms_mm,
+            center_std_mm,
+            radius_std_mm,
+            samples,
+            lateral_noise_mm,
+            expected_samples,
+            spacing_mm,
+            used: EdgeUsed {
+                name,
+                reason: "asked for".into(),
+            },
+        }
+    }
+}
+
 /// The edge method the evidence supports, and why.
 fn choose_edge(requested: EdgeChoice, ev: &Evidence, expected_inside: usize) -> EdgeUsed {
     let lattice = |reason: String| EdgeUsed {
@@ -659,53 +699,26 @@ pub fn measure_cleaned(
             let (idx, _, _) = paper_ring(&face_pts, &tree, settings.paper_samples)?;
             let ring: Vec<Point3<f64>> = idx.iter().map(|&i| face_pts[i]).collect();
             let c = paper_circle(&ring)?;
-            // The paper reports no uncertainty; the geometric fit's statistics at its circle
-            // (no iterations taken) give comparable RMS and standard errors.
-            let stats = fit_circle_geometric(&ring, Some(c), None);
-            let rms = (ring.iter().map(|p| c.distance(p).powi(2)).sum::<f64>() / ring.len() as f64)
-                .sqrt();
-            let (cs, rs) = stats.map_or((Vector3::repeat(f64::NAN), f64::NAN), |s| {
-                (s.center_std_mm, s.radius_std_mm)
-            });
-            Located {
-                circle: c,
-                fit_rms_mm: rms,
-                center_std_mm: cs,
-                radius_std_mm: rs,
-                samples: ring,
-                lateral_noise_mm: face_noise * tan_view,
-                expected_samples: circumference_spacings,
-                spacing_mm: spacing,
-                used: EdgeUsed {
-                    name: "paper",
-                    reason: "asked for".into(),
-                },
-            }
+            Located::published(
+                "paper",
+                c,
+                ring,
+                face_noise * tan_view,
+                circumference_spacings,
+                spacing,
+            )
         }
         Method::Outer { radius_mm } => {
             let (c, rim) =
                 outer_circle(&face_pts, &frame, face.spacing_mm, radius_mm, settings.seed)?;
-            let stats = fit_circle_geometric(&rim, Some(c), None);
-            let rms = (rim.iter().map(|p| c.distance(p).powi(2)).sum::<f64>()
-                / rim.len().max(1) as f64)
-                .sqrt();
-            let (cs, rs) = stats.map_or((Vector3::repeat(f64::NAN), f64::NAN), |s| {
-                (s.center_std_mm, s.radius_std_mm)
-            });
-            Located {
-                circle: c,
-                fit_rms_mm: rms,
-                center_std_mm: cs,
-                radius_std_mm: rs,
-                samples: rim,
-                lateral_noise_mm: face_noise * tan_view,
-                expected_samples: circumference_spacings,
-                spacing_mm: spacing,
-                used: EdgeUsed {
-                    name: "outer",
-                    reason: "asked for".into(),
-                },
-            }
+            Located::published(
+                "outer",
+                c,
+                rim,
+                face_noise * tan_view,
+                circumference_spacings,
+                spacing,
+            )
         }
     };
     let t3 = Instant::now();
