@@ -4,7 +4,7 @@
 //! this is the only part of the library that opens files.
 
 use crate::calib::{self, CalibError, CalibSettings, Calibration, Correspondence, MIN_POSITIONS};
-use crate::flange::{measure_tcp, TcpError, TcpEstimate, TcpSettings};
+use crate::flange::{measure_tcp, FlangeSpec, TcpError, TcpEstimate, TcpSettings, UnknownFlange};
 use crate::io::{read_cloud, CloudError, PairsError, ReadOptions, Session, SessionError};
 use crate::schema::{CalibrationDoc, Document, PositionDoc, SchemaError, UncertaintyDoc};
 use crate::seed::{derive_path, Stream};
@@ -28,6 +28,14 @@ pub enum PipelineError {
     /// A pairs file could not be read.
     #[error(transparent)]
     Pairs(#[from] PairsError),
+    /// The manifest names a flange the ISO 9409-1 table does not have.
+    #[error("{path}: {problem}")]
+    Flange {
+        /// The manifest.
+        path: PathBuf,
+        /// The designation's problem.
+        problem: UnknownFlange,
+    },
     /// The calibration failed.
     #[error(transparent)]
     Calib(#[from] CalibError),
@@ -101,14 +109,31 @@ pub fn position_seed(seed: u64, k: usize) -> u64 {
 }
 
 /// Reads the manifest at `path` and measures the TCP of every position in parallel (each with
-/// the seed of its position, so the result does not depend on the thread count);
-/// `progress(done, total)` is called as positions finish.
+/// the seed of its position, so the result does not depend on the thread count); the nominal
+/// flange is `tcp`'s, or else the manifest's `flange`. `progress(done, total)` is called as
+/// positions finish.
 pub fn measure_session(
     manifest: &Path,
     tcp: &TcpSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<MeasuredSession, PipelineError> {
     let session = Session::read(manifest)?;
+    let flange = match (&tcp.flange, &session.flange) {
+        (Some(f), _) => Some(f.clone()),
+        (None, Some(d)) => {
+            Some(
+                FlangeSpec::from_designation(d).map_err(|problem| PipelineError::Flange {
+                    path: manifest.to_path_buf(),
+                    problem,
+                })?,
+            )
+        }
+        (None, None) => None,
+    };
+    let tcp = &TcpSettings {
+        flange,
+        ..tcp.clone()
+    };
     let to_mm = session.units.to_mm();
     let total = session.positions.len();
     let done = std::sync::atomic::AtomicUsize::new(0);

@@ -3,7 +3,6 @@
 use super::{positive_mm, progress_bar, report, write_outputs};
 use flangecal::calib::CalibSettings;
 use flangecal::flange::{FlangeSpec, TcpSettings};
-use flangecal::io::Session;
 use flangecal::pipeline::measure_session;
 use flangecal::report::{calibration_section, file_entry};
 use flangecal::schema::{to_json, CalibrationDoc};
@@ -55,21 +54,6 @@ impl CalibrateArgs {
     }
 }
 
-/// The nominal flange: `--flange`, else the manifest's.
-pub fn session_flange(
-    flange: Option<&str>,
-    session: &std::path::Path,
-) -> anyhow::Result<Option<FlangeSpec>> {
-    let designation = match flange {
-        Some(f) => Some(f.to_string()),
-        None => Session::read(session)?.flange,
-    };
-    Ok(designation
-        .as_deref()
-        .map(FlangeSpec::from_designation)
-        .transpose()?)
-}
-
 /// The report's inputs: the manifest and every cloud with their hashes, and the settings.
 pub fn calibration_inputs(
     session: &std::path::Path,
@@ -100,7 +84,11 @@ pub fn calibration_inputs(
 pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let settings = args.settings(seed);
     let tcp = TcpSettings {
-        flange: session_flange(args.flange.as_deref(), &args.session)?,
+        flange: args
+            .flange
+            .as_deref()
+            .map(FlangeSpec::from_designation)
+            .transpose()?,
         seed,
         ..TcpSettings::default()
     };

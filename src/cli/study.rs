@@ -1,13 +1,13 @@
 //! `flangecal study INPUT`: leave-k-out over subsets of positions.
 
-use super::calibrate::session_flange;
 use super::positive_mm;
 use flangecal::calib::{
     default_ks, run_study_with_progress, subsets_evaluated, threshold_key, CalibSettings,
     StudySettings,
 };
+use flangecal::flange::FlangeSpec;
 use flangecal::flange::TcpSettings;
-use flangecal::pipeline::{study_input_kind, study_pairs, StudyInput};
+use flangecal::pipeline::study_pairs;
 use flangecal::report::{file_entry, study_section};
 use std::path::PathBuf;
 
@@ -94,12 +94,12 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         seed,
         ..CalibSettings::default()
     };
-    let flange = match study_input_kind(&args.input)? {
-        StudyInput::Session => session_flange(args.flange.as_deref(), &args.input)?,
-        _ => None,
-    };
     let tcp = TcpSettings {
-        flange,
+        flange: args
+            .flange
+            .as_deref()
+            .map(FlangeSpec::from_designation)
+            .transpose()?,
         seed,
         ..TcpSettings::default()
     };
