@@ -5,6 +5,11 @@
 
 use nalgebra::{Point3, Vector3};
 
+/// Largest coordinate magnitude accepted where positions are checked (mm): 100 km. Scanner and
+/// robot coordinates are within a few metres of their origins; anything far beyond is a typo or
+/// a unit mix-up, and numbers near f64's range overflow the sums of a fit.
+pub const MAX_COORDINATE_MM: f64 = 1e8;
+
 /// A named per-point scalar, one value per point of the owning [`PointCloud`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Attribute {

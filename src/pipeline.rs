@@ -327,7 +327,10 @@ pub fn study_pairs(
             let doc: CalibrationDoc = crate::schema::read(path)?;
             Ok(doc.used_pairs(path)?)
         }
-        StudyInput::Pairs => Ok(crate::io::read_pairs(path)?),
+        StudyInput::Pairs => Ok(crate::io::read_pairs(path)?
+            .into_iter()
+            .map(|r| Correspondence::new(r.name, r.scanner, r.robot))
+            .collect()),
         StudyInput::Session => {
             let measured = measure_session(path, tcp, progress)?;
             let calibration = measured.calibrate(cal)?;

@@ -4,8 +4,9 @@
 //! lands. With fewer than [`MIN_PAIRS`] positions a resample repeats too few distinct ones for
 //! its spread to mean anything, so nothing is estimated and the result says why.
 
+use crate::geometry::rotation::rotation_vector;
 use crate::geometry::{fit_similarity, Similarity};
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use nalgebra::{Point3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -28,12 +29,6 @@ pub struct Uncertainty {
     pub resamples: usize,
     /// Why something could not be estimated.
     pub note: Option<String>,
-}
-
-/// The rotation vector (rad) of `r`, robust near the identity (through the unit quaternion,
-/// whose logarithm has no arccos of a number that rounding pushes past 1).
-pub fn rotation_vector(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
-    UnitQuaternion::from_rotation_matrix(r).scaled_axis()
 }
 
 /// Sample standard deviation per component (at least two values).
@@ -101,7 +96,11 @@ pub fn bootstrap(
             continue;
         };
         t.push(fit.translation);
-        r.push(rotation_vector(&(fit.rotation * base.rotation.inverse())));
+        // Through the unit quaternion: no arccos of a trace that rounding pushes past 1 (the
+        // NaN the rotation's standard error once was).
+        r.push(Vector3::from(rotation_vector(
+            (fit.rotation * base.rotation.inverse()).matrix(),
+        )));
         p.push(fit.apply(&centre) - base_point);
     }
     if t.len() < 2 {
@@ -123,19 +122,6 @@ pub fn bootstrap(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Rotation3;
-
-    #[test]
-    fn rotation_vector_is_finite_at_and_near_the_identity() {
-        // A product of a rotation and its inverse computed in floating point: the arccos of its
-        // trace can be NaN; the quaternion logarithm is not.
-        let a = Rotation3::from_euler_angles(0.3, -1.1, 2.0);
-        let m = a.matrix() * a.matrix().transpose() * (1.0 + 1e-16);
-        let v = rotation_vector(&Rotation3::from_matrix_unchecked(m));
-        assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 1e-12, "{v}");
-        let small = Rotation3::from_scaled_axis(Vector3::new(1e-9, -2e-9, 3e-9));
-        assert!((rotation_vector(&small) - Vector3::new(1e-9, -2e-9, 3e-9)).norm() < 1e-18);
-    }
 
     #[test]
     fn too_few_positions_say_so_instead_of_nan() {

@@ -30,10 +30,7 @@ impl Correspondence {
     }
 }
 
-/// Largest coordinate magnitude accepted (mm): 100 km. Scanner and robot coordinates are within
-/// a few metres of their origins; anything far beyond is a typo or a unit mix-up, and numbers
-/// near f64's range overflow the sums of a fit.
-pub const MAX_COORDINATE_MM: f64 = 1e8;
+pub use crate::cloud::MAX_COORDINATE_MM;
 
 /// Which point set a check speaks of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -162,4 +162,17 @@ mod tests {
         let back = Rotation3::from_scaled_axis(Vector3::new(v[0], v[1], v[2])).into_inner();
         assert!(close(&back, &r));
     }
+
+    #[test]
+    fn rotation_vector_is_finite_at_and_near_the_identity() {
+        // A product of a rotation and its inverse computed in floating point: the arccos of its
+        // trace can be NaN; the quaternion logarithm is not.
+        let a = Rotation3::from_euler_angles(0.3, -1.1, 2.0);
+        let m = a.matrix() * a.matrix().transpose() * (1.0 + 1e-16);
+        let v = Vector3::from(rotation_vector(&m));
+        assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 1e-12, "{v}");
+        let small = Rotation3::from_scaled_axis(Vector3::new(1e-9, -2e-9, 3e-9));
+        let v = Vector3::from(rotation_vector(small.matrix()));
+        assert!((v - Vector3::new(1e-9, -2e-9, 3e-9)).norm() < 1e-18, "{v}");
+    }
 }

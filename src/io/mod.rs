@@ -19,7 +19,7 @@ pub use atomic::{write_file, WriteError};
 pub use detect::{detect_format, format_from_extension};
 pub use error::{CloudError, Location};
 pub use las::in_guarded_decoder;
-pub use pairs::{looks_like_pairs, parse_pairs, read_pairs, PairsError, PAIRS_HEADER};
+pub use pairs::{looks_like_pairs, parse_pairs, read_pairs, PairRow, PairsError, PAIRS_HEADER};
 pub use session::{Position, Session, SessionError};
 pub use units::Units;
 

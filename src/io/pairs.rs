@@ -2,12 +2,22 @@
 //! as the robot reported it, header `name,sx,sy,sz,rx,ry,rz` (mm). Lines starting with `#` are
 //! comments. Every error names the file and the line.
 
-use crate::calib::Correspondence;
 use nalgebra::Point3;
 use std::path::{Path, PathBuf};
 
 /// The header, as written.
 pub const PAIRS_HEADER: [&str; 7] = ["name", "sx", "sy", "sz", "rx", "ry", "rz"];
+
+/// One row of a pairs file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairRow {
+    /// The position's name.
+    pub name: String,
+    /// TCP in the scanner frame (mm).
+    pub scanner: Point3<f64>,
+    /// TCP in the robot base frame (mm).
+    pub robot: Point3<f64>,
+}
 
 /// Why a pairs file could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -47,7 +57,7 @@ fn header_matches<'a>(fields: impl Iterator<Item = &'a str>) -> bool {
 }
 
 /// Reads the pairs file at `path`.
-pub fn read_pairs(path: &Path) -> Result<Vec<Correspondence>, PairsError> {
+pub fn read_pairs(path: &Path) -> Result<Vec<PairRow>, PairsError> {
     let text = std::fs::read_to_string(path).map_err(|cause| PairsError::Io {
         path: path.to_path_buf(),
         cause,
@@ -56,7 +66,7 @@ pub fn read_pairs(path: &Path) -> Result<Vec<Correspondence>, PairsError> {
 }
 
 /// Parses `text`, the content of the pairs file `path`.
-pub fn parse_pairs(path: &Path, text: &str) -> Result<Vec<Correspondence>, PairsError> {
+pub fn parse_pairs(path: &Path, text: &str) -> Result<Vec<PairRow>, PairsError> {
     let err = |line: u64, message: String| PairsError::Line {
         path: path.to_path_buf(),
         line,
@@ -124,11 +134,11 @@ pub fn parse_pairs(path: &Path, text: &str) -> Result<Vec<Correspondence>, Pairs
                     )
                 })?;
         }
-        out.push(Correspondence::new(
-            name,
-            Point3::new(v[0], v[1], v[2]),
-            Point3::new(v[3], v[4], v[5]),
-        ));
+        out.push(PairRow {
+            name: name.to_string(),
+            scanner: Point3::new(v[0], v[1], v[2]),
+            robot: Point3::new(v[3], v[4], v[5]),
+        });
     }
     if !header_seen {
         return Err(err(

@@ -216,7 +216,7 @@ impl Session {
                     p.name, p.robot_tcp
                 )));
             }
-            let limit = crate::calib::correspondence::MAX_COORDINATE_MM / self.units.to_mm();
+            let limit = crate::cloud::MAX_COORDINATE_MM / self.units.to_mm();
             if p.robot_tcp.iter().any(|v| v.abs() > limit) {
                 return Err(invalid(format!(
                     "position '{}': robot_tcp {:?} is more than {limit:e} {} from the robot's origin (a typo?)",

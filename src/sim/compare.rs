@@ -2,7 +2,8 @@
 //! measuring volume from where the true transform puts them, its rotation error, and the TCPs'
 //! distances from the true ones. Used by `demo` and the accuracy tests alike.
 
-use nalgebra::{Matrix3, Matrix4, Rotation3, Vector4};
+use crate::geometry::rotation::rotation_vector;
+use nalgebra::{Matrix3, Matrix4, Rotation3, Vector3, Vector4};
 
 /// The 4 × 4 matrix of row-major `rows`.
 pub fn matrix(rows: &[[f64; 4]; 4]) -> Matrix4<f64> {
@@ -36,7 +37,7 @@ pub fn worst_over_volume(
 /// The angle (deg) of the rotation between the rotation parts of `a` and `b`.
 pub fn rotation_error_deg(a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]) -> f64 {
     let r = |m: &[[f64; 4]; 4]| Rotation3::from_matrix_unchecked(Matrix3::from_fn(|i, j| m[i][j]));
-    crate::calib::bootstrap::rotation_vector(&(r(a) * r(b).inverse()))
+    Vector3::from(rotation_vector((r(a) * r(b).inverse()).matrix()))
         .norm()
         .to_degrees()
 }
