@@ -5,7 +5,8 @@
 
 use super::correspondence::{spread_mm, Correspondence, PointSet, MAX_COORDINATE_MM};
 use super::error::{CalibError, Degeneracy};
-use nalgebra::{Matrix3, Point3, Vector3};
+use crate::geometry::fit_similarity;
+use nalgebra::Point3;
 
 /// A point set determines a rotation only if it extends at least this many noise σ across its
 /// line: below it the rotation about the line is uncertain by more than 1/20 rad (3°).
@@ -149,45 +150,28 @@ pub fn diagnose(pairs: &[Correspondence], sigma_mm: f64) -> Option<String> {
     None
 }
 
-/// RMS residuals (mm) of the best rotation and of the best orthogonal map with a reflection
-/// (Kabsch without and with det −1).
+/// RMS residuals (mm) of the best rotation and of the best orthogonal map with a reflection:
+/// the latter is the best rotation of the mirrored source (x negated), both by Umeyama. NaN
+/// where a fit is impossible.
 fn orthogonal_fit_rms(s: &[Point3<f64>], r: &[Point3<f64>]) -> (f64, f64) {
-    let n = s.len() as f64;
-    let cs = s.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
-    let cr = r.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
-    let h = s.iter().zip(r).fold(Matrix3::zeros(), |a, (p, q)| {
-        a + (q.coords - cr) * (p.coords - cs).transpose()
-    });
-    let Some(svd) = nalgebra::SVD::try_new(h, true, true, f64::EPSILON, 1000) else {
-        return (f64::NAN, f64::NAN);
+    let rms = |src: &[Point3<f64>]| {
+        fit_similarity(src, r, None, false).map_or(f64::NAN, |t| {
+            (src.iter()
+                .zip(r)
+                .map(|(p, q)| (t.apply(p) - q).norm_squared())
+                .sum::<f64>()
+                / src.len() as f64)
+                .sqrt()
+        })
     };
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return (f64::NAN, f64::NAN);
-    };
-    let (imin, _) = svd.singular_values.argmin();
-    let mut flip = Matrix3::identity();
-    flip[(imin, imin)] = -1.0;
-    let (a, b) = (u * v_t, u * flip * v_t);
-    let (rot, refl) = if a.determinant() > 0.0 {
-        (a, b)
-    } else {
-        (b, a)
-    };
-    let rms = |m: &Matrix3<f64>| {
-        (s.iter()
-            .zip(r)
-            .map(|(p, q)| ((q.coords - cr) - m * (p.coords - cs)).norm_squared())
-            .sum::<f64>()
-            / n)
-            .sqrt()
-    };
-    (rms(&rot), rms(&refl))
+    let mirrored: Vec<Point3<f64>> = s.iter().map(|p| Point3::new(-p.x, p.y, p.z)).collect();
+    (rms(s), rms(&mirrored))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Rotation3;
+    use nalgebra::{Rotation3, Vector3};
 
     fn pairs(f: impl Fn(Point3<f64>) -> Point3<f64>) -> Vec<Correspondence> {
         let pts = [
