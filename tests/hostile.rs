@@ -3,6 +3,9 @@
 //! message. The sessions are copies of the shipped `clouds/flange_session` with `robot_tcp`
 //! edited, as in the issue.
 
+#[path = "support/disc.rs"]
+mod disc;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -302,15 +305,7 @@ fn tcp_with_the_viewpoint_on_the_face_plane_finds_no_65_mm_hole() {
 fn ring_on_a_cloud_with_no_measurement_reports_no_error_figure() {
     let d = tempfile::tempdir().unwrap();
     // A flat disc: no bore.
-    let mut text = String::new();
-    for i in -150..=150 {
-        for j in -150..=150 {
-            let (x, y) = (i as f64 * 0.2, j as f64 * 0.2);
-            if x.hypot(y) < 30.0 {
-                text.push_str(&format!("{x} {y} 760\n"));
-            }
-        }
-    }
+    let text = disc::flat_disc_xyz(0.0);
     let p = d.path().join("disc.xyz");
     std::fs::write(&p, text).unwrap();
     let o = flangecal(&[
@@ -523,15 +518,7 @@ fn invalid_options_exit_2() {
 #[test]
 fn zero_usable_positions_exit_1_and_name_each_reason() {
     let dir = tempfile::tempdir().unwrap();
-    let mut text = String::new();
-    for i in -150..=150 {
-        for j in -150..=150 {
-            let (x, y) = (i as f64 * 0.2, j as f64 * 0.2);
-            if x.hypot(y) < 30.0 {
-                text.push_str(&format!("{x} {y} {}\n", 760.0 + 0.01 * x));
-            }
-        }
-    }
+    let text = disc::flat_disc_xyz(0.01);
     let mut manifest = String::from("units = \"mm\"\n");
     for (k, p) in [
         [400.0, 0.0, 300.0],

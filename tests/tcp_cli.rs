@@ -1,6 +1,9 @@
 //! `flangecal tcp` end to end: the JSON keys of DESIGN.md, the shipped session measured against
 //! its truth, debug output, and exit code 1 when no TCP can be measured.
 
+#[path = "support/disc.rs"]
+mod disc;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -94,16 +97,7 @@ fn debug_output_and_failures() {
     assert_eq!(again.status.code(), Some(2), "refuses to overwrite");
     // A flat disc with no hole: no TCP, exit 1, the reason on stderr.
     let disc = dir.path().join("disc.xyz");
-    let mut text = String::new();
-    for i in -150..=150 {
-        for j in -150..=150 {
-            let (x, y) = (i as f64 * 0.2, j as f64 * 0.2);
-            if x.hypot(y) < 30.0 {
-                text.push_str(&format!("{x} {y} 760\n"));
-            }
-        }
-    }
-    std::fs::write(&disc, text).unwrap();
+    std::fs::write(&disc, disc::flat_disc_xyz(0.0)).unwrap();
     let out = flangecal(&["tcp", disc.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
