@@ -178,3 +178,75 @@ fn the_real_session_calibrates_with_an_honest_uncertainty() {
         u.rotation_deg.unwrap()
     );
 }
+
+/// The robot's flange x axis (base frame) at each position, from `robot_poses.csv`
+/// (`name,cloud,x_m,y_m,z_m,qx,qy,qz,qw`).
+fn robot_x_axes(dir: &std::path::Path) -> Vec<(String, nalgebra::Vector3<f64>)> {
+    let text = std::fs::read_to_string(dir.join("robot_poses.csv")).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            let q: Vec<f64> = f[5..9].iter().map(|v| v.parse().unwrap()).collect();
+            let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q[3], q[0], q[1], q[2],
+            ));
+            (f[0].to_string(), r * nalgebra::Vector3::x())
+        })
+        .collect()
+}
+
+#[test]
+fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
+    let Some(manifest) = session() else { return };
+    let settings = TcpSettings {
+        flange: Some(flangecal::flange::FlangeSpec::from_designation("50").unwrap()),
+        ..TcpSettings::default()
+    };
+    let m = measure_session(&manifest, &settings, &|_, _| {}).unwrap();
+    let pairs = m.correspondences();
+    let s: Vec<Point3<f64>> = pairs.iter().map(|p| p.scanner).collect();
+    let r: Vec<Point3<f64>> = pairs.iter().map(|p| p.robot).collect();
+    let cal = fit_similarity(&s, &r, None, false).unwrap();
+    let robot = robot_x_axes(manifest.parent().unwrap());
+    // The angle about the flange normal from the robot's x axis to the measured one, in base.
+    let mut turns = Vec::new();
+    let mut half_cells = Vec::new();
+    for (p, (name, x_robot)) in m.positions.iter().zip(&robot) {
+        assert_eq!(&p.name, name);
+        let t = p.tcp.as_ref().unwrap();
+        let b = t.bolt_holes.expect("bolt holes judged");
+        assert_eq!((b.found, b.judged), (4, 4), "{}: {b:?}", p.name);
+        let x = cal.rotation * nalgebra::Vector3::from(b.x_axis);
+        let n = cal.rotation * nalgebra::Vector3::from(t.normal);
+        turns.push(x_robot.cross(&x).dot(&n).atan2(x_robot.dot(&x)));
+        // The pattern is matched on a grid of two spacings: half a cell of arc on the
+        // 25 mm pitch radius is its resolution; the robot's reported orientation agrees with
+        // the scans to 0.45° at worst (the data's README, from the face normals).
+        half_cells.push((t.spacing_mm / 25.0).to_degrees() + 0.45);
+    }
+    // Modulo the pattern's 90°: the circular mean of 4 × angle, then each one's deviation.
+    let (sx, sy) = turns.iter().fold((0.0, 0.0), |(a, b), t| {
+        (a + (4.0 * t).cos(), b + (4.0 * t).sin())
+    });
+    let mean = sy.atan2(sx) / 4.0;
+    let dev: Vec<f64> = turns
+        .iter()
+        .map(|t| ((t - mean).to_degrees() + 45.0).rem_euclid(90.0) - 45.0)
+        .collect();
+    let worst = dev.iter().fold(0.0f64, |a, d| a.max(d.abs()));
+    println!(
+        "bolt-hole roll against the robot's: offset {:.2}° (mod 90°), scatter {:.3}° RMS, worst {worst:.3}°",
+        mean.to_degrees(),
+        rms(&dev)
+    );
+    // Measured: scatter 0.40° RMS, worst 1.03° (a16, spacing 0.36 mm: bound 1.28°).
+    for ((p, d), h) in m.positions.iter().zip(&dev).zip(&half_cells) {
+        assert!(
+            d.abs() <= *h,
+            "{}: roll off by {d:.2}°, resolution {h:.2}°",
+            p.name
+        );
+    }
+    assert!(rms(&dev) < 0.5, "{dev:?}");
+}

@@ -1,7 +1,8 @@
 //! The TCP pipeline on the issue's hard cases (a table larger than the face in view, a quarter of
 //! the face occluded, 5 % outliers, an ISO 9409-1-31.5 flange at 35° tilt): the centre within
 //! 10 µm, or a quality failure that says why; its invariance under rigid motions far from the
-//! origin; and clear failures for inputs that hold no flange.
+//! origin; a nearer plate with a hole of the centring hole's size, told from the flange by the
+//! bolt-hole pattern; and clear failures for inputs that hold no flange.
 
 use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpSettings};
 use flangecal::sim::{background_plane, facing_pose, scan, FlangeModel, ScannerModel, Scene};
@@ -54,6 +55,82 @@ fn a_table_larger_than_the_face_is_not_taken_for_it() {
     let err = outcome(&m, &scene, &p, &issue_scanner()).expect("measured");
     println!("table in view: centre error {err:.2} µm");
     assert!(err <= 10.0, "{err:.2} µm");
+}
+
+/// A flat plate with a 31.5 mm hole (the centring hole's size) and no bolt holes, 40 mm nearer
+/// the scanner than the flange and beside it: on a 0.12 mm grid at z = 710 mm about (85, −15).
+fn decoy_plate() -> Vec<Point3<f64>> {
+    let mut out = Vec::new();
+    for i in -230..=230 {
+        for j in -230..=230 {
+            let (x, y) = (i as f64 * 0.12, j as f64 * 0.12);
+            if (15.75..=27.0).contains(&x.hypot(y)) {
+                out.push(Point3::new(85.0 + x, -15.0 + y, 710.0));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_nearer_plate_with_a_centring_sized_hole_is_told_from_the_flange_by_its_bolt_holes() {
+    let m = flange("50");
+    let p = pose(
+        Vector3::new(20.0, -15.0, 750.0),
+        15.0,
+        Vector3::new(1.0, 0.4, 0.0),
+        0.3,
+    );
+    let scene = Scene {
+        objects: vec![m.object(p)],
+    };
+    let mut points = scan(&scene, &issue_scanner(), 7).cloud.points;
+    points.extend(decoy_plate());
+    let truth = Point3::from(p.translation.vector);
+    // Without the nominal flange the nearest plane with such a hole is taken, and said so.
+    let blind = measure_tcp(&points, &TcpSettings::default()).expect("measured");
+    println!("without --flange: {:?} {:?}", blind.center, blind.warnings);
+    assert!(
+        blind
+            .warnings
+            .iter()
+            .any(|w| w.contains("2 planes have a hole of about 15.")),
+        "{:?}",
+        blind.warnings
+    );
+    // With it, the bolt-hole pattern picks the flange.
+    let settings = TcpSettings {
+        flange: Some(m.spec.clone()),
+        ..Default::default()
+    };
+    let t = measure_tcp(&points, &settings).expect("measured");
+    let err = (Point3::from(t.center) - truth).norm() * 1000.0;
+    let b = t.bolt_holes.expect("bolt holes judged");
+    println!(
+        "with the flange: centre error {err:.2} µm, bolt holes {b:?}, planes {:?}",
+        t.planes.iter().map(|p| &p.verdict).collect::<Vec<_>>()
+    );
+    assert!(t.quality.ok && err <= 10.0, "{err:.2} µm, {:?}", t.quality);
+    assert_eq!((b.found, b.expected), (4, 4));
+    // The pattern places the flange's x axis, modulo its 90° symmetry, to about a degree.
+    let (x, n) = (p.rotation * Vector3::x(), Vector3::from(t.normal));
+    let measured = Vector3::from(b.x_axis);
+    let turn = x
+        .cross(&measured)
+        .dot(&n)
+        .atan2(x.dot(&measured))
+        .to_degrees();
+    let off = (turn + 45.0).rem_euclid(90.0) - 45.0;
+    println!("flange x axis off by {off:.3}° (mod 90°)");
+    assert!(off.abs() < 1.0, "x axis turned {turn:.2}° from the truth");
+    assert!(t.warnings.is_empty(), "{:?}", t.warnings);
+    assert!(
+        t.planes
+            .iter()
+            .any(|p| p.verdict.contains("0 of its 4 bolt holes")),
+        "{:?}",
+        t.planes
+    );
 }
 
 #[test]

@@ -248,6 +248,16 @@ fn print_estimate(
             e.seen_through
         );
     }
+    if let Some(b) = &t.bolt_holes {
+        outln!(
+            "bolt holes   {} of {} found ({} with face around them), flange x axis {} (or turned by a multiple of {:.0}°)",
+            b.found,
+            b.expected,
+            b.judged,
+            fmt3(&b.x_axis, 4),
+            360.0 / b.expected as f64
+        );
+    }
     for (k, p) in t.planes.iter().enumerate() {
         outln!(
             "plane {}      {} points, {:.1}° from facing the scanner: {}",

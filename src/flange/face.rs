@@ -10,6 +10,8 @@
 //! the scan's noise splits one face into slabs, and the slab nearest the scanner would win).
 
 use super::hole::{find_hole, spacings_mm, HoleGuess, Occupancy, PlaneFrame};
+use super::iso9409::FlangeSpec;
+use super::pattern::{find_bolt_pattern, BoltPattern};
 use super::tcp::TcpError;
 use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::{fit_plane, Plane};
@@ -27,8 +29,9 @@ pub struct FaceSettings {
     pub max_planes: usize,
     /// A plane needs at least this many inliers.
     pub min_plane_points: usize,
-    /// Nominal centring-hole radius (mm), when the flange is known.
-    pub nominal_radius_mm: Option<f64>,
+    /// The nominal flange, when known: its centring-hole radius bounds the hole searched for,
+    /// and its bolt-hole pattern tells the flange face from other parts with such a hole.
+    pub flange: Option<FlangeSpec>,
     /// The scanner's viewpoint (scanner frame, mm).
     pub viewpoint: Point3<f64>,
     /// Seed of the sampling.
@@ -53,6 +56,9 @@ pub struct PlaneCandidate {
     pub lattice_step_mm: f64,
     /// The hole found in it, with the frame of its plane coordinates.
     pub hole: Option<(HoleGuess, PlaneFrame)>,
+    /// The nominal flange's bolt holes about that hole (with a known flange whose bolt holes
+    /// the point spacing resolves).
+    pub bolts: Option<BoltPattern>,
     /// Distance from the viewpoint to the hole centre, or to the inliers' centroid (mm).
     pub distance_mm: f64,
     /// Why it was or was not chosen.
@@ -77,7 +83,7 @@ impl FaceSelection {
 
 /// Radius range a hole may have: nominal ± 20 %, or from 1.5 mm to 0.45 × the plane's extent.
 fn radius_range(settings: &FaceSettings, extent_mm: f64) -> (f64, f64) {
-    match settings.nominal_radius_mm {
+    match settings.flange.as_ref().map(FlangeSpec::centring_radius_mm) {
         Some(r) => (0.8 * r, 1.2 * r),
         None => (1.5, 0.45 * extent_mm),
     }
@@ -197,6 +203,7 @@ pub fn select_face(
             spacing_mm: spacing,
             lattice_step_mm: step,
             hole: None,
+            bolts: None,
             distance_mm: (settings.viewpoint - fit.centroid).norm(),
             verdict: String::new(),
         };
@@ -207,6 +214,10 @@ pub fn select_face(
             match find_hole(&grid, radius_range(settings, extent), seed) {
                 Some(h) => {
                     cand.distance_mm = (settings.viewpoint - frame.to_3d(&h.center)).norm();
+                    cand.bolts = settings
+                        .flange
+                        .as_ref()
+                        .and_then(|f| find_bolt_pattern(&grid, &h.center, f));
                     cand.hole = Some((h, frame));
                 }
                 None => cand.verdict = "no empty circular hole of plausible size".into(),
@@ -222,11 +233,17 @@ pub fn select_face(
             threshold_mm: settings.threshold_mm,
         });
     }
+    // The plane showing most of the flange's bolt holes; of those, the nearest to the scanner.
+    let found = |c: &PlaneCandidate| c.bolts.map_or(0, |b| b.found);
     let chosen = candidates
         .iter()
         .enumerate()
         .filter(|(_, c)| c.hole.is_some())
-        .min_by(|a, b| a.1.distance_mm.total_cmp(&b.1.distance_mm))
+        .min_by(|a, b| {
+            found(b.1)
+                .cmp(&found(a.1))
+                .then(a.1.distance_mm.total_cmp(&b.1.distance_mm))
+        })
         .map(|(i, _)| i);
     let Some(chosen) = chosen else {
         let seen = candidates
@@ -237,16 +254,33 @@ pub fn select_face(
         return Err(TcpError::NoHole { planes: seen });
     };
     let face_distance = candidates[chosen].distance_mm;
+    let face_found = found(&candidates[chosen]);
     for (i, c) in candidates.iter_mut().enumerate() {
         if let Some((h, _)) = &c.hole {
+            let bolts = c.bolts.map_or(String::new(), |b| {
+                format!(
+                    ", {} of its {} bolt holes ({} judged)",
+                    b.found, b.expected, b.judged
+                )
+            });
             c.verdict = if i == chosen {
                 format!(
-                    "chosen: faces the scanner, hole of radius {:.2} mm, nearest to the scanner",
+                    "chosen: faces the scanner, hole of radius {:.2} mm{bolts}{}",
+                    h.radius_mm,
+                    if face_found > 0 {
+                        ""
+                    } else {
+                        ", nearest to the scanner"
+                    }
+                )
+            } else if found(c) < face_found {
+                format!(
+                    "has a hole of radius {:.2} mm{bolts}, fewer of the flange's bolt holes than the face",
                     h.radius_mm
                 )
             } else {
                 format!(
-                    "has a hole of radius {:.2} mm but lies {:.1} mm further from the scanner",
+                    "has a hole of radius {:.2} mm{bolts} but lies {:.1} mm further from the scanner",
                     h.radius_mm,
                     c.distance_mm - face_distance
                 )

@@ -229,9 +229,9 @@ impl Occupancy {
         out
     }
 
-    /// Fraction of the sample positions `(radius factor, count)` around the circle that fall in
-    /// occupied cells.
-    fn fill(
+    /// Fraction of the positions `center + r d` (each radius `r` of `radii` in mm, each unit
+    /// direction `d` of `directions`) that fall in occupied cells.
+    pub fn fill(
         &self,
         center: &Point2<f64>,
         radii: &[f64],

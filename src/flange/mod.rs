@@ -6,6 +6,7 @@ pub mod evidence;
 pub mod face;
 pub mod hole;
 pub mod iso9409;
+pub mod pattern;
 pub mod quality;
 pub mod scan;
 pub mod tcp;

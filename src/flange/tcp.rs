@@ -171,6 +171,20 @@ impl Default for TcpSettings {
 /// A plane's points are within this many noise σ of it (the MSAC threshold and the face band).
 pub const BAND_SIGMAS: f64 = 3.5;
 
+/// The nominal flange's bolt holes on the face (see [`super::pattern`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BoltHoles {
+    /// Bolt holes in the pattern.
+    pub expected: usize,
+    /// Of them, those with face all round, where a hole can be told from a gap in the scan.
+    pub judged: usize,
+    /// Of the judged, those found empty where the pattern puts them.
+    pub found: usize,
+    /// The flange's x axis (scanner frame, unit, in the face plane) as the bolt holes place it:
+    /// one of `expected` directions 360°/`expected` apart, which the pattern alone cannot tell.
+    pub x_axis: [f64; 3],
+}
+
 /// A plane seen while looking for the face.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlaneReport {
@@ -281,6 +295,9 @@ pub struct TcpEstimate {
     pub viewpoint: Viewpoint,
     /// The planes seen.
     pub planes: Vec<PlaneReport>,
+    /// The nominal flange's bolt holes on the face (with a known flange whose bolt holes the
+    /// point spacing resolves).
+    pub bolt_holes: Option<BoltHoles>,
     /// The gate.
     pub quality: Quality,
     /// Things a person should know (a contradicted viewpoint …).
@@ -362,6 +379,38 @@ fn plane_reports(sel: &FaceSelection) -> Vec<PlaneReport> {
             verdict: c.verdict.clone(),
         })
         .collect()
+}
+
+/// What the face choice leaves a person to check: other planes with a hole of the chosen one's
+/// size (within 20 %) and no flange to tell them apart by, or a known flange none of whose bolt
+/// holes is on the chosen face.
+fn face_warnings(sel: &FaceSelection, flange: Option<&FlangeSpec>) -> Vec<String> {
+    let face = sel.face();
+    let radius = face.hole.as_ref().map_or(0.0, |(h, _)| h.radius_mm);
+    let alike = sel
+        .candidates
+        .iter()
+        .enumerate()
+        .filter(|(i, c)| {
+            *i != sel.chosen
+                && c.hole
+                    .as_ref()
+                    .is_some_and(|(h, _)| (h.radius_mm / radius - 1.0).abs() <= 0.2)
+        })
+        .count();
+    let mut out = Vec::new();
+    match (flange, face.bolts) {
+        (None, _) if alike > 0 => out.push(format!(
+            "{} planes have a hole of about {radius:.1} mm radius; the nearest to the scanner was taken as the flange face (with the nominal flange given, its bolt-hole pattern decides)",
+            alike + 1
+        )),
+        (Some(f), Some(b)) if b.judged >= 2 && b.found == 0 => out.push(format!(
+            "none of the {} bolt holes of {f} is on the chosen face ({} places judged): check that the face is the flange's and the designation is right",
+            b.expected, b.judged
+        )),
+        _ => {}
+    }
+    out
 }
 
 /// Measures the TCP of one flange scan (points in the scanner frame, mm).
@@ -569,7 +618,7 @@ pub fn measure_cleaned(
         noise_mm: stats.noise_mm,
         max_planes: settings.max_planes,
         min_plane_points: (pts.len() / 100).max(100),
-        nominal_radius_mm: nominal,
+        flange: settings.flange.clone(),
         viewpoint,
         seed: settings.seed,
     };
@@ -723,6 +772,17 @@ pub fn measure_cleaned(
     };
     let t3 = Instant::now();
     let circle = located.circle;
+    let bolt_holes = face.bolts.map(|b| {
+        let roll = b.roll_deg.to_radians();
+        let x = frame0.e1 * roll.cos() + frame0.e2 * roll.sin();
+        BoltHoles {
+            expected: b.expected,
+            judged: b.judged,
+            found: b.found,
+            x_axis: arr(&(x - plane.normal * x.dot(&plane.normal)).normalize()),
+        }
+    });
+    warnings.extend(face_warnings(&sel, settings.flange.as_ref()));
     let normal = if circle.normal.dot(&plane.normal) >= 0.0 {
         circle.normal
     } else {
@@ -787,6 +847,7 @@ pub fn measure_cleaned(
             assumed: settings.viewpoint.is_none(),
         },
         planes: plane_reports(&sel),
+        bolt_holes,
         quality,
         warnings,
         timings: Some(Timings {

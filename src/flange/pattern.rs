@@ -1,0 +1,173 @@
+//! The bolt-hole pattern of a known flange on a face: evidence that a plane with a centring
+//! hole is the flange face and not another part with a hole of that size, and the pattern's roll
+//! about the face normal (modulo its symmetry).
+//!
+//! The pattern (ISO 9409-1: `bolt_count` holes of the thread's diameter, evenly spaced on the
+//! pitch circle) is laid over the face's occupancy grid about the centring hole's centre at
+//! every roll a quarter cell of arc apart. A bolt hole is *judged* where the ring just outside
+//! it is face, and *found* where, besides, its inside holds no face points. The roll kept is the
+//! middle of those at which the most holes are empty.
+
+use super::hole::Occupancy;
+use super::iso9409::FlangeSpec;
+use nalgebra::{Point2, Vector2};
+use std::f64::consts::TAU;
+
+/// The bolt holes of a flange's pattern seen on a face.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BoltPattern {
+    /// Bolt holes in the pattern.
+    pub expected: usize,
+    /// Of them, those with face all round (where a hole can be told from a gap in the scan).
+    pub judged: usize,
+    /// Of the judged, those found empty where the pattern puts them.
+    pub found: usize,
+    /// The pattern's roll (deg) in the face's plane coordinates, from their first axis towards
+    /// the second: the first bolt hole's angle less its nominal angle, in [0, 360 / expected).
+    pub roll_deg: f64,
+}
+
+/// The pattern of `spec` about `center` (plane coordinates, mm) on `grid`; `None` when a bolt
+/// hole is too small against the grid's cells to be judged (radius under 2.5 cells).
+pub fn find_bolt_pattern(
+    grid: &Occupancy,
+    center: &Point2<f64>,
+    spec: &FlangeSpec,
+) -> Option<BoltPattern> {
+    let cell = grid.cell_mm();
+    let hole_r = spec.bolt_diameter_mm / 2.0;
+    let pitch_r = spec.pitch_circle_mm / 2.0;
+    if spec.bolt_count == 0 || hole_r < 2.5 * cell {
+        return None;
+    }
+    let directions = |n: usize| -> Vec<Vector2<f64>> {
+        (0..n)
+            .map(|k| {
+                let a = k as f64 * TAU / n as f64;
+                Vector2::new(a.cos(), a.sin())
+            })
+            .collect()
+    };
+    let (d8, d16) = (directions(8), directions(16));
+    let inner = hole_r - 1.5 * cell;
+    let inside = [0.0, 0.5 * inner, inner];
+    let around = [hole_r + 1.5 * cell, hole_r + 2.5 * cell];
+    // (emptiness of the inside, judged) of each hole at roll `phi`.
+    let holes_at = |phi: f64| -> Vec<(f64, bool)> {
+        spec.bolt_angles_rad()
+            .iter()
+            .map(|a| {
+                let at = center + Vector2::new((a + phi).cos(), (a + phi).sin()) * pitch_r;
+                let judged = grid.fill(&at, &around, &d16) >= 0.5;
+                (1.0 - grid.fill(&at, &inside, &d8), judged)
+            })
+            .collect()
+    };
+    let symmetry = TAU / spec.bolt_count as f64;
+    let steps = ((symmetry * pitch_r / (0.25 * cell)).ceil() as usize).max(8);
+    let scores: Vec<f64> = (0..steps)
+        .map(|k| {
+            holes_at(k as f64 * symmetry / steps as f64)
+                .iter()
+                .filter(|h| h.1)
+                .map(|h| h.0)
+                .sum()
+        })
+        .collect();
+    let best = scores.iter().copied().fold(f64::MIN, f64::max);
+    // The middle of the best rolls: the mean of their directions on the pattern's circle.
+    let mean = scores
+        .iter()
+        .enumerate()
+        .filter(|(_, &s)| s >= best - 1e-9)
+        .fold(Vector2::zeros(), |acc: Vector2<f64>, (k, _)| {
+            let a = k as f64 / steps as f64 * TAU;
+            acc + Vector2::new(a.cos(), a.sin())
+        });
+    let phi = mean.y.atan2(mean.x).rem_euclid(TAU) / TAU * symmetry;
+    let holes = holes_at(phi);
+    Some(BoltPattern {
+        expected: spec.bolt_count,
+        judged: holes.iter().filter(|h| h.1).count(),
+        found: holes.iter().filter(|h| h.1 && h.0 >= 0.9).count(),
+        roll_deg: phi.to_degrees(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A flange face of `spec` on a square lattice of `step` about (3, −2): the annulus from
+    /// the centring hole to the outer rim, less the bolt holes turned by `roll` rad, less those
+    /// listed in `filled` (a plate without them).
+    fn face(spec: &FlangeSpec, step: f64, roll: f64, drilled: &[usize]) -> Vec<Point2<f64>> {
+        let c = Point2::new(3.0, -2.0);
+        let n = (spec.outer_diameter_mm / 2.0 / step) as i64 + 1;
+        let bolts: Vec<Point2<f64>> = spec
+            .bolt_angles_rad()
+            .iter()
+            .map(|a| {
+                c + Vector2::new((a + roll).cos(), (a + roll).sin()) * spec.pitch_circle_mm / 2.0
+            })
+            .collect();
+        let mut pts = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                let p = c + Vector2::new(i as f64 * step, j as f64 * step);
+                let r = (p - c).norm();
+                let in_bolt = drilled
+                    .iter()
+                    .any(|&k| (p - bolts[k]).norm() < spec.bolt_diameter_mm / 2.0);
+                if r >= spec.centring_radius_mm() && r <= spec.outer_diameter_mm / 2.0 && !in_bolt {
+                    pts.push(p);
+                }
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn finds_the_bolt_holes_and_the_roll_of_the_pattern() {
+        let spec = FlangeSpec::from_designation("50").unwrap();
+        for (step, roll_deg) in [(0.12, 17.0), (0.5, 71.5), (0.3, 0.0)] {
+            let pts = face(&spec, step, f64::to_radians(roll_deg), &[0, 1, 2, 3]);
+            let grid = Occupancy::new(&pts, 2.0 * step);
+            let p = find_bolt_pattern(&grid, &Point2::new(3.0, -2.0), &spec).unwrap();
+            assert_eq!((p.expected, p.judged, p.found), (4, 4, 4), "{step}: {p:?}");
+            // Good to about a cell of arc on the pitch circle.
+            let tol = (2.0 * 2.0 * step / 25.0).to_degrees();
+            let off = (p.roll_deg - roll_deg + 45.0).rem_euclid(90.0) - 45.0;
+            assert!(
+                off.abs() < tol,
+                "{step}: roll {:.2}° for {roll_deg}°",
+                p.roll_deg
+            );
+        }
+    }
+
+    #[test]
+    fn a_plate_without_bolt_holes_shows_none_and_a_partial_face_is_judged_where_seen() {
+        let spec = FlangeSpec::from_designation("50").unwrap();
+        let grid = Occupancy::new(&face(&spec, 0.2, 0.0, &[]), 0.4);
+        let p = find_bolt_pattern(&grid, &Point2::new(3.0, -2.0), &spec).unwrap();
+        assert_eq!((p.judged, p.found), (4, 0), "{p:?}");
+        // Two holes drilled of four: found 2.
+        let grid = Occupancy::new(&face(&spec, 0.2, 0.3, &[0, 2]), 0.4);
+        let p = find_bolt_pattern(&grid, &Point2::new(3.0, -2.0), &spec).unwrap();
+        assert_eq!((p.judged, p.found), (4, 2), "{p:?}");
+        // Half the face cut away (x < 3): the holes there cannot be judged.
+        let half: Vec<Point2<f64>> = face(&spec, 0.2, 0.0, &[0, 1, 2, 3])
+            .into_iter()
+            .filter(|p| p.x > 3.0)
+            .collect();
+        let p =
+            find_bolt_pattern(&Occupancy::new(&half, 0.4), &Point2::new(3.0, -2.0), &spec).unwrap();
+        assert_eq!((p.judged, p.found), (2, 2), "{p:?}");
+        // A grid too coarse for an M6 hole: not judged at all.
+        assert!(
+            find_bolt_pattern(&Occupancy::new(&half, 1.5), &Point2::new(3.0, -2.0), &spec)
+                .is_none()
+        );
+    }
+}
