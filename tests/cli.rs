@@ -2,8 +2,14 @@
 //! input from the foundation issue: one line on stderr naming the file and the place, exit code
 //! 2, never a panic.
 
+use flangecal::schema::{self, InfoDoc};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+/// The `info --json` document on stdout.
+fn info_doc(out: &Output) -> InfoDoc {
+    schema::parse(Path::new("stdout"), &String::from_utf8_lossy(&out.stdout)).unwrap()
+}
 
 fn flangecal(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_flangecal"))
@@ -59,19 +65,13 @@ fn info_reports_format_points_bounds_and_attributes_as_json() {
         fixture("ply/mesh_faces_first_le.ply").to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(j["schema"], "flangecal.info/1");
-    assert_eq!(j["format"], "ply");
-    assert_eq!(j["points"], 64);
-    assert_eq!(j["dropped"], 0);
-    assert_eq!(j["bounds_min"], serde_json::json!([-40.0, -5.75, 700.0]));
-    assert_eq!(j["bounds_max"], serde_json::json!([38.75, 5.25, 703.9375]));
-    let attrs: Vec<&str> = j["attributes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|a| a.as_str().unwrap())
-        .collect();
+    let j = info_doc(&out);
+    assert_eq!(j.format, "ply");
+    assert_eq!(j.points, 64);
+    assert_eq!(j.dropped, 0);
+    assert_eq!(j.bounds_min, [-40.0, -5.75, 700.0]);
+    assert_eq!(j.bounds_max, [38.75, 5.25, 703.9375]);
+    let attrs = j.attributes;
     assert_eq!(
         attrs,
         [
@@ -94,15 +94,8 @@ fn info_counts_dropped_non_finite_records_and_scales_units() {
         "--json",
         fixture("ply/with_nan_rows.ply").to_str().unwrap(),
     ]);
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(
-        (
-            j["points"].as_u64(),
-            j["dropped"].as_u64(),
-            j["declared"].as_u64()
-        ),
-        (Some(64), Some(2), Some(66))
-    );
+    let j = info_doc(&out);
+    assert_eq!((j.points, j.dropped, j.declared), (64, 2, Some(66)));
     let out = flangecal(&[
         "info",
         "--json",
@@ -110,9 +103,9 @@ fn info_counts_dropped_non_finite_records_and_scales_units() {
         "m",
         fixture("text/metres.xyz").to_str().unwrap(),
     ]);
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(j["bounds_min"][0].as_f64().unwrap(), -40.0);
-    assert_eq!(j["units"], "m");
+    let j = info_doc(&out);
+    assert_eq!(j.bounds_min[0], -40.0);
+    assert_eq!(j.units, "m");
     // The human form says the same.
     let out = flangecal(&["info", fixture("ply/with_nan_rows.ply").to_str().unwrap()]);
     let text = String::from_utf8(out.stdout).unwrap();
@@ -157,11 +150,8 @@ fn convert_writes_the_format_of_the_extension_and_refuses_to_overwrite() {
     assert!(stderr(&again).contains("--force"));
     assert!(run(&["--force"]).status.success());
     let info = flangecal(&["info", "--json", out_path.to_str().unwrap()]);
-    let j: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
-    assert_eq!(
-        (j["format"].as_str(), j["points"].as_u64()),
-        (Some("las"), Some(64))
-    );
+    let j = info_doc(&info);
+    assert_eq!((j.format.as_str(), j.points), ("las", 64));
     let bad = flangecal(&[
         "convert",
         src.to_str().unwrap(),

@@ -79,21 +79,11 @@ fn demo_writes_reproducible_reports_that_render_in_a_browser() {
     // ring 3.1 µm), with about 10 % of room.
     let again_json = demo(&b, &["--json"]);
     assert_eq!(again_json.status.code(), Some(0));
-    #[derive(serde::Deserialize)]
-    struct Headline {
-        tcp_error_um: [f64; 2],
-        calibration_worst_mm: f64,
-        calibration_rotation_deg: f64,
-        recommended_k_0_1mm: Option<usize>,
-        ring_error_um: Option<f64>,
-    }
-    #[derive(serde::Deserialize)]
-    struct DemoDoc {
-        schema: String,
-        headline: Headline,
-    }
-    let doc: DemoDoc = serde_json::from_slice(&again_json.stdout).unwrap();
-    assert_eq!(doc.schema, "flangecal.demo/1");
+    let doc: flangecal::schema::DemoDoc = flangecal::schema::parse(
+        std::path::Path::new("stdout"),
+        &String::from_utf8_lossy(&again_json.stdout),
+    )
+    .unwrap();
     let h = doc.headline;
     assert!(
         h.tcp_error_um[0] <= 7.0 && h.tcp_error_um[1] <= 10.5,

@@ -6,6 +6,7 @@
 #[path = "support/disc.rs"]
 mod disc;
 
+use flangecal::schema;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -221,36 +222,15 @@ fn moved_scan(dir: &Path) -> (PathBuf, nalgebra::Point3<f64>) {
     }
     let path = dir.join("moved.xyz");
     std::fs::write(&path, text).unwrap();
-    #[derive(serde::Deserialize)]
-    struct T {
-        positions: Vec<P>,
-    }
-    #[derive(serde::Deserialize)]
-    struct P {
-        tcp_scanner: [f64; 3],
-    }
-    let truth: T =
-        serde_json::from_str(&std::fs::read_to_string(shipped().join("truth.json")).unwrap())
-            .unwrap();
+    let truth: flangecal::sim::Truth = schema::read(&shipped().join("truth.json")).unwrap();
     (path, g * Point3::from(truth.positions[0].tcp_scanner))
 }
 
-#[derive(serde::Deserialize)]
-struct TcpJson {
-    center: [f64; 3],
-    radius: f64,
-    quality: QualityJson,
-    edge: EdgeJson,
-}
-
-#[derive(serde::Deserialize)]
-struct QualityJson {
-    ok: bool,
-}
-
-#[derive(serde::Deserialize)]
-struct EdgeJson {
-    name: String,
+/// The `flangecal.tcp/1` document on stdout.
+fn tcp_doc(o: &std::process::Output) -> flangecal::flange::TcpEstimate {
+    let doc: schema::TcpDoc =
+        schema::parse(Path::new("stdout"), &String::from_utf8_lossy(&o.stdout)).unwrap();
+    doc.tcp
 }
 
 #[test]
@@ -263,13 +243,17 @@ fn tcp_on_a_scan_moved_about_1_m_without_a_viewpoint_warns_and_stays_accurate() 
         e.contains("does not look as if seen from the origin"),
         "{e}"
     );
-    let t: TcpJson = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(t.edge.name, "boundary");
+    let t = tcp_doc(&o);
+    assert_eq!(t.edge.name, flangecal::flange::EdgeMethod::Boundary);
     let off = (nalgebra::Point3::from(t.center) - truth).norm();
     // Was 39 µm off with the radius 88 µm large and the gate passed; now the viewpoint-free
     // method is used: within the boundary method's accuracy (tests/tcp_realism.rs).
     assert!(off < 0.015, "{off:.4} mm off");
-    assert!((t.radius - 15.75).abs() < 0.02, "radius {:.4}", t.radius);
+    assert!(
+        (t.radius_mm - 15.75).abs() < 0.02,
+        "radius {:.4}",
+        t.radius_mm
+    );
 }
 
 #[test]
@@ -288,12 +272,12 @@ fn tcp_with_the_viewpoint_on_the_face_plane_finds_no_65_mm_hole() {
         &vp,
     ]);
     if code(&o) == Some(0) || code(&o) == Some(1) {
-        let t: TcpJson = serde_json::from_slice(&o.stdout).unwrap();
+        let t = tcp_doc(&o);
         // Either a correct hole or a failed gate; never a 65 mm "hole" that passes.
         assert!(
-            (t.radius - 15.75).abs() < 0.1 || !t.quality.ok,
+            (t.radius_mm - 15.75).abs() < 0.1 || !t.quality.ok,
             "radius {:.3} mm, gate ok {}",
-            t.radius,
+            t.radius_mm,
             t.quality.ok
         );
     } else {
@@ -318,13 +302,9 @@ fn ring_on_a_cloud_with_no_measurement_reports_no_error_figure() {
         "--json",
     ]);
     expect(&o, 1, &["no measurement"]);
-    #[derive(serde::Deserialize)]
-    struct R {
-        diameter_error_mm: Option<f64>,
-        mean_error_mm: Option<f64>,
-        pass: bool,
-    }
-    let r: R = serde_json::from_slice(&o.stdout).unwrap();
+    let doc: schema::RingDoc =
+        schema::parse(Path::new("stdout"), &String::from_utf8_lossy(&o.stdout)).unwrap();
+    let r = doc.check;
     assert_eq!(
         (r.diameter_error_mm, r.mean_error_mm, r.pass),
         (None, None, false)

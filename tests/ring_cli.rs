@@ -1,7 +1,10 @@
-//! `flangecal ring` end to end on the shipped ring scan: the JSON keys of DESIGN.md, the
+//! `flangecal ring` end to end on the shipped ring scan: the JSON read back as a
+//! `flangecal.ring/1` document, the
 //! diameter against the scan's truth, exit code 1 outside tolerance, 2 on bad input, and --out
 //! never overwriting without --force.
 
+use flangecal::schema::{self, RingDoc};
+use flangecal::sim::Truth;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -17,7 +20,7 @@ fn ring_cloud() -> PathBuf {
 }
 
 #[test]
-fn json_has_the_design_keys_and_the_diameter_matches_the_truth() {
+fn json_reads_back_as_a_ring_document_and_the_diameter_matches_the_truth() {
     let cloud = ring_cloud();
     let out = flangecal(&[
         "ring",
@@ -34,35 +37,22 @@ fn json_has_the_design_keys_and_the_diameter_matches_the_truth() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["schema"], "flangecal.ring/1");
-    assert_eq!(v["nominal_diameter"], 39.996);
-    assert_eq!(v["pass"], true);
-    let p = &v["positions"][0];
-    for key in [
-        "cloud",
-        "diameter_mean",
-        "diameter_std",
-        "center_mean",
-        "center_std",
-    ] {
-        assert!(!p[key].is_null(), "positions[0].{key}");
-    }
-    let truth: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ring_cloud().with_file_name("truth.json")).unwrap(),
-    )
-    .unwrap();
-    let d = p["diameter_mean"].as_f64().unwrap();
-    assert!(
-        (d - 2.0 * truth["inner_radius"].as_f64().unwrap()).abs() < 0.01,
-        "{d}"
-    );
-    let err = v["diameter_error_mm"].as_f64().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let doc: RingDoc = schema::parse(Path::new("stdout"), &text).unwrap();
+    assert_eq!(schema::to_json(&doc), text, "reads back to the same text");
+    let v = &doc.check;
+    assert_eq!(v.nominal_diameter_mm, 39.996);
+    assert!(v.pass);
+    let p = &v.positions[0];
+    assert_eq!(p.cloud, cloud.to_str().unwrap());
+    let truth: Truth = schema::read(&ring_cloud().with_file_name("truth.json")).unwrap();
+    let d = p.diameter_mean;
+    assert!((d - 2.0 * truth.inner_radius).abs() < 0.01, "{d}");
+    let err = v.diameter_error_mm.unwrap();
     assert!((err - (d - 39.996).abs()).abs() < 1e-12);
-    let c = p["center_mean"].as_array().unwrap();
-    let t = truth["positions"][0]["tcp_scanner"].as_array().unwrap();
-    for i in 0..3 {
-        assert!((c[i].as_f64().unwrap() - t[i].as_f64().unwrap()).abs() < 0.02);
+    let t = truth.positions[0].tcp_scanner;
+    for (c, t) in p.center_mean.iter().zip(t) {
+        assert!((c - t).abs() < 0.02, "centre {c} vs {t}");
     }
 }
 

@@ -2,6 +2,8 @@
 //! seed gives the same files byte for byte, and it never overwrites without --force.
 
 use flangecal::io::{read_cloud, ReadOptions, Session};
+use flangecal::schema;
+use flangecal::sim::Truth;
 use nalgebra::{Matrix4, Vector3};
 use std::path::Path;
 use std::process::Command;
@@ -15,20 +17,16 @@ fn simulate(out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-fn truth(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("truth.json")).unwrap()).unwrap()
+fn truth(dir: &Path) -> Truth {
+    schema::read(&dir.join("truth.json")).unwrap()
 }
 
-fn vec3(v: &serde_json::Value) -> Vector3<f64> {
-    Vector3::new(
-        v[0].as_f64().unwrap(),
-        v[1].as_f64().unwrap(),
-        v[2].as_f64().unwrap(),
-    )
+fn vec3(v: &[f64; 3]) -> Vector3<f64> {
+    Vector3::from(*v)
 }
 
-fn matrix(v: &serde_json::Value) -> Matrix4<f64> {
-    Matrix4::from_fn(|r, c| v[r][c].as_f64().unwrap())
+fn matrix(v: &[[f64; 4]; 4]) -> Matrix4<f64> {
+    Matrix4::from_fn(|r, c| v[r][c])
 }
 
 #[test]
@@ -50,10 +48,9 @@ fn flange_session_is_consistent_with_its_truth() {
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = truth(&out);
-    assert_eq!(t["schema"], "flangecal.truth/1");
-    assert_eq!(t["inner_radius"], 15.75);
-    assert_eq!(t["settings"]["seed"], 3);
-    let m = matrix(&t["scanner_to_base"]);
+    assert_eq!(t.inner_radius, 15.75);
+    assert_eq!(t.settings["seed"], 3);
+    let m = matrix(&t.scanner_to_base.unwrap());
     let r = m.fixed_view::<3, 3>(0, 0).into_owned();
     assert!(
         (r.transpose() * r - nalgebra::Matrix3::identity()).norm() < 1e-12
@@ -61,40 +58,40 @@ fn flange_session_is_consistent_with_its_truth() {
     );
     let session = Session::read(&out.join("session.toml")).unwrap();
     assert_eq!(session.flange.as_deref(), Some("ISO 9409-1-50-4-M6"));
-    let positions = t["positions"].as_array().unwrap();
+    let positions = &t.positions;
     assert_eq!(positions.len(), 5);
     for (p, s) in positions.iter().zip(&session.positions) {
-        let tcp_s = vec3(&p["tcp_scanner"]);
-        let tcp_b = vec3(&p["tcp_base"]);
+        let tcp_s = vec3(&p.tcp_scanner);
+        let tcp_b = vec3(&p.tcp_base.unwrap());
         let mapped = (m * tcp_s.push(1.0)).xyz();
         assert!(
             (mapped - tcp_b).norm() < 1e-9,
             "tcp_base = scanner_to_base · tcp_scanner"
         );
         let reported = Vector3::from(s.robot_tcp);
-        assert_eq!(reported, vec3(&p["tcp_robot_reported"]));
+        assert_eq!(reported, vec3(&p.tcp_robot_reported.unwrap()));
         assert!(
             (reported - tcp_b).abs().max() < 5.0 * 0.02,
             "robot noise σ 0.02 mm: {}",
             (reported - tcp_b).abs().max()
         );
         let n_b = Vector3::from(s.robot_z_axis.unwrap());
-        assert!((n_b - r * vec3(&p["normal_scanner"])).norm() < 1e-12);
-        assert!(p["tilt_deg"].as_f64().unwrap() <= 25.0 + 1e-9);
+        assert!((n_b - r * vec3(&p.normal_scanner)).norm() < 1e-12);
+        assert!(p.tilt_deg <= 25.0 + 1e-9);
         // The cloud holds the points the truth counts, all inside the measuring volume.
         let cloud = read_cloud(
             &Session::cloud_path(&out.join("session.toml"), s),
             &ReadOptions::default(),
         )
         .unwrap();
-        assert_eq!(cloud.cloud.len() as u64, p["points"].as_u64().unwrap());
+        assert_eq!(cloud.cloud.len(), p.points);
         assert!(cloud
             .cloud
             .points
             .iter()
             .all(|q| q.x.abs() <= 130.0 && q.y.abs() <= 107.5 && (q.z - 760.0).abs() <= 70.0));
         // The face centre is in the volume too, and the face looks towards the scanner.
-        assert!(vec3(&p["normal_scanner"]).dot(&-tcp_s.normalize()) > (35.0f64).to_radians().cos());
+        assert!(vec3(&p.normal_scanner).dot(&-tcp_s.normalize()) > (35.0f64).to_radians().cos());
     }
 }
 
@@ -166,10 +163,7 @@ fn ring_session_and_robot_sag_model() {
     .status
     .success());
     let t = truth(&ring);
-    assert_eq!(
-        (t["kind"].as_str(), t["inner_radius"].as_f64()),
-        (Some("ring"), Some(19.998))
-    );
+    assert_eq!((t.kind.as_str(), t.inner_radius), ("ring", 19.998));
     assert!(!ring.join("session.toml").exists());
     let sag = dir.path().join("sag");
     assert!(simulate(
@@ -187,9 +181,9 @@ fn ring_session_and_robot_sag_model() {
     )
     .status
     .success());
-    for p in truth(&sag)["positions"].as_array().unwrap() {
-        let tb = vec3(&p["tcp_base"]);
-        let err = vec3(&p["tcp_robot_reported"]) - tb;
+    for p in &truth(&sag).positions {
+        let tb = vec3(&p.tcp_base.unwrap());
+        let err = vec3(&p.tcp_robot_reported.unwrap()) - tb;
         let expect = 0.2 * (tb.x * tb.x + tb.y * tb.y) / 1e6;
         assert!(
             err.x == 0.0 && err.y == 0.0 && (err.z - expect).abs() < 1e-12,
@@ -250,14 +244,14 @@ fn robot_error_from_a_file() {
         ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for p in truth(&out)["positions"].as_array().unwrap() {
-        let tb = vec3(&p["tcp_base"]);
+    for p in &truth(&out).positions {
+        let tb = vec3(&p.tcp_base.unwrap());
         let expect = Vector3::new(
             1e-4 * tb.x + 0.01,
             -2e-4 * tb.y - 0.02,
             5e-5 * tb.y + 1e-4 * tb.z + 0.03,
         );
-        assert!((vec3(&p["tcp_robot_reported"]) - tb - expect).norm() < 1e-12);
+        assert!((vec3(&p.tcp_robot_reported.unwrap()) - tb - expect).norm() < 1e-12);
     }
     std::fs::write(&model, "model = \"affine\"\nmatrix = [[1, 0, 0]]\n").unwrap();
     let bad = simulate(

@@ -4,8 +4,10 @@
 
 use flangecal::calib::{run_study, Correspondence, StudySettings};
 use flangecal::geometry::fit_similarity;
+use flangecal::schema::{self, CalibrationDoc, StudyDoc};
 use nalgebra::{Point3, Rotation3, Vector3};
 use rand::{RngExt, SeedableRng};
+use std::path::Path;
 
 fn pairs(n: usize, noise_mm: f64, seed: u64) -> Vec<Correspondence> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -182,25 +184,20 @@ fn cli_reads_a_calibration_json_and_a_pairs_csv_alike() {
         "{}",
         String::from_utf8_lossy(&from_cal.stderr)
     );
-    let a: serde_json::Value = serde_json::from_slice(&from_cal.stdout).unwrap();
-    assert_eq!(a["schema"], "flangecal.study/1");
-    assert_eq!(a["n"], 13);
+    let a: StudyDoc = schema::parse(
+        Path::new("stdout"),
+        &String::from_utf8(from_cal.stdout).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(a.study.n, 13);
     // The same pairs as a CSV give the same statistics.
-    let cal: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("calibration.json")).unwrap())
-            .unwrap();
+    let cal: CalibrationDoc = schema::read(&out.join("calibration.json")).unwrap();
     let mut csv = String::from("name,sx,sy,sz,rx,ry,rz\n");
-    for p in cal["positions"].as_array().unwrap() {
-        let v = |k: &str, i: usize| p[k][i].as_f64().unwrap();
+    for p in &cal.positions {
+        let (s, r) = (p.tcp_scanner.unwrap(), p.tcp_robot);
         csv.push_str(&format!(
             "{},{},{},{},{},{},{}\n",
-            p["name"].as_str().unwrap(),
-            v("tcp_scanner", 0),
-            v("tcp_scanner", 1),
-            v("tcp_scanner", 2),
-            v("tcp_robot", 0),
-            v("tcp_robot", 1),
-            v("tcp_robot", 2)
+            p.name, s[0], s[1], s[2], r[0], r[1], r[2]
         ));
     }
     let pairs_csv = dir.path().join("pairs.csv");
@@ -212,11 +209,15 @@ fn cli_reads_a_calibration_json_and_a_pairs_csv_alike() {
         "--k",
         "4..6",
     ]);
-    let b: serde_json::Value = serde_json::from_slice(&from_csv.stdout).unwrap();
-    assert_eq!(a["by_k"], b["by_k"]);
-    assert_eq!(a["by_k"][0]["subsets"], 715);
+    let b: StudyDoc = schema::parse(
+        Path::new("stdout"),
+        &String::from_utf8(from_csv.stdout).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(a.study.by_k, b.study.by_k);
+    assert_eq!(a.study.by_k[0].subsets, 715);
     // k = 4 mean validation error within the 0.05 mm on this session.
-    assert!(a["by_k"][0]["mean_norm_mm"].as_f64().unwrap() <= 0.05);
+    assert!(a.study.by_k[0].mean_norm_mm <= 0.05);
     let bad = run(&["study", pairs_csv.to_str().unwrap(), "--k", "3..5"]);
     assert_eq!(bad.status.code(), Some(2));
 }

@@ -1,9 +1,12 @@
-//! `flangecal tcp` end to end: the JSON keys of DESIGN.md, the shipped session measured against
-//! its truth, debug output, and exit code 1 when no TCP can be measured.
+//! `flangecal tcp` end to end: the JSON read back as a `flangecal.tcp/1` document (which writes
+//! the same text again), the shipped session measured against its truth, debug output, and exit code 1 when no TCP can be measured.
 
 #[path = "support/disc.rs"]
 mod disc;
 
+use flangecal::schema::{self, TcpDoc};
+use flangecal::sim::Truth;
+use nalgebra::Point3;
 use std::path::Path;
 use std::process::Command;
 
@@ -19,13 +22,11 @@ fn session() -> std::path::PathBuf {
 }
 
 #[test]
-fn json_has_the_design_keys_and_the_shipped_session_matches_its_truth() {
-    let truth: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(session().join("truth.json")).unwrap())
-            .unwrap();
+fn json_reads_back_as_a_tcp_document_and_the_shipped_session_matches_its_truth() {
+    let truth: Truth = schema::read(&session().join("truth.json")).unwrap();
     let mut errors = Vec::new();
-    for p in truth["positions"].as_array().unwrap() {
-        let cloud = session().join(p["cloud"].as_str().unwrap());
+    for p in &truth.positions {
+        let cloud = session().join(&p.cloud);
         let out = flangecal(&[
             "tcp",
             "--json",
@@ -38,30 +39,19 @@ fn json_has_the_design_keys_and_the_shipped_session_matches_its_truth() {
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        assert_eq!(j["schema"], "flangecal.tcp/1");
-        for key in [
-            "center",
-            "normal",
-            "radius",
-            "diameter",
-            "points_in",
-            "face_points",
-            "ring_points",
-            "fit_rms",
-            "coverage_deg",
-            "center_std",
-        ] {
-            assert!(!j[key].is_null(), "missing {key}");
-        }
-        assert_eq!(j["quality"]["ok"], true);
-        assert!(j["quality"]["failed"].as_array().unwrap().is_empty());
-        let d: f64 = (0..3)
-            .map(|k| {
-                (j["center"][k].as_f64().unwrap() - p["tcp_scanner"][k].as_f64().unwrap()).powi(2)
-            })
-            .sum::<f64>()
-            .sqrt();
+        let text = String::from_utf8(out.stdout).unwrap();
+        let doc: TcpDoc = schema::parse(Path::new("stdout"), &text).unwrap();
+        // What is read back writes the same text (every key kept, none added).
+        assert_eq!(schema::to_json(&doc), text);
+        assert_eq!(doc.file, cloud);
+        let t = &doc.tcp;
+        assert!(
+            t.quality.ok && t.quality.failed.is_empty(),
+            "{:?}",
+            t.quality
+        );
+        assert!(t.timings.is_none(), "timings only with --timings");
+        let d = (Point3::from(t.center) - Point3::from(p.tcp_scanner)).norm();
         errors.push(d * 1000.0);
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;

@@ -2,7 +2,7 @@
 
 use super::{print_warnings, CloudPath, ReadArgs};
 use flangecal::io::{read_cloud, write_cloud, WriteOptions};
-use serde_json::json;
+use flangecal::schema::{to_json, ConvertDoc, Document};
 
 #[derive(Debug, clap::Args)]
 pub struct ConvertArgs {
@@ -28,15 +28,15 @@ pub fn run(args: &ConvertArgs, json: bool) -> anyhow::Result<()> {
         },
     )?;
     if json {
-        let doc = json!({
-            "schema": "flangecal.convert/1",
-            "input": args.input,
-            "output": args.output,
-            "points": loaded.cloud.len(),
-            "dropped": loaded.report.dropped(),
-            "attributes": loaded.cloud.attribute_names(),
-        });
-        outln!("{}", serde_json::to_string_pretty(&doc)?);
+        let doc = ConvertDoc {
+            schema: ConvertDoc::schema(),
+            input: args.input.clone(),
+            output: args.output.clone(),
+            points: loaded.cloud.len(),
+            dropped: loaded.report.dropped(),
+            attributes: loaded.cloud.attribute_names(),
+        };
+        outln!("{}", to_json(&doc).trim_end());
     } else {
         outln!(
             "wrote {} points (mm) from {} to {}",

@@ -2,14 +2,14 @@
 //! ring, run calibrate, study and ring on them, write every report, and print the headline
 //! numbers against the simulated truth.
 
-use super::{at_least_one, document, positive_mm, report, write_outputs};
+use super::{at_least_one, positive_mm, report, write_outputs};
 use flangecal::calib::{default_ks, run_study, CalibSettings, StudySettings};
 use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::pipeline::measure_session;
 use flangecal::pipeline::read_clouds;
 use flangecal::report::{calibration_section, ring_section, study_section, Section, Table};
 use flangecal::ring_check::{check_ring, RingCheck, RingCheckSettings};
-use flangecal::schema::{to_json, CalibrationDoc};
+use flangecal::schema::{to_json, CalibrationDoc, DemoDoc, Document, Headline, RingDoc, StudyDoc};
 use flangecal::sim::compare::{rotation_error_deg, worst_over_volume};
 use flangecal::sim::{generate, FlangeModel, Part, RingModel, ScannerModel, SessionSpec, Truth};
 use nalgebra::Point3;
@@ -30,24 +30,6 @@ pub struct DemoArgs {
     /// Replace the files of an earlier demo in --out.
     #[arg(long)]
     pub force: bool,
-}
-
-/// Headline figures against the simulated truth.
-#[derive(Debug, serde::Serialize)]
-pub struct Headline {
-    /// Mean and worst TCP centre error over the positions (µm).
-    pub tcp_error_um: [f64; 2],
-    /// Worst error of the calibration over the measuring volume's corners (mm).
-    pub calibration_worst_mm: f64,
-    /// Rotation error of the calibration (deg).
-    pub calibration_rotation_deg: f64,
-    /// Smallest k reaching 0.1 mm in 95 % of subsets.
-    pub recommended_k_0_1mm: Option<usize>,
-    /// Worst ring diameter error (µm); null when no ring scan gave a measurement.
-    pub ring_error_um: Option<f64>,
-    /// Wall-clock time (s; printed, not in the report, which depends only on inputs and seed).
-    #[serde(skip)]
-    pub time_s: f64,
 }
 
 fn spec(part: Part, positions: usize, spacing: f64, seed: u64) -> SessionSpec {
@@ -93,7 +75,7 @@ fn headline_section(h: &Headline, truth: &Truth, ring: &RingCheck) -> Section {
             truth.flange.as_deref().unwrap_or("flange"),
             truth.positions.len(),
             ring.positions.len() + ring.failures.len(),
-            ring.nominal_diameter
+            ring.nominal_diameter_mm
         )],
         tables: vec![Table {
             header: vec!["figure".into(), "value".into()],
@@ -251,22 +233,23 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         ("calibration.json".to_string(), to_json(&cal)),
         (
             "study.json".to_string(),
-            document("flangecal.study/1", "input", &manifest, &study)?,
+            to_json(&StudyDoc::new(manifest.clone(), study.clone())),
         ),
         (
             "ring.json".to_string(),
-            document("flangecal.ring/1", "clouds", &ring_clouds, &ring)?,
+            to_json(&RingDoc::new(ring_clouds.clone(), ring.clone())),
         ),
     ];
     write_outputs(&args.out, documents, &report, true)?;
     if json {
         outln!(
             "{}",
-            serde_json::to_string_pretty(&serde_json::json!({
-                "schema": "flangecal.demo/1",
-                "out": args.out,
-                "headline": headline,
-            }))?
+            to_json(&DemoDoc {
+                schema: DemoDoc::schema(),
+                out: args.out.clone(),
+                headline,
+            })
+            .trim_end()
         );
     } else {
         outln!("TCP accuracy      mean {:.1} µm, worst {:.1} µm over {} positions (vs the simulated truth)", headline.tcp_error_um[0], headline.tcp_error_um[1], truth.positions.len());
@@ -279,7 +262,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         );
         outln!(
             "setting ring      worst |Ø − {:.3}| = {} over {} positions: {}",
-            ring.nominal_diameter,
+            ring.nominal_diameter_mm,
             headline
                 .ring_error_um
                 .map_or("(no measurement)".into(), |e| format!("{e:.1} µm")),

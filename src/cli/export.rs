@@ -1,7 +1,7 @@
 //! `flangecal export CALIBRATION --format …`: the transform the way a controller takes a frame.
 
 use flangecal::report::{export, split, ExportFormat};
-use flangecal::schema::CalibrationDoc;
+use flangecal::schema::{CalibrationDoc, Document, ExportDoc};
 use std::path::PathBuf;
 
 fn parse_format(s: &str) -> Result<ExportFormat, String> {
@@ -42,14 +42,14 @@ pub fn run(args: &ExportArgs, json: bool) -> anyhow::Result<()> {
             .iter()
             .find(|(_, f)| *f == args.format)
             .map_or("", |(n, _)| *n);
-        let doc = serde_json::json!({
-            "schema": "flangecal.export/1",
-            "calibration": args.calibration,
-            "format": name,
-            "inverted": args.invert,
-            "text": text,
-        });
-        outln!("{}", serde_json::to_string_pretty(&doc)?);
+        let doc = ExportDoc {
+            schema: ExportDoc::schema(),
+            calibration: args.calibration.clone(),
+            format: name.into(),
+            inverted: args.invert,
+            text,
+        };
+        outln!("{}", flangecal::schema::to_json(&doc).trim_end());
     } else {
         outln!("{}", text.trim_end());
     }

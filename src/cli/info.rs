@@ -2,7 +2,7 @@
 
 use super::{print_warnings, CloudPath, ReadArgs};
 use flangecal::io::read_cloud;
-use serde_json::json;
+use flangecal::schema::{to_json, Document, InfoDoc};
 
 #[derive(Debug, clap::Args)]
 pub struct InfoArgs {
@@ -21,24 +21,24 @@ pub fn run(args: &InfoArgs, json: bool) -> anyhow::Result<()> {
         .expect("read_cloud refuses empty clouds");
     print_warnings(&r.warnings);
     if json {
-        let doc = json!({
-            "schema": "flangecal.info/1",
-            "file": r.path,
-            "format": r.format.name(),
-            "flavour": r.flavour,
-            "points": loaded.cloud.len(),
-            "declared": r.declared,
-            "dropped": r.dropped(),
-            "dropped_non_finite": r.dropped_non_finite,
-            "dropped_invalid": r.dropped_invalid,
-            "units": r.units.as_str(),
-            "units_assumed": r.units_assumed,
-            "bounds_min": [b.min.x, b.min.y, b.min.z],
-            "bounds_max": [b.max.x, b.max.y, b.max.z],
-            "attributes": r.attribute_names,
-            "warnings": r.warnings,
-        });
-        outln!("{}", serde_json::to_string_pretty(&doc)?);
+        let doc = InfoDoc {
+            schema: InfoDoc::schema(),
+            file: r.path.clone(),
+            format: r.format.name().into(),
+            flavour: r.flavour.clone(),
+            points: loaded.cloud.len(),
+            declared: r.declared,
+            dropped: r.dropped(),
+            dropped_non_finite: r.dropped_non_finite,
+            dropped_invalid: r.dropped_invalid,
+            units: r.units.as_str().into(),
+            units_assumed: r.units_assumed,
+            bounds_min: [b.min.x, b.min.y, b.min.z],
+            bounds_max: [b.max.x, b.max.y, b.max.z],
+            attributes: r.attribute_names.clone(),
+            warnings: r.warnings.clone(),
+        };
+        outln!("{}", to_json(&doc).trim_end());
         return Ok(());
     }
     outln!("file        {}", r.path.display());

@@ -227,24 +227,6 @@ pub fn at_least_one(s: &str) -> Result<usize, String> {
     }
 }
 
-/// A JSON document: `"schema"` first, then `input_key` naming the input, then the fields of
-/// `body` (which must serialise to an object); pretty-printed, with a final newline.
-pub fn document(
-    schema: &str,
-    input_key: &str,
-    input: &(impl serde::Serialize + ?Sized),
-    body: &impl serde::Serialize,
-) -> anyhow::Result<String> {
-    let mut doc = serde_json::to_value(body)?;
-    let mut full = serde_json::Map::new();
-    full.insert("schema".into(), schema.into());
-    full.insert(input_key.into(), serde_json::json!(input));
-    full.extend(std::mem::take(
-        doc.as_object_mut().expect("results serialise to objects"),
-    ));
-    Ok(serde_json::to_string_pretty(&full)? + "\n")
-}
-
 /// A report titled `title` of `sections`, stamped now; its inputs end with the seed and the
 /// version.
 pub fn report(

@@ -1,8 +1,6 @@
 //! `flangecal ring CLOUD... --nominal 39.996`: the setting-ring accuracy and repeatability check.
 
-use super::{
-    document, print_warnings, progress_bar, report, write_outputs, MeasurementFailed, ReadArgs,
-};
+use super::{print_warnings, progress_bar, report, write_outputs, MeasurementFailed, ReadArgs};
 use flangecal::flange::{Method, TcpSettings};
 use flangecal::pipeline::read_clouds;
 use flangecal::report::{file_entry, ring_section};
@@ -98,7 +96,9 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         args.same_position,
         &progress_bar("measuring rings", json),
     );
-    let text = document("flangecal.ring/1", "clouds", &args.clouds, &check)?;
+    let doc = flangecal::schema::RingDoc::new(args.clouds.clone(), check);
+    let text = flangecal::schema::to_json(&doc);
+    let check = doc.check;
     if let Some(dir) = &args.out {
         let mut inputs: Vec<(String, String)> = args
             .clouds
@@ -179,7 +179,7 @@ fn verdict(c: &RingCheck) -> String {
 fn print_table(c: &RingCheck) -> anyhow::Result<()> {
     outln!(
         "setting ring: nominal Ø {:.4} mm, tolerance ±{:.4} mm, method {}, {} repeats per cloud",
-        c.nominal_diameter,
+        c.nominal_diameter_mm,
         c.tolerance_mm,
         c.method,
         c.repeat

@@ -134,7 +134,9 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         &settings,
         &super::progress_bar("evaluating subsets", json),
     )?;
-    let text = super::document("flangecal.study/1", "input", &args.input, &study)?;
+    let doc = flangecal::schema::StudyDoc::new(args.input.clone(), study);
+    let text = flangecal::schema::to_json(&doc);
+    let study = doc.study;
     if let Some(dir) = &args.out {
         let mut inputs = vec![file_entry("input", &args.input)];
         inputs.push((

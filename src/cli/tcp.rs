@@ -171,8 +171,9 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         if args.timings {
             t.timings = Some(timings);
         }
-        let text = super::document("flangecal.tcp/1", "file", &args.cloud, &t)?;
-        outln!("{}", text.trim_end());
+        let doc = flangecal::schema::TcpDoc::new(args.cloud.clone(), t);
+        outln!("{}", flangecal::schema::to_json(&doc).trim_end());
+        t = doc.tcp;
     } else {
         print_estimate(args, &t, &timings)?;
     }

@@ -17,6 +17,7 @@ use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::{fit_plane, Plane};
 use crate::seed::{derive_path, Stream};
 use nalgebra::{Point2, Point3};
+use rayon::prelude::*;
 
 /// Settings of the plane extraction and face choice.
 #[derive(Debug, Clone)]
@@ -169,8 +170,8 @@ pub fn select_face(
     settings: &FaceSettings,
 ) -> Result<FaceSelection, TcpError> {
     let planes = merge_planes(points, extract_planes(points, settings), settings.noise_mm);
-    let mut candidates = Vec::new();
-    for (k, inliers) in planes.into_iter().enumerate() {
+    // Each plane is judged on its own (its seeds derive from its index), in parallel.
+    let judge = |(k, inliers): (usize, Vec<usize>)| -> Result<PlaneCandidate, TcpError> {
         let in_pts: Vec<Point3<f64>> = inliers.iter().map(|&i| points[i]).collect();
         let fit = fit_plane(&in_pts)
             .ok_or_else(|| TcpError::Degenerate("the points of a plane are collinear".into()))?;
@@ -225,8 +226,13 @@ pub fn select_face(
         } else {
             cand.verdict = "too few distinct points to judge".into();
         }
-        candidates.push(cand);
-    }
+        Ok(cand)
+    };
+    let mut candidates: Vec<PlaneCandidate> = planes
+        .into_par_iter()
+        .enumerate()
+        .map(judge)
+        .collect::<Result<_, _>>()?;
     if candidates.is_empty() {
         return Err(TcpError::NoPlane {
             points: points.len(),

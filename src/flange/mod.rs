@@ -13,6 +13,6 @@ pub mod tcp;
 
 pub use iso9409::{FlangeSpec, UnknownFlange};
 pub use tcp::{
-    clean_points, measure_cleaned, measure_tcp, EdgeChoice, Method, TcpError, TcpEstimate,
-    TcpSettings,
+    clean_points, measure_cleaned, measure_tcp, EdgeChoice, EdgeMethod, Method, TcpError,
+    TcpEstimate, TcpSettings,
 };

@@ -19,7 +19,7 @@ use crate::filter::{radius_outliers, statistical_outliers, voxel_thin, Crop};
 use crate::geometry::{fit_circle_geometric, fit_plane, Circle3};
 use crate::spatial::Tree;
 use nalgebra::{Point3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Why a scan gave no TCP at all (a measurement failure, exit code 1).
@@ -57,7 +57,7 @@ pub enum TcpError {
 }
 
 /// The edge-location method.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase", tag = "name")]
 pub enum Method {
     /// flangecal's own: the lattice or the boundary method, as the scan's evidence supports
@@ -172,7 +172,7 @@ impl Default for TcpSettings {
 pub const BAND_SIGMAS: f64 = 3.5;
 
 /// The nominal flange's bolt holes on the face (see [`super::pattern`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BoltHoles {
     /// Bolt holes in the pattern.
     pub expected: usize,
@@ -186,7 +186,7 @@ pub struct BoltHoles {
 }
 
 /// A plane seen while looking for the face.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlaneReport {
     /// Unit normal (towards the scanner).
     pub normal: [f64; 3],
@@ -203,7 +203,7 @@ pub struct PlaneReport {
 }
 
 /// Time spent per stage (s).
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Timings {
     /// Crop, thinning, outlier removal.
     pub clean_s: f64,
@@ -213,17 +213,49 @@ pub struct Timings {
     pub edge_s: f64,
 }
 
+/// An edge method (one per file in [`super::edge`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EdgeMethod {
+    /// Ray pairs across the rim of a pixel lattice ([`super::edge::lattice`]).
+    Lattice,
+    /// The boundary of the face points ([`super::edge::boundary`]).
+    Boundary,
+    /// The published nearest-neighbour ring ([`super::edge::paper`]).
+    Paper,
+    /// The published outer flange circle ([`super::edge::outer`]).
+    Outer,
+}
+
+impl EdgeMethod {
+    /// Lower-case name, as in the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            EdgeMethod::Lattice => "lattice",
+            EdgeMethod::Boundary => "boundary",
+            EdgeMethod::Paper => "paper",
+            EdgeMethod::Outer => "outer",
+        }
+    }
+}
+
+impl std::fmt::Display for EdgeMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The edge method used and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EdgeUsed {
-    /// `lattice`, `boundary`, `paper` or `outer`.
-    pub name: &'static str,
+    /// The method.
+    pub name: EdgeMethod,
     /// Why this one.
     pub reason: String,
 }
 
 /// The thresholds derived for this scan.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Thresholds {
     /// MSAC plane threshold (mm).
     pub plane_mm: f64,
@@ -235,7 +267,7 @@ pub struct Thresholds {
 }
 
 /// The viewpoint the rays were taken from.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Viewpoint {
     /// Its position in the cloud's frame (mm).
     pub point: [f64; 3],
@@ -244,7 +276,7 @@ pub struct Viewpoint {
 }
 
 /// The TCP of one flange scan.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TcpEstimate {
     /// The method used.
     pub method: Method,
@@ -514,7 +546,7 @@ impl Located {
     /// RMS and standard errors are the geometric fit's statistics at that circle (no iteration
     /// taken), comparable with flangecal's own.
     fn published(
-        name: &'static str,
+        name: EdgeMethod,
         circle: Circle3,
         samples: Vec<Point3<f64>>,
         lateral_noise_mm: f64,
@@ -552,11 +584,11 @@ impl Located {
 /// The edge method the evidence supports, and why.
 fn choose_edge(requested: EdgeChoice, ev: &Evidence, expected_inside: usize) -> EdgeUsed {
     let lattice = |reason: String| EdgeUsed {
-        name: "lattice",
+        name: EdgeMethod::Lattice,
         reason,
     };
     let boundary = |reason: String| EdgeUsed {
-        name: "boundary",
+        name: EdgeMethod::Boundary,
         reason,
     };
     match requested {
@@ -697,7 +729,7 @@ pub fn measure_cleaned(
                 .ceil()
                 .max(30.0) as usize;
             let used = choose_edge(settings.edge, &ev, expected_inside);
-            if used.name == "lattice" {
+            if used.name == EdgeMethod::Lattice {
                 let setup = EdgeSetup {
                     frame,
                     viewpoint,
@@ -749,7 +781,7 @@ pub fn measure_cleaned(
             let ring: Vec<Point3<f64>> = idx.iter().map(|&i| face_pts[i]).collect();
             let c = paper_circle(&ring)?;
             Located::published(
-                "paper",
+                EdgeMethod::Paper,
                 c,
                 ring,
                 face_noise * tan_view,
@@ -761,7 +793,7 @@ pub fn measure_cleaned(
             let (c, rim) =
                 outer_circle(&face_pts, &frame, face.spacing_mm, radius_mm, settings.seed)?;
             Located::published(
-                "outer",
+                EdgeMethod::Outer,
                 c,
                 rim,
                 face_noise * tan_view,

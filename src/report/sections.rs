@@ -508,15 +508,15 @@ pub fn ring_section(c: &RingCheck) -> Section {
         }],
         references: vec![
             (
-                c.nominal_diameter,
-                format!("nominal {:.4}", c.nominal_diameter),
+                c.nominal_diameter_mm,
+                format!("nominal {:.4}", c.nominal_diameter_mm),
             ),
             (
-                c.nominal_diameter + c.tolerance_mm,
+                c.nominal_diameter_mm + c.tolerance_mm,
                 format!("+{:.4}", c.tolerance_mm),
             ),
             (
-                c.nominal_diameter - c.tolerance_mm,
+                c.nominal_diameter_mm - c.tolerance_mm,
                 format!("−{:.4}", c.tolerance_mm),
             ),
         ],
@@ -532,7 +532,7 @@ pub fn ring_section(c: &RingCheck) -> Section {
     };
     let mut paragraphs = vec![format!(
         "Certified bore {:.4} mm, tolerance ±{:.4} mm, {} repeats per cloud ({} method): {errors}. Result: {}.",
-        c.nominal_diameter,
+        c.nominal_diameter_mm,
         c.tolerance_mm,
         c.repeat,
         c.method,

@@ -14,7 +14,7 @@ pub mod wall;
 use crate::flange::{clean_points, measure_cleaned, TcpError, TcpSettings};
 use nalgebra::Point3;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 pub use wall::{fit_wall, Wall, WallFit};
 
@@ -34,7 +34,7 @@ pub struct RingCheckSettings {
 }
 
 /// Mean and sample standard deviation.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Spread {
     /// Mean.
     pub mean: f64,
@@ -60,7 +60,7 @@ impl Spread {
 }
 
 /// One cloud's result.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RingPosition {
     /// The cloud (as given).
     pub cloud: String,
@@ -99,7 +99,7 @@ pub struct RingPosition {
 }
 
 /// Repeatability over several scans of one ring position.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ScanToScan {
     /// Scans.
     pub scans: usize,
@@ -110,14 +110,15 @@ pub struct ScanToScan {
 }
 
 /// The whole check.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RingCheck {
     /// Certified bore diameter (mm).
-    pub nominal_diameter: f64,
+    #[serde(rename = "nominal_diameter")]
+    pub nominal_diameter_mm: f64,
     /// Tolerance (mm).
     pub tolerance_mm: f64,
     /// Method name (`improved`, `paper`).
-    pub method: &'static str,
+    pub method: String,
     /// Repeats per cloud requested.
     pub repeat: usize,
     /// Per cloud.
@@ -135,7 +136,7 @@ pub struct RingCheck {
 }
 
 /// A cloud without a measurement.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RingFailure {
     /// The cloud.
     pub cloud: String,
@@ -283,9 +284,9 @@ pub fn summarise(
         }
     });
     RingCheck {
-        nominal_diameter: settings.nominal_diameter_mm,
+        nominal_diameter_mm: settings.nominal_diameter_mm,
         tolerance_mm: settings.tolerance_mm,
-        method: settings.tcp.method.name(),
+        method: settings.tcp.method.name().into(),
         repeat: settings.repeat,
         pass: failures.is_empty() && !positions.is_empty() && positions.iter().all(|p| p.pass),
         diameter_error_mm: worst,

@@ -10,7 +10,7 @@ use crate::consensus::{CylinderModel, Model, Msac, OrientedPoint};
 use crate::flange::edge::coverage_deg;
 use crate::geometry::{estimate_normals, fit_cylinder, Circle3};
 use nalgebra::Point3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Fewest wall points (candidates and consensus) for a wall fit.
 pub const MIN_WALL_POINTS: usize = 200;
@@ -18,7 +18,7 @@ pub const MIN_WALL_POINTS: usize = 200;
 pub const MIN_WALL_ARC_DEG: f64 = 30.0;
 
 /// The wall fit, or why there is none.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Wall {
     /// A cylinder was fitted to the visible wall.
@@ -31,7 +31,7 @@ pub enum Wall {
 }
 
 /// A cylinder fitted to the visible bore wall.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct WallFit {
     /// Bore diameter from the cylinder (mm).
     pub diameter: f64,

@@ -4,8 +4,12 @@
 //! any problem. The CLI and the tests read documents only through here.
 
 mod calibration;
+mod commands;
+mod results;
 
 pub use calibration::{CalibrationDoc, PositionDoc, UncertaintyDoc};
+pub use commands::{ConvertDoc, DemoDoc, ExportDoc, Headline, InfoDoc};
+pub use results::{RingDoc, StudyDoc, TcpDoc};
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -146,6 +150,9 @@ fn writer_hint(kind: &str) -> String {
             " (`flangecal calibrate SESSION --out DIR` writes DIR/calibration.json)".into()
         }
         "study" => " (`flangecal study INPUT --out DIR` writes DIR/study.json)".into(),
+        "ring" => " (`flangecal ring CLOUDS --out DIR` writes DIR/ring.json)".into(),
+        "tcp" => " (`flangecal tcp CLOUD --json` writes it)".into(),
+        "truth" => " (`flangecal simulate --out DIR` writes DIR/truth.json)".into(),
         _ => String::new(),
     }
 }

@@ -97,7 +97,7 @@ impl ScannerModel {
 }
 
 /// What happened to the rays of one scan.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ScanStats {
     /// Rays cast (pixels of the window).
     pub rays: u64,

@@ -184,7 +184,7 @@ impl Export {
 }
 
 /// One position as simulated.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct TruthPosition {
     /// Name (`p01` …).
     pub name: String,
@@ -209,12 +209,12 @@ pub struct TruthPosition {
 }
 
 /// The ground truth of a session (`truth.json`, schema `flangecal.truth/1`).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Truth {
     /// `flangecal.truth/1`.
-    pub schema: &'static str,
+    pub schema: String,
     /// `flange` or `ring`.
-    pub kind: &'static str,
+    pub kind: String,
     /// Flange designation, for flange sessions.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub flange: Option<String>,
@@ -505,8 +505,8 @@ pub fn generate(
         Part::Ring(_) => ("ring", None, None),
     };
     let truth = Truth {
-        schema: "flangecal.truth/1",
-        kind,
+        schema: "flangecal.truth/1".into(),
+        kind: kind.into(),
         flange,
         scanner_to_base: s2b_rows,
         inner_radius,
