@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! # flangecal
 //!
 //! Markerless eye-to-hand calibration of a 3D scanner to an industrial robot from point clouds of

@@ -9,10 +9,10 @@
 //! less than four noise σ are merged before the face is chosen (a threshold that is tight for
 //! the scan's noise splits one face into slabs, and the slab nearest the scanner would win).
 
+use super::error::{Degeneracy, TcpError};
 use super::hole::{find_hole, spacings_mm, HoleGuess, Occupancy, PlaneFrame};
 use super::iso9409::FlangeSpec;
 use super::pattern::{find_bolt_pattern, BoltPattern};
-use super::tcp::TcpError;
 use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::{fit_plane, Plane};
 use crate::seed::{derive_path, Stream};
@@ -173,8 +173,7 @@ pub fn select_face(
     // Each plane is judged on its own (its seeds derive from its index), in parallel.
     let judge = |(k, inliers): (usize, Vec<usize>)| -> Result<PlaneCandidate, TcpError> {
         let in_pts: Vec<Point3<f64>> = inliers.iter().map(|&i| points[i]).collect();
-        let fit = fit_plane(&in_pts)
-            .ok_or_else(|| TcpError::Degenerate("the points of a plane are collinear".into()))?;
+        let fit = fit_plane(&in_pts).ok_or(TcpError::Degenerate(Degeneracy::PlaneCollinear))?;
         let seed = derive_path(settings.seed, &[Stream::Hole as u64, k as u64]);
         let plane = fit.plane.facing(&settings.viewpoint);
         let to_view = (settings.viewpoint - fit.centroid).normalize();

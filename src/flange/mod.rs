@@ -2,6 +2,7 @@
 //! pipeline that finds the centre of its centring hole in a scan.
 
 pub mod edge;
+pub mod error;
 pub mod evidence;
 pub mod face;
 pub mod hole;
@@ -11,8 +12,8 @@ pub mod quality;
 pub mod scan;
 pub mod tcp;
 
+pub use error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 pub use iso9409::{FlangeSpec, UnknownFlange};
 pub use tcp::{
-    clean_points, measure_cleaned, measure_tcp, EdgeChoice, EdgeMethod, Method, TcpError,
-    TcpEstimate, TcpSettings,
+    clean_points, measure_cleaned, measure_tcp, EdgeChoice, Method, TcpEstimate, TcpSettings,
 };

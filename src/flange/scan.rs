@@ -10,8 +10,8 @@
 //! band also catches), and the median nearest-neighbour distance of its points in the plane
 //! gives the spacing.
 
+use super::error::{Degeneracy, TcpError};
 use super::hole::spacings_mm;
-use super::tcp::TcpError;
 use crate::consensus::{Msac, PlaneModel};
 use crate::geometry::Plane;
 use crate::seed::{derive_path, Stream};
@@ -70,9 +70,7 @@ fn area_spacing(points: &[Point3<f64>]) -> f64 {
 pub fn scan_stats(points: &[Point3<f64>], seed: u64) -> Result<ScanStats, TcpError> {
     let provisional = 3.0 * area_spacing(points);
     if !(provisional.is_finite() && provisional > 0.0) {
-        return Err(TcpError::Degenerate(
-            "the points span no area (all on one line or at one point)".into(),
-        ));
+        return Err(TcpError::Degenerate(Degeneracy::NoArea));
     }
     let found = Msac::<PlaneModel>::new(provisional)
         .seed(derive_path(seed, &[Stream::Plane as u64, u64::MAX]))
@@ -103,9 +101,7 @@ pub fn scan_stats(points: &[Point3<f64>], seed: u64) -> Result<ScanStats, TcpErr
     let (step, sampling) = spacings_mm(&flat, derive_path(seed, &[Stream::Spacing as u64]));
     let spacing = step.max(sampling);
     if !spacing.is_finite() {
-        return Err(TcpError::Degenerate(
-            "the dominant plane's points coincide: no spacing".into(),
-        ));
+        return Err(TcpError::Degenerate(Degeneracy::NoSpacing));
     }
     Ok(ScanStats {
         spacing_mm: spacing,

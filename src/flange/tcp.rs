@@ -10,6 +10,7 @@ use super::edge::coverage_deg;
 use super::edge::lattice::{locate_edge, EdgeSetup};
 use super::edge::outer::outer_circle;
 use super::edge::paper::{paper_circle, paper_ring};
+use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings};
 use super::quality::{AppliedLimits, Figures, Quality, QualityLimits};
@@ -21,40 +22,6 @@ use crate::spatial::Tree;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
-
-/// Why a scan gave no TCP at all (a measurement failure, exit code 1).
-#[derive(Debug, Clone, thiserror::Error)]
-#[non_exhaustive]
-pub enum TcpError {
-    /// Too few points to work with.
-    #[error("too few points: {found}, at least {needed} needed")]
-    TooFewPoints {
-        /// Points there.
-        found: usize,
-        /// Points needed.
-        needed: usize,
-    },
-    /// No plane was found.
-    #[error("no plane found among {points} points (inlier threshold {threshold_mm} mm)")]
-    NoPlane {
-        /// Points searched.
-        points: usize,
-        /// The threshold used.
-        threshold_mm: f64,
-    },
-    /// Planes were found but none has a hole like the centring hole.
-    #[error("no plane with a hole like the centring hole; planes seen: {planes}")]
-    NoHole {
-        /// The planes and why each was rejected.
-        planes: String,
-    },
-    /// The edge could not be located.
-    #[error("the hole edge could not be located: {0}")]
-    NoEdge(String),
-    /// The data are degenerate (collinear, no circle).
-    #[error("degenerate data: {0}")]
-    Degenerate(String),
-}
 
 /// The edge-location method.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -211,38 +178,6 @@ pub struct Timings {
     pub face_s: f64,
     /// Evidence, edge location and circle fit.
     pub edge_s: f64,
-}
-
-/// An edge method (one per file in [`super::edge`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum EdgeMethod {
-    /// Ray pairs across the rim of a pixel lattice ([`super::edge::lattice`]).
-    Lattice,
-    /// The boundary of the face points ([`super::edge::boundary`]).
-    Boundary,
-    /// The published nearest-neighbour ring ([`super::edge::paper`]).
-    Paper,
-    /// The published outer flange circle ([`super::edge::outer`]).
-    Outer,
-}
-
-impl EdgeMethod {
-    /// Lower-case name, as in the JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            EdgeMethod::Lattice => "lattice",
-            EdgeMethod::Boundary => "boundary",
-            EdgeMethod::Paper => "paper",
-            EdgeMethod::Outer => "outer",
-        }
-    }
-}
-
-impl std::fmt::Display for EdgeMethod {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
 }
 
 /// The edge method used and why.
@@ -670,8 +605,7 @@ pub fn measure_cleaned(
         .filter(|p| face.plane.signed_distance(p).abs() <= band)
         .copied()
         .collect();
-    let refit = fit_plane(&tight)
-        .ok_or_else(|| TcpError::Degenerate("the face points are collinear".into()))?;
+    let refit = fit_plane(&tight).ok_or(TcpError::Degenerate(Degeneracy::FaceCollinear))?;
     let plane = refit.plane.facing(&viewpoint);
     let frame = super::hole::PlaneFrame::new(plane, &frame0.to_3d(&hole.center), &viewpoint);
     let coarse_center = frame.to_2d(&frame0.to_3d(&hole.center));

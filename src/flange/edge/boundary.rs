@@ -21,8 +21,8 @@
 //! gap is the same on opposite sides of the hole, so the centre is unbiased; the radius is
 //! corrected by the gap, with ρ counted on the face just outside the edge.
 
+use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
-use super::super::tcp::TcpError;
 use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
 use nalgebra::{Point2, Point3};
 
@@ -73,10 +73,12 @@ pub fn locate_boundary(
         .filter(|q| ((q - c0).norm() - r0).abs() <= window + 4.0 * s)
         .collect();
     if face.len() < 20 {
-        return Err(TcpError::NoEdge(format!(
-            "only {} face points near the hole edge",
-            face.len()
-        )));
+        return Err(TcpError::TooFewEdgeSamples {
+            method: EdgeMethod::Boundary,
+            what: EdgeSamples::FacePointsNearEdge,
+            found: face.len(),
+            needed: 20,
+        });
     }
     let mut circle = Circle3 {
         center: frame.to_3d(&c0),
@@ -99,15 +101,17 @@ pub fn locate_boundary(
             }
             let samples: Vec<Point3<f64>> = inner.iter().map(|&i| frame.to_3d(&face[i])).collect();
             if samples.len() < 12 {
-                return Err(TcpError::NoEdge(format!(
-                    "only {} boundary samples around the hole",
-                    samples.len()
-                )));
+                return Err(TcpError::TooFewEdgeSamples {
+                    method: EdgeMethod::Boundary,
+                    what: EdgeSamples::BoundarySamples,
+                    found: samples.len(),
+                    needed: 12,
+                });
             }
             fits.push(
-                fit_circle_geometric(&samples, Some(circle), Some(0.3 * s)).ok_or_else(|| {
-                    TcpError::Degenerate("the boundary samples do not define a circle".into())
-                })?,
+                fit_circle_geometric(&samples, Some(circle), Some(0.3 * s)).ok_or(
+                    TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Boundary)),
+                )?,
             );
         }
         let n = fits.len() as f64;
@@ -133,7 +137,7 @@ pub fn locate_boundary(
             break;
         }
     }
-    let (fit, samples) = last.ok_or_else(|| TcpError::NoEdge("no iteration ran".into()))?;
+    let (fit, samples) = last.expect("the loop runs at least once");
     let gap_mm = sampling_gap(&face, &frame.to_2d(&circle.center), circle.radius_mm, s);
     Ok(BoundaryEdge {
         fit: CircleFit {

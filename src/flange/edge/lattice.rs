@@ -16,8 +16,8 @@
 //! spacings of the hole edge take part, which keeps bolt and pin holes out.
 //!
 
+use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
-use super::super::tcp::TcpError;
 use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector3};
@@ -160,10 +160,12 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         .collect();
     let inside_count = labels.iter().filter(|l| **l == NodeLabel::Behind).count();
     if face.len() < 20 {
-        return Err(TcpError::NoEdge(format!(
-            "only {} face points near the hole edge",
-            face.len()
-        )));
+        return Err(TcpError::TooFewEdgeSamples {
+            method: EdgeMethod::Lattice,
+            what: EdgeSamples::FacePointsNearEdge,
+            found: face.len(),
+            needed: 20,
+        });
     }
     let neighbour_radius = 1.6 * s;
     let match_radius = 0.3 * face_spacing_mm;
@@ -221,13 +223,16 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             .map(|e| frame.to_3d(&nalgebra::center(&e.p, &e.q)))
             .collect();
         if mids.len() < 20 {
-            return Err(TcpError::NoEdge(format!(
-                "only {} point pairs straddle the hole edge",
-                mids.len()
-            )));
+            return Err(TcpError::TooFewEdgeSamples {
+                method: EdgeMethod::Lattice,
+                what: EdgeSamples::StraddlingPairs,
+                found: mids.len(),
+                needed: 20,
+            });
         }
-        let fit = fit_circle_geometric(&mids, Some(circle), Some(0.3 * s))
-            .ok_or_else(|| TcpError::Degenerate("the edge pairs do not define a circle".into()))?;
+        let fit = fit_circle_geometric(&mids, Some(circle), Some(0.3 * s)).ok_or(
+            TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Pairs)),
+        )?;
         let moved = (fit.circle.center - circle.center).norm()
             + (fit.circle.radius_mm - circle.radius_mm).abs();
         // Keep the normal of the face plane: midpoints lie in it by construction.
@@ -249,7 +254,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             break;
         }
     }
-    let mut edge = last.ok_or_else(|| TcpError::NoEdge("no iteration ran".into()))?;
+    let mut edge = last.expect("the loop runs at least once");
     // The partition into sectors is arbitrary: average the refinement over eight partitions an
     // eighth of a sector apart, which averages out part of the moiré.
     let phases: Vec<f64> = (0..8).map(|i| i as f64 / 8.0).collect();
@@ -365,8 +370,8 @@ fn refine_by_sectors(
         if tight.len() < SECTORS / 2 {
             return Ok(());
         }
-        let fit = fit_circle_geometric(&tight, Some(edge.fit.circle), Some(0.1 * s)).ok_or_else(
-            || TcpError::Degenerate("the sector extremes do not define a circle".into()),
+        let fit = fit_circle_geometric(&tight, Some(edge.fit.circle), Some(0.1 * s)).ok_or(
+            TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::SectorExtremes)),
         )?;
         edge.fit = CircleFit {
             circle: Circle3 {

@@ -1,7 +1,7 @@
 //! The earlier published variant, for comparison: the outer flange circle of known radius.
 
+use super::super::error::{CircleSamples, Degeneracy, TcpError};
 use super::super::hole::PlaneFrame;
-use super::super::tcp::TcpError;
 use crate::geometry::{fit_circle_geometric, Circle3};
 use nalgebra::{Point2, Point3};
 
@@ -24,10 +24,9 @@ pub fn outer_circle(
         .seed(seed)
         .iterations(100, 3000)
         .fit(&boundary, |m| (m.radius_mm - radius_mm).abs() <= window)
-        .ok_or_else(|| {
-            TcpError::NoEdge(format!(
-                "no outer circle of radius {radius_mm} ± {window:.2} mm on the face's boundary"
-            ))
+        .ok_or(TcpError::NoOuterCircle {
+            radius_mm,
+            window_mm: window,
         })?;
     let rim: Vec<Point3<f64>> = face
         .iter()
@@ -42,9 +41,9 @@ pub fn outer_circle(
         normal: frame.plane.normal,
         radius_mm: found.model.radius_mm,
     };
-    let fit = fit_circle_geometric(&rim, Some(start), Some(0.5 * spacing_mm)).ok_or_else(|| {
-        TcpError::Degenerate("the outer rim points do not define a circle".into())
-    })?;
+    let fit = fit_circle_geometric(&rim, Some(start), Some(0.5 * spacing_mm)).ok_or(
+        TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::OuterRim)),
+    )?;
     Ok((
         Circle3 {
             normal: frame.plane.normal,

@@ -5,7 +5,7 @@
 //! ring points sit on material, never in the hole, so the radius comes out large by about half
 //! the point spacing, and a visible wall shifts the centre.
 
-use super::super::tcp::TcpError;
+use super::super::error::{Degeneracy, TcpError};
 use crate::geometry::{fit_circle_algebraic, Circle3};
 use crate::spatial::Tree;
 use nalgebra::{Matrix3, Point3, SymmetricEigen, Vector3};
@@ -50,7 +50,7 @@ pub fn paper_ring(
 
 /// The paper's phase 3 on the ring points: the algebraic circle.
 pub fn paper_circle(ring: &[Point3<f64>]) -> Result<Circle3, TcpError> {
-    fit_circle_algebraic(ring).ok_or_else(|| {
-        TcpError::Degenerate(format!("the {} ring points are collinear", ring.len()))
-    })
+    fit_circle_algebraic(ring).ok_or(TcpError::Degenerate(Degeneracy::RingCollinear {
+        points: ring.len(),
+    }))
 }
