@@ -320,7 +320,10 @@ fn inputs_without_a_flange_fail_with_the_reason() {
             "{e}"
         ),
         Ok(t) => assert!(
-            !t.quality.ok && t.quality.failed.contains(&"resolution".to_string()),
+            !t.quality.ok
+                && t.quality
+                    .failed
+                    .contains(&flangecal::flange::quality::Check::Resolution),
             "{:?}",
             t.quality
         ),

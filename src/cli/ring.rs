@@ -170,7 +170,7 @@ fn verdict(c: &RingCheck) -> String {
         why.push(format!(
             "{}: quality gate failed ({})",
             p.cloud,
-            p.quality.failed.join(", ")
+            p.quality.failed_names()
         ));
     }
     format!("ring check failed: {}", why.join("; "))

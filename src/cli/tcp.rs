@@ -180,7 +180,7 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     if !t.quality.ok {
         return Err(MeasurementFailed(format!(
             "quality gate failed: {}",
-            t.quality.failed.join(", ")
+            t.quality.failed_names()
         ))
         .into());
     }

@@ -48,14 +48,69 @@ impl Default for QualityLimits {
 /// the roll-off the real exports show reaches about 1 mm.
 pub const MAX_RIM_MM: f64 = 1.0;
 
+/// One check of the gate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// The edge spans enough point spacings to resolve a circle.
+    Resolution,
+    /// The fitted edge is the hole that was found.
+    Consistency,
+    /// Enough edge samples.
+    RingPoints,
+    /// Enough of the circle seen.
+    Coverage,
+    /// The samples fit a circle.
+    FitRms,
+    /// The face is not too oblique.
+    ViewAngle,
+    /// The face is flat.
+    Flatness,
+    /// The radius agrees with the nominal flange's.
+    Radius,
+}
+
+impl Check {
+    /// The check's name, as in the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Check::Resolution => "resolution",
+            Check::Consistency => "consistency",
+            Check::RingPoints => "ring_points",
+            Check::Coverage => "coverage",
+            Check::FitRms => "fit_rms",
+            Check::ViewAngle => "view_angle",
+            Check::Flatness => "flatness",
+            Check::Radius => "radius",
+        }
+    }
+}
+
+impl std::fmt::Display for Check {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl Quality {
+    /// The failed checks' names, comma-separated.
+    pub fn failed_names(&self) -> String {
+        self.failed
+            .iter()
+            .map(|c| c.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 /// The gate's verdict.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Quality {
     /// True when every check passed.
     pub ok: bool,
-    /// Names of the failed checks (`resolution`, `consistency`, `ring_points`, `coverage`,
-    /// `fit_rms`, `view_angle`, `flatness`, `radius`).
-    pub failed: Vec<String>,
+    /// The failed checks (in JSON by name: `resolution`, `consistency`, `ring_points`,
+    /// `coverage`, `fit_rms`, `view_angle`, `flatness`, `radius`).
+    pub failed: Vec<Check>,
     /// One sentence per failed check with the figures.
     pub reasons: Vec<String>,
 }
@@ -144,23 +199,23 @@ impl QualityLimits {
         let limits = self.applied(f);
         let mut failed = Vec::new();
         let mut reasons = Vec::new();
-        let mut fail = |name: &str, why: String| {
-            failed.push(name.to_string());
+        let mut fail = |check: Check, why: String| {
+            failed.push(check);
             reasons.push(why);
         };
         let circumference = std::f64::consts::TAU * f.radius_mm / f.spacing_mm;
         if !at_most(MIN_CIRCUMFERENCE_SPACINGS, circumference) {
-            fail("resolution", format!("the edge spans only {circumference:.0} point spacings of {:.3} mm, fewer than {MIN_CIRCUMFERENCE_SPACINGS:.0}: the scan is too coarse to measure a circle of radius {:.3} mm", f.spacing_mm, f.radius_mm));
+            fail(Check::Resolution, format!("the edge spans only {circumference:.0} point spacings of {:.3} mm, fewer than {MIN_CIRCUMFERENCE_SPACINGS:.0}: the scan is too coarse to measure a circle of radius {:.3} mm", f.spacing_mm, f.radius_mm));
         }
         let off = (f.radius_mm - f.coarse_radius_mm)
             .abs()
             .max(f.coarse_shift_mm);
         if !at_most(off, 4.0 * f.spacing_mm) {
-            fail("consistency", format!("the fitted edge (radius {:.3} mm, {:.3} mm from the hole's coarse centre) is not the hole that was found (radius {:.3} mm): more than 4 spacings apart", f.radius_mm, f.coarse_shift_mm, f.coarse_radius_mm));
+            fail(Check::Consistency, format!("the fitted edge (radius {:.3} mm, {:.3} mm from the hole's coarse centre) is not the hole that was found (radius {:.3} mm): more than 4 spacings apart", f.radius_mm, f.coarse_shift_mm, f.coarse_radius_mm));
         }
         if f.ring_points < limits.min_ring_points {
             fail(
-                "ring_points",
+                Check::RingPoints,
                 format!(
                     "{} edge points, fewer than the {} needed (a quarter of the {} a whole, sharp edge gives)",
                     f.ring_points, limits.min_ring_points, f.expected_ring_points
@@ -168,11 +223,11 @@ impl QualityLimits {
             );
         }
         if f.coverage_deg < limits.min_coverage_deg {
-            fail("coverage", format!("the edge is seen over {:.0}° of its circle, less than {:.0}° (occluded or cut off?)", f.coverage_deg, limits.min_coverage_deg));
+            fail(Check::Coverage, format!("the edge is seen over {:.0}° of its circle, less than {:.0}° (occluded or cut off?)", f.coverage_deg, limits.min_coverage_deg));
         }
         if !at_most(f.fit_rms_mm, limits.max_fit_rms_mm) {
             fail(
-                "fit_rms",
+                Check::FitRms,
                 format!(
                     "circle fit RMS {:.4} mm exceeds {:.4} mm (0.6 × the {:.3} mm spacing + 2 × the samples' {:.4} mm lateral noise): the edge is not a clean circle",
                     f.fit_rms_mm, limits.max_fit_rms_mm, f.spacing_mm, f.lateral_noise_mm
@@ -180,16 +235,16 @@ impl QualityLimits {
             );
         }
         if f.view_angle_deg > limits.max_view_angle_deg {
-            fail("view_angle", format!("the face is seen {:.1}° from straight on, more than {:.0}°: too oblique to measure its edge", f.view_angle_deg, limits.max_view_angle_deg));
+            fail(Check::ViewAngle, format!("the face is seen {:.1}° from straight on, more than {:.0}°: too oblique to measure its edge", f.view_angle_deg, limits.max_view_angle_deg));
         }
         if !at_most(f.flatness_mm, limits.max_flatness_mm) {
-            fail("flatness", format!("the face departs from its plane by {:.4} mm RMS (a quadric fit), more than {} × the scan's {:.4} mm noise: it is not flat", f.flatness_mm, self.max_flatness_noise, f.noise_mm));
+            fail(Check::Flatness, format!("the face departs from its plane by {:.4} mm RMS (a quadric fit), more than {} × the scan's {:.4} mm noise: it is not flat", f.flatness_mm, self.max_flatness_noise, f.noise_mm));
         }
         if let Some(n) = f.nominal_radius_mm {
             let d = f.radius_mm - n;
             if d < -self.radius_tolerance_mm || d > self.radius_tolerance_mm + MAX_RIM_MM {
                 fail(
-                    "radius",
+                    Check::Radius,
                     format!(
                         "radius {:.4} mm differs from the nominal {:.4} mm by {:+.4} mm, outside −{} to +{} mm",
                         f.radius_mm, n, d, self.radius_tolerance_mm, self.radius_tolerance_mm + MAX_RIM_MM
