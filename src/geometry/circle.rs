@@ -8,6 +8,7 @@
 //!   Levenberg–Marquardt from the algebraic fit, with Huber weights (IRLS) so a few wrong points
 //!   cannot pull it. For (±2, 0, 0), (0, ±1, 0) it gives r = 1.5 where the algebraic fit gives √2.5.
 
+use super::lm;
 use super::plane::fit_plane;
 use nalgebra::{Matrix3, Point3, SMatrix, SVector, Vector3};
 
@@ -130,6 +131,61 @@ fn normal_equations(
     (jtj, jtr)
 }
 
+/// The orthogonal distances of points (about their centroid) from a circle (centre, unit
+/// normal, radius), in six local parameters: the centre's shift, two tilts of the normal in its
+/// plane's basis, and the radius.
+struct CircleProblem<'a> {
+    local: &'a [Vector3<f64>],
+    huber_k_mm: Option<f64>,
+}
+
+/// The circle's distance from `p` (both relative to the points' centroid).
+fn distance(p: &Vector3<f64>, c: &Vector3<f64>, n: &Vector3<f64>, r: f64) -> f64 {
+    let d = p - c;
+    let h = n.dot(&d);
+    h.hypot((d - n * h).norm() - r)
+}
+
+impl lm::Problem<6> for CircleProblem<'_> {
+    type State = (Vector3<f64>, Vector3<f64>, f64);
+
+    fn weights(&self, (c, n, r): &Self::State) -> Vec<f64> {
+        match self.huber_k_mm {
+            None => vec![1.0; self.local.len()],
+            Some(k) => self
+                .local
+                .iter()
+                .map(|p| huber(distance(p, c, n, *r), k))
+                .collect(),
+        }
+    }
+
+    fn normal_equations(
+        &self,
+        (c, n, r): &Self::State,
+        w: &[f64],
+    ) -> (SMatrix<f64, 6, 6>, SVector<f64, 6>) {
+        normal_equations(self.local, w, c, n, *r)
+    }
+
+    fn cost(&self, (c, n, r): &Self::State, w: &[f64]) -> f64 {
+        self.local
+            .iter()
+            .zip(w)
+            .map(|(p, wi)| wi * distance(p, c, n, *r).powi(2))
+            .sum()
+    }
+
+    fn step(&self, (c, n, r): &Self::State, x: &SVector<f64, 6>) -> Self::State {
+        let (e1, e2) = super::plane::Plane::through(&Point3::origin(), n).basis();
+        (
+            c + Vector3::new(x[0], x[1], x[2]),
+            (n + e1 * x[3] + e2 * x[4]).normalize(),
+            r + x[5],
+        )
+    }
+}
+
 /// Geometric (orthogonal-distance) circle fit by Levenberg–Marquardt from `start` (the
 /// algebraic fit when `None`), with Huber weights of threshold `huber_k_mm` (None: plain least
 /// squares). Stops when a step changes the parameters by less than 1e-10 mm or after 100
@@ -151,79 +207,24 @@ pub fn fit_circle_geometric(
         points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / points.len() as f64,
     );
     let local: Vec<Vector3<f64>> = points.iter().map(|p| p - origin).collect();
-    let mut c = start.center - origin;
-    let mut n = start.normal.normalize();
-    let mut r = start.radius_mm;
-    let mut lambda = 1e-3;
-    let weights = |c: &Vector3<f64>, n: &Vector3<f64>, r: f64| -> Vec<f64> {
-        match huber_k_mm {
-            None => vec![1.0; local.len()],
-            Some(k) => local
-                .iter()
-                .map(|p| {
-                    let d = p - c;
-                    let h = n.dot(&d);
-                    huber(h.hypot((d - n * h).norm() - r), k)
-                })
-                .collect(),
-        }
+    let problem = CircleProblem {
+        local: &local,
+        huber_k_mm,
     };
-    let cost = |c: &Vector3<f64>, n: &Vector3<f64>, r: f64, w: &[f64]| -> f64 {
-        local
-            .iter()
-            .zip(w)
-            .map(|(p, wi)| {
-                let d = p - c;
-                let h = n.dot(&d);
-                wi * (h * h + ((d - n * h).norm() - r).powi(2))
-            })
-            .sum()
-    };
-    let mut iterations = 0;
-    let mut w = weights(&c, &n, r);
-    for it in 0..100 {
-        iterations = it + 1;
-        let (jtj, jtr) = normal_equations(&local, &w, &c, &n, r);
-        let (e1, e2) = super::plane::Plane::through(&Point3::origin(), &n).basis();
-        let before = cost(&c, &n, r, &w);
-        let mut step_norm = None;
-        for _ in 0..30 {
-            let mut a = jtj;
-            for k in 0..6 {
-                a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
-            }
-            let Some(step) = a.lu().solve(&(-jtr)) else {
-                break;
-            };
-            let c2 = c + Vector3::new(step[0], step[1], step[2]);
-            let n2 = (n + e1 * step[3] + e2 * step[4]).normalize();
-            let r2 = r + step[5];
-            if cost(&c2, &n2, r2, &w) <= before {
-                (c, n, r) = (c2, n2, r2);
-                lambda = (lambda * 0.3).max(1e-12);
-                step_norm = Some(step.norm());
-                break;
-            }
-            lambda *= 10.0;
-        }
-        w = weights(&c, &n, r);
-        // No step lowers the cost any more, or the last one was negligible: converged.
-        if step_norm.is_none_or(|s| s < 1e-10) {
-            break;
-        }
-    }
+    let solution = lm::minimise(
+        &problem,
+        (
+            start.center - origin,
+            start.normal.normalize(),
+            start.radius_mm,
+        ),
+    );
+    let ((c, n, r), w, iterations) = (solution.state, solution.weights, solution.iterations);
     // Final statistics at the solution.
     // Covariance σ² (JᵀWJ)⁻¹ with a robust scale σ = 1.4826 · median |e| (plain RMS when
     // unweighted), so down-weighted outliers do not inflate it.
     let (jtj, _) = normal_equations(&local, &w, &c, &n, r);
-    let mut dist: Vec<f64> = local
-        .iter()
-        .map(|p| {
-            let d = p - c;
-            let h = n.dot(&d);
-            h.hypot((d - n * h).norm() - r)
-        })
-        .collect();
+    let mut dist: Vec<f64> = local.iter().map(|p| distance(p, &c, &n, r)).collect();
     let rss: f64 = dist.iter().map(|e| e * e).sum();
     let dof = (local.len() as f64 - 6.0).max(1.0);
     let sigma2 = if huber_k_mm.is_some() {

@@ -1,6 +1,7 @@
 //! Circular cylinders (mm): the closed-form start from oriented points and the geometric
 //! least-squares fit (orthogonal distances, Levenberg–Marquardt).
 
+use super::lm::{self, Problem};
 use super::{fit_circle_algebraic, plane::Plane};
 use nalgebra::{Matrix3, Point3, SMatrix, SVector, SymmetricEigen, Vector3};
 
@@ -76,6 +77,86 @@ pub fn cylinder_from_normals(points: &[Point3<f64>], normals: &[Vector3<f64>]) -
     })
 }
 
+/// Moves the axis point to the axis's point nearest the origin (the points' centroid), so the
+/// shifts are well scaled.
+fn recentre(c: &mut Cylinder) {
+    let d = -c.axis_point.coords;
+    c.axis_point += c.axis * d.dot(&c.axis);
+}
+
+/// The orthogonal distances of points (about their centroid) from a cylinder, in five local
+/// parameters about the current estimate: two axis tilts, two axis shifts, the radius.
+struct CylinderProblem<'a> {
+    local: &'a [Point3<f64>],
+    huber_k_mm: Option<f64>,
+}
+
+impl CylinderProblem<'_> {
+    /// `c` moved by the local parameters `x` (not recentred).
+    fn moved(c: &Cylinder, x: &SVector<f64, 5>) -> Cylinder {
+        let (e1, e2) = Plane::through(&Point3::origin(), &c.axis).basis();
+        Cylinder {
+            axis_point: c.axis_point + e1 * x[2] + e2 * x[3],
+            axis: (c.axis + e1 * x[0] + e2 * x[1]).normalize(),
+            radius_mm: c.radius_mm + x[4],
+        }
+    }
+}
+
+impl lm::Problem<5> for CylinderProblem<'_> {
+    type State = Cylinder;
+
+    fn weights(&self, c: &Cylinder) -> Vec<f64> {
+        self.local
+            .iter()
+            .map(|p| {
+                let e = c.signed_distance(p).abs();
+                match self.huber_k_mm {
+                    Some(k) if e > k => k / e,
+                    _ => 1.0,
+                }
+            })
+            .collect()
+    }
+
+    /// The Jacobian of each distance by central differences in the local parameters.
+    fn normal_equations(&self, c: &Cylinder, w: &[f64]) -> (SMatrix<f64, 5, 5>, SVector<f64, 5>) {
+        let h = 1e-6;
+        let shifted: Vec<(Cylinder, Cylinder)> = (0..5)
+            .map(|k| {
+                let mut x = SVector::<f64, 5>::zeros();
+                x[k] = h;
+                (Self::moved(c, &x), Self::moved(c, &(-x)))
+            })
+            .collect();
+        let mut jtj = SMatrix::<f64, 5, 5>::zeros();
+        let mut jtr = SVector::<f64, 5>::zeros();
+        for (p, wi) in self.local.iter().zip(w) {
+            let r = c.signed_distance(p);
+            let j = SVector::<f64, 5>::from_fn(|k, _| {
+                (shifted[k].0.signed_distance(p) - shifted[k].1.signed_distance(p)) / (2.0 * h)
+            });
+            jtj += j * j.transpose() * *wi;
+            jtr += j * (r * wi);
+        }
+        (jtj, jtr)
+    }
+
+    fn cost(&self, c: &Cylinder, w: &[f64]) -> f64 {
+        self.local
+            .iter()
+            .zip(w)
+            .map(|(p, wi)| wi * c.signed_distance(p).powi(2))
+            .sum()
+    }
+
+    fn step(&self, c: &Cylinder, x: &SVector<f64, 5>) -> Cylinder {
+        let mut next = Self::moved(c, x);
+        recentre(&mut next);
+        next
+    }
+}
+
 /// Geometric cylinder fit from `start` by Levenberg–Marquardt on the orthogonal distances, with
 /// Huber weights of threshold `huber_k_mm` (None: plain least squares). Five parameters: two
 /// axis tilts, two axis shifts and the radius, taken about the current estimate at each step.
@@ -97,88 +178,14 @@ pub fn fit_cylinder(
         axis: start.axis.try_normalize(1e-12)?,
         radius_mm: start.radius_mm,
     };
-    // Keep the axis point nearest the centroid, so shifts are well scaled.
-    let recentre = |c: &mut Cylinder| {
-        let d = -c.axis_point.coords;
-        c.axis_point += c.axis * d.dot(&c.axis);
-    };
     recentre(&mut cyl);
-    let weight = |e: f64| match huber_k_mm {
-        Some(k) if e.abs() > k => k / e.abs(),
-        _ => 1.0,
+    let problem = CylinderProblem {
+        local: &local,
+        huber_k_mm,
     };
-    let step_to = |c: &Cylinder, x: &SVector<f64, 5>| -> Cylinder {
-        let (e1, e2) = Plane::through(&Point3::origin(), &c.axis).basis();
-        Cylinder {
-            axis_point: c.axis_point + e1 * x[2] + e2 * x[3],
-            axis: (c.axis + e1 * x[0] + e2 * x[1]).normalize(),
-            radius_mm: c.radius_mm + x[4],
-        }
-    };
-    let cost = |c: &Cylinder, w: &[f64]| -> f64 {
-        local
-            .iter()
-            .zip(w)
-            .map(|(p, wi)| wi * c.signed_distance(p).powi(2))
-            .sum()
-    };
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    let mut jtj = SMatrix::<f64, 5, 5>::zeros();
-    for it in 0..100 {
-        iterations = it + 1;
-        let w: Vec<f64> = local
-            .iter()
-            .map(|p| weight(cyl.signed_distance(p)))
-            .collect();
-        // Jacobian of each distance by central differences in the local parametrisation.
-        jtj = SMatrix::zeros();
-        let mut jtr = SVector::<f64, 5>::zeros();
-        let h = 1e-6;
-        let shifted: Vec<(Cylinder, Cylinder)> = (0..5)
-            .map(|k| {
-                let mut x = SVector::<f64, 5>::zeros();
-                x[k] = h;
-                (step_to(&cyl, &x), step_to(&cyl, &(-x)))
-            })
-            .collect();
-        for (p, wi) in local.iter().zip(&w) {
-            let r = cyl.signed_distance(p);
-            let j = SVector::<f64, 5>::from_fn(|k, _| {
-                (shifted[k].0.signed_distance(p) - shifted[k].1.signed_distance(p)) / (2.0 * h)
-            });
-            jtj += j * j.transpose() * *wi;
-            jtr += j * (r * wi);
-        }
-        let before = cost(&cyl, &w);
-        let mut accepted = None;
-        for _ in 0..30 {
-            let mut a = jtj;
-            for k in 0..5 {
-                a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
-            }
-            let Some(x) = a.lu().solve(&(-jtr)) else {
-                break;
-            };
-            let mut next = step_to(&cyl, &x);
-            recentre(&mut next);
-            if cost(&next, &w) <= before {
-                lambda = (lambda * 0.3).max(1e-12);
-                accepted = Some((next, x.norm()));
-                break;
-            }
-            lambda *= 10.0;
-        }
-        match accepted {
-            Some((next, size)) => {
-                cyl = next;
-                if size < 1e-10 {
-                    break;
-                }
-            }
-            None => break,
-        }
-    }
+    let solution = lm::minimise(&problem, cyl);
+    let (cyl, iterations) = (solution.state, solution.iterations);
+    let (jtj, _) = problem.normal_equations(&cyl, &solution.weights);
     let n = local.len() as f64;
     let sq: f64 = local.iter().map(|p| cyl.signed_distance(p).powi(2)).sum();
     let rms = (sq / n).sqrt();

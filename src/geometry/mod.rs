@@ -3,6 +3,7 @@
 
 pub mod circle;
 pub mod cylinder;
+pub mod lm;
 pub mod normals;
 pub mod plane;
 pub mod rigid;
