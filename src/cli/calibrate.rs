@@ -2,7 +2,6 @@
 
 use super::{positive_mm, progress_bar, report, write_outputs};
 use flangecal::calib::CalibSettings;
-use flangecal::flange::{FlangeSpec, TcpSettings};
 use flangecal::pipeline::measure_session;
 use flangecal::report::{calibration_section, file_entry};
 use flangecal::schema::{to_json, CalibrationDoc};
@@ -83,15 +82,7 @@ pub fn calibration_inputs(
 
 pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let settings = args.settings(seed);
-    let tcp = TcpSettings {
-        flange: args
-            .flange
-            .as_deref()
-            .map(FlangeSpec::from_designation)
-            .transpose()?,
-        seed,
-        ..TcpSettings::default()
-    };
+    let tcp = super::session_tcp(args.flange.as_deref(), seed)?;
     let measured = measure_session(&args.session, &tcp, &progress_bar("measuring TCPs", json))?;
     let cal = measured.calibrate(&settings)?;
     let doc = measured.document(&cal, &settings);

@@ -227,6 +227,21 @@ pub fn at_least_one(s: &str) -> Result<usize, String> {
     }
 }
 
+/// The TCP settings a session command measures its positions with: the default pipeline, the
+/// nominal flange `--flange` names (else the manifest's), and the seed.
+pub fn session_tcp(
+    flange: Option<&str>,
+    seed: u64,
+) -> anyhow::Result<flangecal::flange::TcpSettings> {
+    Ok(flangecal::flange::TcpSettings {
+        flange: flange
+            .map(flangecal::flange::FlangeSpec::from_designation)
+            .transpose()?,
+        seed,
+        ..Default::default()
+    })
+}
+
 /// A report titled `title` of `sections`, stamped now; its inputs end with the seed and the
 /// version.
 pub fn report(

@@ -5,8 +5,6 @@ use flangecal::calib::{
     default_ks, run_study_with_progress, subsets_evaluated, threshold_key, CalibSettings,
     StudySettings,
 };
-use flangecal::flange::FlangeSpec;
-use flangecal::flange::TcpSettings;
 use flangecal::pipeline::study_pairs;
 use flangecal::report::{file_entry, study_section};
 use std::path::PathBuf;
@@ -94,15 +92,7 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         seed,
         ..CalibSettings::default()
     };
-    let tcp = TcpSettings {
-        flange: args
-            .flange
-            .as_deref()
-            .map(FlangeSpec::from_designation)
-            .transpose()?,
-        seed,
-        ..TcpSettings::default()
-    };
+    let tcp = super::session_tcp(args.flange.as_deref(), seed)?;
     let pairs = study_pairs(
         &args.input,
         &tcp,

@@ -17,7 +17,7 @@ use super::quality::{AppliedLimits, Figures, Quality, QualityLimits};
 use super::scan::{robust_sigma, scan_stats, ScanStats};
 use super::FlangeSpec;
 use crate::filter::{radius_outliers, statistical_outliers, voxel_thin, Crop};
-use crate::geometry::{fit_circle_geometric, fit_plane, Circle3};
+use crate::geometry::{fit_circle_geometric, fit_plane, Circle3, CircleFit};
 use crate::spatial::Tree;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -462,10 +462,8 @@ fn flatness(points: &[Point3<f64>], frame: &super::hole::PlaneFrame) -> f64 {
 
 /// The located edge, whatever the method: its circle, fit figures and samples.
 struct Located {
-    circle: Circle3,
-    fit_rms_mm: f64,
-    center_std_mm: Vector3<f64>,
-    radius_std_mm: f64,
+    /// The edge circle and its fit statistics.
+    fit: CircleFit,
     samples: Vec<Point3<f64>>,
     /// The samples' lateral noise on a clean edge (mm), for the fit-RMS limit.
     lateral_noise_mm: f64,
@@ -500,10 +498,13 @@ impl Located {
                 (s.center_std_mm, s.radius_std_mm)
             });
         Located {
-            circle,
-            fit_rms_mm,
-            center_std_mm,
-            radius_std_mm,
+            fit: CircleFit {
+                circle,
+                rms_mm: fit_rms_mm,
+                center_std_mm,
+                radius_std_mm,
+                iterations: 0,
+            },
             samples,
             lateral_noise_mm,
             expected_samples,
@@ -674,10 +675,7 @@ pub fn measure_cleaned(
                 };
                 let edge = locate_edge(pts, &setup)?;
                 Located {
-                    circle: edge.fit.circle,
-                    fit_rms_mm: edge.fit.rms_mm,
-                    center_std_mm: edge.fit.center_std_mm,
-                    radius_std_mm: edge.fit.radius_std_mm,
+                    fit: edge.fit,
                     samples: edge.midpoints,
                     lateral_noise_mm: 0.0,
                     expected_samples: circumference_spacings,
@@ -693,10 +691,7 @@ pub fn measure_cleaned(
                 };
                 let edge = locate_boundary(pts, &setup)?;
                 Located {
-                    circle: edge.fit.circle,
-                    fit_rms_mm: edge.fit.rms_mm,
-                    center_std_mm: edge.fit.center_std_mm,
-                    radius_std_mm: edge.fit.radius_std_mm,
+                    fit: edge.fit,
                     samples: edge.samples,
                     // Orthogonal projection moves each sample by its depth noise × tan θ.
                     lateral_noise_mm: face_noise * tan_view,
@@ -737,7 +732,7 @@ pub fn measure_cleaned(
         }
     };
     let t3 = Instant::now();
-    let circle = located.circle;
+    let circle = located.fit.circle;
     let bolt_holes = face.bolts.map(|b| {
         let roll = b.roll_deg.to_radians();
         let x = frame0.e1 * roll.cos() + frame0.e2 * roll.sin();
@@ -772,7 +767,7 @@ pub fn measure_cleaned(
         expected_ring_points: located.expected_samples,
         coverage_deg: coverage,
         coverage_bin_deg,
-        fit_rms_mm: located.fit_rms_mm,
+        fit_rms_mm: located.fit.rms_mm,
         lateral_noise_mm: located.lateral_noise_mm,
         spacing_mm: located.spacing_mm,
         noise_mm: face_noise,
@@ -794,10 +789,10 @@ pub fn measure_cleaned(
         points_in,
         face_points: face.inliers.len(),
         ring_points: located.samples.len(),
-        fit_rms_mm: located.fit_rms_mm,
+        fit_rms_mm: located.fit.rms_mm,
         coverage_deg: coverage,
-        center_std_mm: arr(&located.center_std_mm),
-        radius_std_mm: located.radius_std_mm,
+        center_std_mm: arr(&located.fit.center_std_mm),
+        radius_std_mm: located.fit.radius_std_mm,
         plane_rms_mm: refit.rms_mm,
         flatness_mm,
         spacing_mm: located.spacing_mm,

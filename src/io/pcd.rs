@@ -611,17 +611,7 @@ pub(crate) fn encode(cloud: &PointCloud) -> Vec<u8> {
         "# .PCD v0.7 - Point Cloud Data file format (written by flangecal, units mm)\nVERSION 0.7\nFIELDS {}\nSIZE {}\nTYPE {}\nCOUNT {}\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA binary\n",
         names.join(" "), rep("8"), rep("F"), rep("1"), n = cloud.len()
     );
-    let mut out = Vec::with_capacity(head.len() + 8 * k * cloud.len());
-    out.extend_from_slice(head.as_bytes());
-    for (i, p) in cloud.points.iter().enumerate() {
-        for v in [p.x, p.y, p.z] {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-        for a in &cloud.attributes {
-            out.extend_from_slice(&a.values[i].to_le_bytes());
-        }
-    }
-    out
+    super::ply::with_f64_rows(head, cloud)
 }
 
 #[cfg(test)]

@@ -940,6 +940,12 @@ pub(crate) fn encode(cloud: &PointCloud) -> Vec<u8> {
         head.push_str(&format!("property double {}\n", sanitize_name(&a.name)));
     }
     head.push_str("end_header\n");
+    with_f64_rows(head, cloud)
+}
+
+/// `head`, then one row per point of x, y, z and every attribute as little-endian f64 (the
+/// binary body of both the PLY and the PCD writer).
+pub(crate) fn with_f64_rows(head: String, cloud: &PointCloud) -> Vec<u8> {
     let mut out = Vec::with_capacity(head.len() + 8 * (3 + cloud.attributes.len()) * cloud.len());
     out.extend_from_slice(head.as_bytes());
     for (i, p) in cloud.points.iter().enumerate() {
