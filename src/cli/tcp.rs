@@ -6,7 +6,7 @@ use flangecal::flange::tcp::Clean;
 use flangecal::flange::{measure_tcp, EdgeChoice, FlangeSpec, Method, TcpSettings};
 use flangecal::io::{read_cloud, write_cloud, WriteOptions};
 use flangecal::PointCloud;
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -302,13 +302,7 @@ fn save_debug(
         &opts,
     )?;
     if let Some(c) = d.circle {
-        let helper = if c.normal.x.abs() < 0.9 {
-            Vector3::x()
-        } else {
-            Vector3::y()
-        };
-        let e1 = c.normal.cross(&helper).normalize();
-        let e2 = c.normal.cross(&e1);
+        let (e1, e2) = flangecal::geometry::Plane::through(&c.center, &c.normal).basis();
         let pts = (0..720).map(|k| {
             let a = k as f64 * std::f64::consts::TAU / 720.0;
             c.center + (e1 * a.cos() + e2 * a.sin()) * c.radius_mm
