@@ -25,6 +25,18 @@ pub enum Stream {
     Study = 0x7c9_0006,
     /// Repeat r of ring cloud k: `[Ring, k, r]`.
     Ring = 0x7c9_0007,
+    /// A simulated session's set-up (scanner_to_base, the part's poses): `[SimLayout]`.
+    SimLayout = 0x7c9_0008,
+    /// The scan of simulated position k: `[SimScan, k]`.
+    SimScan = 0x7c9_0009,
+    /// Image row j of a simulated scan: `[.., SimRow, j]`.
+    SimRow = 0x7c9_000a,
+    /// The second camera of a simulated scan: `[.., SimCamera]`.
+    SimCamera = 0x7c9_000b,
+    /// What the export software does to simulated position k (shuffle): `[SimExport, k]`.
+    SimExport = 0x7c9_000c,
+    /// The demo's ring session, beside its flange session: `[SimRing]`.
+    SimRing = 0x7c9_000d,
 }
 
 /// SplitMix64 of `seed` and `stream`: a well-mixed seed for the work item `stream`.

@@ -74,9 +74,10 @@ fn demo_writes_reproducible_reports_that_render_in_a_browser() {
         assert!(a.join(format!("{c}.svg")).is_file(), "{c}.svg");
     }
     // The same seed again: identical reports and documents; this time with --json, whose
-    // headline is checked against what this configuration measures (0.2 mm spacing, 3 ring
-    // repeats, seed 0: TCP 6.2 / 9.6 µm, calibration 0.016 mm and 0.003° over the volume, k = 4,
-    // ring 3.1 µm), with about 10 % of room.
+    // headline is checked against the simulated truth: the TCP against the accuracy targets
+    // (mean 5 µm, worst 10 µm at 0.12 mm spacing) scaled to this run's 0.2 mm (the residual is
+    // the lattice's moiré, which scales with the spacing: tests/tcp_accuracy.rs), the
+    // calibration within 3 of its own standard errors, the ring within the check's 10 µm.
     let again_json = demo(&b, &["--json"]);
     assert_eq!(again_json.status.code(), Some(0));
     let doc: flangecal::schema::DemoDoc = flangecal::schema::parse(
@@ -85,20 +86,38 @@ fn demo_writes_reproducible_reports_that_render_in_a_browser() {
     )
     .unwrap();
     let h = doc.headline;
+    println!("headline {h:?}");
+    let scale = 0.2 / 0.12;
     assert!(
-        h.tcp_error_um[0] <= 7.0 && h.tcp_error_um[1] <= 10.5,
+        h.tcp_error_um[0] <= 5.0 * scale && h.tcp_error_um[1] <= 10.0 * scale,
         "{:?}",
         h.tcp_error_um
     );
-    assert!(h.calibration_worst_mm <= 0.02, "{}", h.calibration_worst_mm);
+    // The calibration's errors against the simulated truth are within 3 of its own standard
+    // errors (the bootstrap's): the rotation's, and at the volume's corners (182.6 mm from its
+    // centre) the point's and the rotation's lever arm together.
+    let cal: flangecal::schema::CalibrationDoc =
+        flangecal::schema::read(&b.join("calibration.json")).unwrap();
+    let norm = |v: Option<[f64; 3]>| nalgebra::Vector3::from(v.expect("estimated")).norm();
+    let rotation_std_deg = norm(cal.uncertainty.rotation_deg);
+    let corner_std_mm = norm(cal.uncertainty.point_mm) + rotation_std_deg.to_radians() * 182.6;
+    println!(
+        "calibration: worst {:.4} mm (σ at the corners {corner_std_mm:.4}), rotation {:.5}° (σ {rotation_std_deg:.5})",
+        h.calibration_worst_mm, h.calibration_rotation_deg
+    );
     assert!(
-        h.calibration_rotation_deg <= 0.004,
-        "{}",
+        h.calibration_worst_mm <= 3.0 * corner_std_mm,
+        "{} mm against σ {corner_std_mm}",
+        h.calibration_worst_mm
+    );
+    assert!(
+        h.calibration_rotation_deg <= 3.0 * rotation_std_deg,
+        "{}° against σ {rotation_std_deg}",
         h.calibration_rotation_deg
     );
     assert_eq!(h.recommended_k_0_1mm, Some(4));
     assert!(
-        h.ring_error_um.is_some_and(|e| e <= 4.0),
+        h.ring_error_um.is_some_and(|e| e <= 10.0),
         "{:?}",
         h.ring_error_um
     );

@@ -562,7 +562,14 @@ fn a_pipe_or_dev_stdin_is_read_not_empty() {
     let o = child.wait_with_output().unwrap();
     writer.join().unwrap();
     assert_eq!(code(&o), Some(0), "{}", err(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("165983"));
+    // As many points as the scan's truth counts.
+    let truth: flangecal::sim::Truth = schema::read(&shipped().join("truth.json")).unwrap();
+    let points = truth.positions[0].points.to_string();
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains(&points),
+        "{} points expected",
+        points
+    );
 }
 
 #[test]

@@ -1,14 +1,16 @@
 //! The TCP pipeline on scans with what real scanners and their export software do
 //! (`simulate` options): lens distortion, two cameras merged, output shuffled or resampled,
 //! rounded or chamfered rims, face-only exports, extra cut-outs in the face, and a sparse,
-//! noisy RGB-D-like sensor. Each case is a four-position ISO 9409-1-50 session (tilts up to
+//! noisy RGB-D-like sensor. Each case is an eight-position ISO 9409-1-50 session (tilts up to
 //! 20°, 1 % outliers, flying pixels, the wrist in view), measured without any setting but the
 //! nominal flange, against the simulated truth.
 //!
 //! The targets are a mean centre error ≤ 5 µm and a worst ≤ 10 µm at 0.12 mm spacing,
 //! a mean ≤ 20 µm at 0.5 mm spacing with 0.06 mm noise and rounded rims, and the gate passing
-//! every unoccluded scan. Where a case does not meet them, the bound asserted is the measured
-//! figure with a little room (a regression guard), and the case says so.
+//! every unoccluded scan. Where a case does not meet them, the bound asserted is a regression
+//! guard about 1.25 × the worst of three sessions (seeds 5, 6, 7; 24 scans) measured when it was
+//! set, and the case says so. (Four positions of one seed were once used here: their figures
+//! moved by up to a factor of two with the simulator's seeds, so they said little.)
 
 use flangecal::flange::{measure_tcp, FlangeSpec, TcpSettings};
 use flangecal::io::{read_cloud, Format, ReadOptions};
@@ -45,7 +47,7 @@ fn measure(case: &Case) -> Vec<(f64, bool, &'static str)> {
     let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
         part: Part::Flange(case.flange.clone()),
-        positions: 4,
+        positions: 8,
         scanner: case.scanner.clone(),
         tilt_deg: 20.0,
         robot_noise_mm: 0.02,
@@ -120,8 +122,8 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
             },
             scanner: at(0.12, 0.015),
             export: Export::default(),
-            bounds: (5.0, 10.0),
-            target: true,
+            bounds: (8.0, 12.0),
+            target: false,
         },
         Case {
             name: "two cameras merged (120 mm baseline)",
@@ -131,7 +133,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 ..at(0.12, 0.015)
             },
             export: Export::default(),
-            bounds: (9.0, 17.0),
+            bounds: (12.0, 20.0),
             target: false,
         },
         Case {
@@ -142,7 +144,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
             },
             scanner: at(0.12, 0.015),
             export: Export::default(),
-            bounds: (13.0, 22.0),
+            bounds: (12.0, 24.0),
             target: false,
         },
         Case {
@@ -153,7 +155,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
-            bounds: (13.0, 22.0),
+            bounds: (14.0, 23.0),
             target: false,
         },
         Case {
@@ -178,7 +180,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
-            bounds: (75.0, 130.0),
+            bounds: (85.0, 130.0),
             target: false,
         },
     ];

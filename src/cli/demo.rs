@@ -112,6 +112,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let flange = FlangeSpec::from_designation("ISO 9409-1-50-4-M6")?;
     let session_dir = args.out.join("session");
     let ring_dir = args.out.join("ring");
+    let ring_seed = flangecal::seed::derive_path(seed, &[flangecal::seed::Stream::SimRing as u64]);
     let truth = generate(
         &spec(
             Part::Flange(FlangeModel::new(flange.clone())),
@@ -124,12 +125,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         &progress("simulating flange positions"),
     )?;
     let ring_truth = generate(
-        &spec(
-            Part::Ring(RingModel::default()),
-            5,
-            args.spacing,
-            seed.wrapping_add(1),
-        ),
+        &spec(Part::Ring(RingModel::default()), 5, args.spacing, ring_seed),
         &ring_dir,
         true,
         &progress("simulating ring positions  "),
@@ -204,11 +200,7 @@ pub fn run(args: &DemoArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         ),
         (
             "ring scans".into(),
-            format!(
-                "{} (simulated, seed {})",
-                ring_dir.display(),
-                seed.wrapping_add(1)
-            ),
+            format!("{} (simulated, seed {})", ring_dir.display(), ring_seed),
         ),
         (
             "settings".into(),

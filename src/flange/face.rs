@@ -185,7 +185,7 @@ pub fn select_face(
             .to_degrees();
         let frame = PlaneFrame::new(plane, &fit.centroid, &settings.viewpoint);
         let flat: Vec<Point2<f64>> = in_pts.iter().map(|p| frame.to_2d(p)).collect();
-        let (step, sampling) = spacings_mm(&flat, seed);
+        let (step, sampling) = spacings_mm(&flat, derive_path(seed, &[Stream::Spacing as u64]));
         let spacing = step.max(sampling);
         let (lo, hi) = flat.iter().fold(
             (

@@ -124,7 +124,7 @@ pub fn spacings_mm(points: &[Point2<f64>], seed: u64) -> (f64, f64) {
         return (f64::NAN, f64::NAN);
     }
     let tree = Tree::new(&window.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5ea5_0f5e);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut nn = Vec::with_capacity(2000);
     let mut kth = Vec::with_capacity(2000);
     for _ in 0..queries.len().min(2000) {

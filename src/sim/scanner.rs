@@ -206,7 +206,11 @@ pub fn scan(scene: &Scene, model: &ScannerModel, seed: u64) -> Scan {
             })
             .collect(),
     };
-    let second = scan_one(&moved, model, crate::seed::derive(seed, 0x02ca_3e7a));
+    let second = scan_one(
+        &moved,
+        model,
+        crate::seed::derive_path(seed, &[crate::seed::Stream::SimCamera as u64]),
+    );
     let mut points = first.cloud.points;
     points.extend(
         second
@@ -252,7 +256,10 @@ fn scan_one(scene: &Scene, model: &ScannerModel, seed: u64) -> Scan {
         .into_par_iter()
         .map(|r| {
             let j = j0 + r as i64;
-            let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(seed, j as u64));
+            let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive_path(
+                seed,
+                &[crate::seed::Stream::SimRow as u64, j as u64],
+            ));
             let mut out = Vec::new();
             let mut st = ScanStats {
                 rays: width as u64,

@@ -8,6 +8,7 @@ use super::scanner::{scan, ScanStats, ScannerModel};
 use crate::io::{
     write_cloud, CloudError, Format, Position, Session, SessionError, Units, WriteOptions,
 };
+use crate::seed::{derive_path, Stream};
 use nalgebra::{
     Isometry3, Matrix4, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
 };
@@ -402,7 +403,7 @@ pub fn generate(
         return Err(SimError::NotEmpty(out.to_path_buf()));
     }
     std::fs::create_dir_all(out).map_err(io(out))?;
-    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_path(spec.seed, &[Stream::SimLayout as u64]));
     let s2b = scanner_to_base(&mut rng, spec.scanner.working_distance_mm);
     let (radius, inner_radius) = match &spec.part {
         Part::Flange(f) => (
@@ -436,8 +437,11 @@ pub fn generate(
                 .objects
                 .push(background_plane(pose.translation.z + 60.0, 400.0));
         }
-        let scan_seed = spec.seed.wrapping_mul(1_000_003).wrapping_add(k as u64 + 1);
-        let mut s = scan(&scene, &spec.scanner, scan_seed);
+        let mut s = scan(
+            &scene,
+            &spec.scanner,
+            derive_path(spec.seed, &[Stream::SimScan as u64, k as u64]),
+        );
         if spec.export != Export::default() {
             let outer = match &spec.part {
                 Part::Flange(f) => f.spec.outer_diameter_mm / 2.0,
@@ -447,7 +451,7 @@ pub fn generate(
                 s.cloud.points,
                 pose,
                 outer,
-                crate::seed::derive(scan_seed, 0x0005_4ff1),
+                derive_path(spec.seed, &[Stream::SimExport as u64, k as u64]),
             ));
         }
         let cloud = format!("{name}.{ext}");
