@@ -240,7 +240,7 @@ fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
         mean.to_degrees(),
         rms(&dev)
     );
-    // Measured: scatter 0.40° RMS, worst 1.03° (a16, spacing 0.36 mm: bound 1.28°).
+    // Measured: scatter 0.34° RMS, worst 0.76° (at a spacing of 0.36–0.65 mm: bounds 1.3–1.9°).
     for ((p, d), h) in m.positions.iter().zip(&dev).zip(&half_cells) {
         assert!(
             d.abs() <= *h,
