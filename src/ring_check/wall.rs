@@ -17,8 +17,8 @@ pub const MIN_WALL_POINTS: usize = 200;
 /// Smallest arc of the wall (deg) for a wall fit. A radius from an arc of half-angle α turns a
 /// systematic radial error e of the points (the wall is seen at grazing incidence, where depth
 /// noise runs nearly along it) into about 2e/α² of radius: under 90° of arc that is more than
-/// 3×, and simulated rings seen over 70–74° of wall gave diameters 45–173 µm off with standard
-/// errors of 6 µm, where 88–126° gave them within 6 µm.
+/// 3×, and on simulated rings shorter arcs gave diameters far outside their standard errors
+/// (docs/TUNING.md).
 pub const MIN_WALL_ARC_DEG: f64 = 90.0;
 
 /// The wall fit, or why there is none.

@@ -11,9 +11,8 @@
 //! bins fall against the sampling lattice makes the samples' gaps vary around the circle (a
 //! moiré), so the partition is repeated at eight phases an eighth of a bin apart and the circles
 //! averaged; then the bins are re-cut about the new centre and the fit repeated until it
-//! settles. On noise-free lattices of random orientation and stretch (prototyped before it was
-//! written here) bins of 3 spacings with 8 phases left a mean centre error of 0.03 spacing,
-//! against 0.05 to 0.06 for bins of one spacing.
+//! settles. (Bins of 3 spacings with 8 phases beat bins of one spacing on lattices of random
+//! orientation and stretch: docs/TUNING.md.)
 //!
 //! The innermost of the sampled points of a bin lies beyond the true edge, into the material:
 //! for points of areal density ρ in a bin of arc width w, by about a²/(w + a) with a² = 1/ρ

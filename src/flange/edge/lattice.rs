@@ -113,7 +113,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     // points with that much negative noise, are isolated. The threshold is 2σ, not the band:
     // where the hole wall is in view, its top lies just below the face, seen at grazing
     // incidence with large depth noise; left unknown, those points hid the inside nodes next to
-    // the edge and pulled the edge inwards (rings at 15–20° tilt came out 4–7 µm small).
+    // the edge and pulled the edge inwards (docs/TUNING.md).
     let behind_depth = band * (2.0 / 3.5);
     let behind: Vec<usize> = (0..near.len())
         .filter(|&i| near[i].2 < -behind_depth)
@@ -274,9 +274,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     let radius_mm = refined.iter().map(|f| f.circle.radius_mm).sum::<f64>() / n;
     // Standard errors: the sector fit's own (the scatter of its 24 points) understates the
     // error, which is mostly the lattice's moiré; the pair-midpoint fit's, from the scatter of
-    // hundreds of edge samples that carries the lattice phase, bound it (104 simulated scans,
-    // 0.12 mm spacing, up to 20° tilt: mean |e|²/Σσ² 0.49, none beyond 2σ; the sector fit's
-    // gave 1.58 and 8 % beyond 2σ; both in quadrature 0.36).
+    // hundreds of edge samples that carries the lattice phase, bound it (tests/tcp_accuracy.rs
+    // checks them; the comparison is in docs/TUNING.md).
     let center_std_mm = edge.fit.center_std_mm;
     let radius_std_mm = edge.fit.radius_std_mm;
     edge.fit = CircleFit {
@@ -302,11 +301,9 @@ fn refine_by_sectors(
     s: f64,
     phase: f64,
 ) -> Result<(), TcpError> {
-    // Measured on the accuracy test's scans, seeds 1–8 (104 scans, 0.12 mm spacing, up to 20°
-    // tilt), eight phases: 24 sectors mean 2.3–3.6 µm, worst 6.0–9.7 µm; 28: 2.4–3.9 and
-    // 6.7–10.0; 36: 2.9–4.1 and 7.1–10.7; 72 (four phases): 4.1–5.0 and 9.3–11.5. Fewer than
-    // 18 lose again (12: worst up to 12.6 µm). Wider sectors hold more nodes, so their
-    // extremes lie closer to the edge.
+    // Wider sectors hold more nodes, so their extremes lie closer to the edge; too few sectors
+    // lose the circle's shape. 24 was best of 12–72 on the accuracy test's scans
+    // (docs/TUNING.md).
     const SECTORS: usize = 24;
     for _ in 0..4 {
         let c = frame.to_2d(&edge.fit.circle.center);
@@ -351,8 +348,8 @@ fn refine_by_sectors(
         // The extreme of m nodes spread over a band lies about band / (m + 1) from the edge, so
         // where one side is sampled more thinly than the other (face points with negative depth
         // noise are left unknown, see above; pairs need two face nodes but one inside node), the
-        // edge is put where the two gaps are in that ratio, not halfway (halfway made noisy edges
-        // come out 2–3 µm large in radius).
+        // edge is put where the two gaps are in that ratio, not halfway (halfway biases the
+        // radius of noisy edges outwards).
         let tight: Vec<Point3<f64>> = inner
             .iter()
             .zip(&outer)
@@ -362,7 +359,7 @@ fn refine_by_sectors(
                 let share = (m_face + 1) as f64 / (m_face + m_inside + 2) as f64;
                 // Along the radius, not the chord: the two extremes lie at different angles in
                 // the sector, and a point on their chord falls inside the circle by up to
-                // R·(1 − cos(Δφ/2)) (3 µm on average for a 20 mm bore).
+                // R·(1 − cos(Δφ/2)).
                 let dir = (nalgebra::center(&pi, &po) - c).try_normalize(1e-12)?;
                 (ro < ri).then(|| frame.to_3d(&(c + dir * (ro + share * (ri - ro)))))
             })
