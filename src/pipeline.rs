@@ -184,9 +184,9 @@ impl MeasuredSession {
                 let t = p.tcp.as_ref().ok()?;
                 Some(Correspondence {
                     name: p.name.clone(),
-                    scanner: Point3::from(t.center),
+                    scanner: t.center,
                     robot: p.robot_tcp_mm,
-                    scanner_std_mm: Some(Vector3::from(t.center_std_mm)),
+                    scanner_std_mm: Some(t.center_std_mm),
                 })
             })
             .collect()
@@ -221,7 +221,7 @@ impl MeasuredSession {
             .positions
             .iter()
             .map(|p| {
-                let center = p.tcp.as_ref().ok().map(|t| Point3::from(t.center));
+                let center = p.tcp.as_ref().ok().map(|t| t.center);
                 let fit = fits.get(p.name.as_str());
                 let reason = p.unusable_reason().or_else(|| {
                     fit.and_then(|f| f.excluded).map(|e| {

@@ -245,7 +245,7 @@ fn tcp_on_a_scan_moved_about_1_m_without_a_viewpoint_warns_and_stays_accurate() 
     );
     let t = tcp_doc(&o);
     assert_eq!(t.edge.name, flangecal::flange::EdgeMethod::Boundary);
-    let off = (nalgebra::Point3::from(t.center) - truth).norm();
+    let off = (t.center - truth).norm();
     // Was 39 µm off with the radius 88 µm large and the gate passed; now the viewpoint-free
     // method is used: within the boundary method's accuracy (tests/tcp_realism.rs).
     assert!(off < 0.015, "{off:.4} mm off");

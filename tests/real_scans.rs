@@ -60,7 +60,7 @@ fn all_pairs(m: &MeasuredSession) -> Vec<(Correspondence, Option<String>)> {
         .filter_map(|p| {
             let t = p.tcp.as_ref().ok()?;
             Some((
-                Correspondence::new(p.name.clone(), Point3::from(t.center), p.robot_tcp_mm),
+                Correspondence::new(p.name.clone(), t.center, p.robot_tcp_mm),
                 p.unusable_reason(),
             ))
         })
@@ -140,8 +140,8 @@ fn acceptance_and_tcps_do_not_depend_on_the_seed() {
             "{}: the verdict flips with the seed",
             a.name
         );
-        let moved = (Point3::from(ta.center) - Point3::from(tb.center)).norm();
-        let sigma = nalgebra::Vector3::from(ta.center_std_mm).norm();
+        let moved = (ta.center - tb.center).norm();
+        let sigma = ta.center_std_mm.norm();
         assert!(
             moved <= 3.0 * sigma,
             "{}: the TCP moves {moved:.4} mm with the seed, its standard error is {sigma:.4} mm",
@@ -217,8 +217,8 @@ fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
         let t = p.tcp.as_ref().unwrap();
         let b = t.bolt_holes.expect("bolt holes judged");
         assert_eq!((b.found, b.judged), (4, 4), "{}: {b:?}", p.name);
-        let x = cal.rotation * nalgebra::Vector3::from(b.x_axis);
-        let n = cal.rotation * nalgebra::Vector3::from(t.normal);
+        let x = cal.rotation * b.x_axis;
+        let n = cal.rotation * t.normal;
         turns.push(x_robot.cross(&x).dot(&n).atan2(x_robot.dot(&x)));
         // The pattern is matched on a grid of two spacings: half a cell of arc on the
         // 25 mm pitch radius is its resolution; the robot's reported orientation agrees with

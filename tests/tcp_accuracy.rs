@@ -6,7 +6,7 @@
 
 use flangecal::flange::{measure_tcp, FlangeSpec, Method, TcpSettings};
 use flangecal::sim::{scan, FlangeModel, ScannerModel, Scene};
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
 use rand::SeedableRng;
 
 struct Case {
@@ -51,10 +51,10 @@ fn errors_and_z(cases: &[Case], settings: &TcpSettings) -> ((f64, f64, f64, f64)
     let mut z = Vec::new();
     for c in cases {
         let t = measure_tcp(&c.points, settings).unwrap_or_else(|err| panic!("{err}"));
-        let err = Point3::from(t.center) - c.tcp;
+        let err = t.center - c.tcp;
         e.push(err.norm() * 1000.0);
         r.push((t.radius_mm - c.radius) * 1000.0);
-        z.push(err.norm_squared() / Vector3::from(t.center_std_mm).norm_squared());
+        z.push(err.norm_squared() / t.center_std_mm.norm_squared());
     }
     let n = e.len() as f64;
     (

@@ -28,7 +28,7 @@ fn outcome(
         ..Default::default()
     };
     let t = measure_tcp(&s.cloud.points, &settings).map_err(|e| vec![e.to_string()])?;
-    let err = (Point3::from(t.center) - Point3::from(p.translation.vector)).norm() * 1000.0;
+    let err = (t.center - Point3::from(p.translation.vector)).norm() * 1000.0;
     if t.quality.ok {
         Ok(err)
     } else {
@@ -104,7 +104,7 @@ fn a_nearer_plate_with_a_centring_sized_hole_is_told_from_the_flange_by_its_bolt
         ..Default::default()
     };
     let t = measure_tcp(&points, &settings).expect("measured");
-    let err = (Point3::from(t.center) - truth).norm() * 1000.0;
+    let err = (t.center - truth).norm() * 1000.0;
     let b = t.bolt_holes.expect("bolt holes judged");
     println!(
         "with the flange: centre error {err:.2} µm, bolt holes {b:?}, planes {:?}",
@@ -113,8 +113,8 @@ fn a_nearer_plate_with_a_centring_sized_hole_is_told_from_the_flange_by_its_bolt
     assert!(t.quality.ok && err <= 10.0, "{err:.2} µm, {:?}", t.quality);
     assert_eq!((b.found, b.expected), (4, 4));
     // The pattern places the flange's x axis, modulo its 90° symmetry, to about a degree.
-    let (x, n) = (p.rotation * Vector3::x(), Vector3::from(t.normal));
-    let measured = Vector3::from(b.x_axis);
+    let (x, n) = (p.rotation * Vector3::x(), t.normal);
+    let measured = b.x_axis;
     let turn = x
         .cross(&measured)
         .dot(&n)
@@ -264,10 +264,10 @@ fn rigid_motions_far_from_the_origin_move_the_result_by_the_same_motion() {
         };
         let t = measure_tcp(&moved, &settings).unwrap();
         let expect = g * Point3::from(t0.center);
-        let d = (Point3::from(t.center) - expect).norm();
+        let d = (t.center - expect).norm();
         assert!(d < 1e-6, "centre moved by {d} mm more than the motion");
         let n = g.rotation * Vector3::from(t0.normal);
-        assert!(Vector3::from(t.normal).dot(&n) > 1.0 - 1e-12);
+        assert!(t.normal.dot(&n) > 1.0 - 1e-12);
         assert!((t.radius_mm - t0.radius_mm).abs() < 1e-6);
     }
 }

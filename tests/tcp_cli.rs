@@ -51,7 +51,7 @@ fn json_reads_back_as_a_tcp_document_and_the_shipped_session_matches_its_truth()
             t.quality
         );
         assert!(t.timings.is_none(), "timings only with --timings");
-        let d = (Point3::from(t.center) - Point3::from(p.tcp_scanner)).norm();
+        let d = (t.center - Point3::from(p.tcp_scanner)).norm();
         errors.push(d * 1000.0);
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;

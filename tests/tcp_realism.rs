@@ -71,7 +71,7 @@ fn measure(case: &Case) -> Vec<(f64, bool, &'static str)> {
                 },
             )
             .unwrap_or_else(|e| panic!("{} {}: {e}", case.name, p.name));
-            let e = (Point3::from(t.center) - Point3::from(p.tcp_scanner)).norm() * 1000.0;
+            let e = (t.center - Point3::from(p.tcp_scanner)).norm() * 1000.0;
             (e, t.quality.ok, t.edge.name.name())
         })
         .collect()

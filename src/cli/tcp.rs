@@ -114,7 +114,7 @@ fn parse_sphere(s: &str) -> Result<Crop, String> {
     })
 }
 
-fn fmt3(v: &[f64; 3], digits: usize) -> String {
+fn fmt3(v: &nalgebra::Vector3<f64>, digits: usize) -> String {
     format!("{:.d$}, {:.d$}, {:.d$}", v[0], v[1], v[2], d = digits)
 }
 
@@ -199,7 +199,10 @@ fn print_estimate(
         t.edge.name,
         t.edge.reason
     );
-    outln!("TCP          {} mm (scanner frame)", fmt3(&t.center, 4));
+    outln!(
+        "TCP          {} mm (scanner frame)",
+        fmt3(&t.center.coords, 4)
+    );
     outln!("  std error  {} mm", fmt3(&t.center_std_mm, 4));
     outln!("normal       {} (towards the scanner)", fmt3(&t.normal, 6));
     outln!(

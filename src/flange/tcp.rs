@@ -149,14 +149,14 @@ pub struct BoltHoles {
     pub found: usize,
     /// The flange's x axis (scanner frame, unit, in the face plane) as the bolt holes place it:
     /// one of `expected` directions 360°/`expected` apart, which the pattern alone cannot tell.
-    pub x_axis: [f64; 3],
+    pub x_axis: Vector3<f64>,
 }
 
 /// A plane seen while looking for the face.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlaneReport {
-    /// Unit normal (towards the scanner).
-    pub normal: [f64; 3],
+    /// Unit normal (scanner frame, towards the scanner).
+    pub normal: Vector3<f64>,
     /// Inliers.
     pub points: usize,
     /// RMS (mm).
@@ -205,7 +205,7 @@ pub struct Thresholds {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Viewpoint {
     /// Its position in the cloud's frame (mm).
-    pub point: [f64; 3],
+    pub point: Point3<f64>,
     /// True when it was not given but assumed (the origin).
     pub assumed: bool,
 }
@@ -218,9 +218,9 @@ pub struct TcpEstimate {
     /// The edge method used and why.
     pub edge: EdgeUsed,
     /// TCP: centre of the centring-hole edge on the face plane (scanner frame, mm).
-    pub center: [f64; 3],
-    /// Face normal, towards the scanner.
-    pub normal: [f64; 3],
+    pub center: Point3<f64>,
+    /// Face normal (scanner frame, unit), towards the scanner.
+    pub normal: Vector3<f64>,
     /// Edge radius (mm).
     #[serde(rename = "radius")]
     pub radius_mm: f64,
@@ -240,7 +240,7 @@ pub struct TcpEstimate {
     pub coverage_deg: f64,
     /// Standard errors of the centre (mm), from the fit.
     #[serde(rename = "center_std")]
-    pub center_std_mm: [f64; 3],
+    pub center_std_mm: Vector3<f64>,
     /// Standard error of the radius (mm).
     #[serde(rename = "radius_std")]
     pub radius_std_mm: f64,
@@ -286,10 +286,6 @@ pub struct TcpDebug {
     pub ring: Vec<Point3<f64>>,
     /// The fitted circle.
     pub circle: Option<Circle3>,
-}
-
-fn arr(v: &Vector3<f64>) -> [f64; 3] {
-    [v.x, v.y, v.z]
 }
 
 /// Applies the crop, voxel thinning and outlier removal of `settings` (the first, deterministic
@@ -338,7 +334,7 @@ fn plane_reports(sel: &FaceSelection) -> Vec<PlaneReport> {
     sel.candidates
         .iter()
         .map(|c| PlaneReport {
-            normal: arr(&c.plane.normal),
+            normal: c.plane.normal,
             points: c.inliers.len(),
             rms_mm: c.rms_mm,
             view_angle_deg: c.view_angle_deg,
@@ -740,7 +736,7 @@ pub fn measure_cleaned(
             expected: b.expected,
             judged: b.judged,
             found: b.found,
-            x_axis: arr(&(x - plane.normal * x.dot(&plane.normal)).normalize()),
+            x_axis: (x - plane.normal * x.dot(&plane.normal)).normalize(),
         }
     });
     warnings.extend(face_warnings(&sel, settings.flange.as_ref()));
@@ -782,8 +778,8 @@ pub fn measure_cleaned(
     Ok(TcpEstimate {
         method: settings.method,
         edge: located.used,
-        center: [circle.center.x, circle.center.y, circle.center.z],
-        normal: arr(&normal),
+        center: circle.center,
+        normal,
         radius_mm: circle.radius_mm,
         diameter_mm: 2.0 * circle.radius_mm,
         points_in,
@@ -791,7 +787,7 @@ pub fn measure_cleaned(
         ring_points: located.samples.len(),
         fit_rms_mm: located.fit.rms_mm,
         coverage_deg: coverage,
-        center_std_mm: arr(&located.fit.center_std_mm),
+        center_std_mm: located.fit.center_std_mm,
         radius_std_mm: located.fit.radius_std_mm,
         plane_rms_mm: refit.rms_mm,
         flatness_mm,
@@ -804,7 +800,7 @@ pub fn measure_cleaned(
         },
         evidence,
         viewpoint: Viewpoint {
-            point: [viewpoint.x, viewpoint.y, viewpoint.z],
+            point: viewpoint,
             assumed: settings.viewpoint.is_none(),
         },
         planes: plane_reports(&sel),
