@@ -59,8 +59,13 @@ fn json_reads_back_as_a_tcp_document_and_the_shipped_session_matches_its_truth()
     println!(
         "shipped session (0.15 mm spacing): centre error mean {mean:.2} µm, worst {worst:.2} µm"
     );
-    // 0.15 mm spacing is coarser than the accuracy targets' 0.12 mm; a sanity bound only.
-    assert!(worst < 25.0, "worst {worst:.2} µm");
+    // The README's figures for this session (0.15 mm spacing, coarser than the targets'
+    // 0.12 mm): mean 4.4 µm, worst 9.5 µm; the targets scaled to the spacing bound them.
+    let scale = 0.15 / 0.12;
+    assert!(
+        mean <= 5.0 * scale && worst <= 10.0 * scale,
+        "mean {mean:.2} µm, worst {worst:.2} µm"
+    );
 }
 
 #[test]
