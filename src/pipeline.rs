@@ -39,6 +39,9 @@ pub enum PipelineError {
     /// The calibration failed.
     #[error(transparent)]
     Calib(#[from] CalibError),
+    /// A TCP setting is out of its range.
+    #[error(transparent)]
+    Settings(#[from] crate::flange::settings::BadSetting),
     /// Too few positions passed their scans' quality gates.
     #[error("{usable} of {total} positions usable, at least {needed} are needed:\n{}", .reasons.iter().map(|(n, r)| format!("  {n}: {r}")).collect::<Vec<_>>().join("\n"))]
     TooFewUsable {
@@ -117,6 +120,7 @@ pub fn measure_session(
     tcp: &TcpSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<MeasuredSession, PipelineError> {
+    tcp.validate()?;
     let session = Session::read(manifest)?;
     let flange = match (&tcp.flange, &session.flange) {
         (Some(f), _) => Some(f.clone()),

@@ -146,7 +146,8 @@ impl std::error::Error for MeasurementFailed {}
 /// Exit code for an error: 1 for a failed measurement, 2 for everything else (bad input, usage).
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     let measurement = e.downcast_ref::<MeasurementFailed>().is_some()
-        || e.downcast_ref::<flangecal::flange::TcpError>().is_some()
+        || e.downcast_ref::<flangecal::flange::TcpError>()
+            .is_some_and(|e| e.is_measurement_failure())
         || e.downcast_ref::<flangecal::pipeline::PipelineError>()
             .is_some_and(|e| e.is_measurement_failure())
         || e.downcast_ref::<flangecal::calib::CalibError>()

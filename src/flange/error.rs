@@ -84,6 +84,17 @@ pub enum TcpError {
     /// The data are degenerate.
     #[error("degenerate data: {0}")]
     Degenerate(Degeneracy),
+    /// A setting is out of its range (bad input, not a failed measurement).
+    #[error(transparent)]
+    Settings(#[from] super::settings::BadSetting),
+}
+
+impl TcpError {
+    /// True for a measurement that ran and failed (exit code 1); false for settings out of
+    /// range (bad input, exit code 2).
+    pub fn is_measurement_failure(&self) -> bool {
+        !matches!(self, TcpError::Settings(_))
+    }
 }
 
 /// What an edge method counts before it fits.

@@ -10,6 +10,7 @@ pub mod iso9409;
 pub mod pattern;
 pub mod quality;
 pub mod scan;
+pub mod settings;
 pub mod tcp;
 
 pub use error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};

@@ -384,6 +384,7 @@ pub fn measure_tcp(
     points: &[Point3<f64>],
     settings: &TcpSettings,
 ) -> Result<TcpEstimate, TcpError> {
+    settings.validate()?;
     let t0 = Instant::now();
     let pts = clean_points(points, settings);
     let clean_s = t0.elapsed().as_secs_f64();
@@ -564,6 +565,7 @@ pub fn measure_cleaned(
     points_in: usize,
     settings: &TcpSettings,
 ) -> Result<TcpEstimate, TcpError> {
+    settings.validate()?;
     let t1 = Instant::now();
     if pts.len() < 100 {
         return Err(TcpError::TooFewPoints {
