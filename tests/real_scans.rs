@@ -211,19 +211,17 @@ fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
     let robot = robot_x_axes(manifest.parent().unwrap());
     // The angle about the flange normal from the robot's x axis to the measured one, in base.
     let mut turns = Vec::new();
-    let mut half_cells = Vec::new();
+    let mut sigmas = Vec::new();
     for (p, (name, x_robot)) in m.positions.iter().zip(&robot) {
         assert_eq!(&p.name, name);
         let t = p.tcp.as_ref().unwrap();
         let b = t.bolt_holes.expect("bolt holes judged");
         assert_eq!((b.found, b.judged), (4, 4), "{}: {b:?}", p.name);
+        assert!(b.fitted >= 3, "{}: {b:?}", p.name);
         let x = cal.rotation * b.x_axis;
         let n = cal.rotation * t.normal;
         turns.push(x_robot.cross(&x).dot(&n).atan2(x_robot.dot(&x)));
-        // The pattern is matched on a grid of two spacings: half a cell of arc on the
-        // 25 mm pitch radius is its resolution; the robot's reported orientation agrees with
-        // the scans to 0.45° at worst (the data's README, from the face normals).
-        half_cells.push((t.spacing_mm / 25.0).to_degrees() + 0.45);
+        sigmas.push(b.roll_std_deg.expect("three or more holes fitted"));
     }
     // Modulo the pattern's 90°: the circular mean of 4 × angle, then each one's deviation.
     let (sx, sy) = turns.iter().fold((0.0, 0.0), |(a, b), t| {
@@ -240,13 +238,15 @@ fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
         mean.to_degrees(),
         rms(&dev)
     );
-    // Measured: scatter 0.34° RMS, worst 0.76° (at a spacing of 0.36–0.65 mm: bounds 1.3–1.9°).
-    for ((p, d), h) in m.positions.iter().zip(&dev).zip(&half_cells) {
+    // Measured: scatter 0.084° RMS, worst 0.19°, against standard errors of 0.06–0.26°
+    // (|deviation| / σ: RMS 0.6, worst 1.6), though the deviation also holds the robot's own
+    // orientation error. Every position within 3 of its standard error.
+    for ((p, d), sigma) in m.positions.iter().zip(&dev).zip(&sigmas) {
         assert!(
-            d.abs() <= *h,
-            "{}: roll off by {d:.2}°, resolution {h:.2}°",
+            d.abs() <= 3.0 * sigma,
+            "{}: roll off by {d:.3}°, standard error {sigma:.3}°",
             p.name
         );
     }
-    assert!(rms(&dev) < 0.5, "{dev:?}");
+    assert!(rms(&dev) < 0.15, "{dev:?}");
 }

@@ -112,7 +112,8 @@ fn a_nearer_plate_with_a_centring_sized_hole_is_told_from_the_flange_by_its_bolt
     );
     assert!(t.quality.ok && err <= 10.0, "{err:.2} µm, {:?}", t.quality);
     assert_eq!((b.found, b.expected), (4, 4));
-    // The pattern places the flange's x axis, modulo its 90° symmetry, to about a degree.
+    // The bolt holes' fitted centres place the flange's x axis, modulo the pattern's 90°
+    // symmetry (measured: 0.002°).
     let (x, n) = (p.rotation * Vector3::x(), t.normal);
     let measured = b.x_axis;
     let turn = x
@@ -122,7 +123,8 @@ fn a_nearer_plate_with_a_centring_sized_hole_is_told_from_the_flange_by_its_bolt
         .to_degrees();
     let off = (turn + 45.0).rem_euclid(90.0) - 45.0;
     println!("flange x axis off by {off:.3}° (mod 90°)");
-    assert!(off.abs() < 1.0, "x axis turned {turn:.2}° from the truth");
+    assert!(off.abs() < 0.05, "x axis turned {turn:.3}° from the truth");
+    assert_eq!(b.fitted, 4);
     assert!(t.warnings.is_empty(), "{:?}", t.warnings);
     assert!(
         t.planes

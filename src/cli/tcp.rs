@@ -254,11 +254,13 @@ fn print_estimate(
     }
     if let Some(b) = &t.bolt_holes {
         outln!(
-            "bolt holes   {} of {} found ({} with face around them), flange x axis {} (or turned by a multiple of {:.0}°)",
+            "bolt holes   {} of {} found ({} with face around them, {} fitted), flange x axis {}{} (or turned by a multiple of {:.0}°)",
             b.found,
             b.expected,
             b.judged,
+            b.fitted,
             fmt3(&b.x_axis, 4),
+            b.roll_std_deg.map_or(String::new(), |s| format!(" ± {s:.3}°")),
             360.0 / b.expected as f64
         );
     }

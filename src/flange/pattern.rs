@@ -94,6 +94,102 @@ pub fn find_bolt_pattern(
     })
 }
 
+/// The pattern's roll refined from the bolt holes' own centres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefinedRoll {
+    /// The roll (deg, as [`BoltPattern::roll_deg`]), in [0, 360 / bolts).
+    pub roll_deg: f64,
+    /// Its standard error (deg) from the scatter of the holes' angles; `None` with fewer than
+    /// two holes fitted.
+    pub roll_std_deg: Option<f64>,
+    /// Bolt holes whose centres were fitted.
+    pub holes: usize,
+}
+
+/// The roll of the pattern of `spec` about the TCP `center` (plane coordinates, mm), refined
+/// from the face points `face` (plane coordinates) around each bolt hole where the coarse
+/// pattern (`coarse_roll_deg`) puts one: the innermost face point of each of 24 bins about the
+/// hole is a boundary sample, a circle fitted to them (geometric, Huber weights of 0.3
+/// spacing `s`) gives the hole's centre, and the roll is the mean of the holes' angular offsets
+/// from their nominal angles. Holes with fewer than 12 samples, or whose fitted radius is below
+/// three quarters of the nominal or above it by more than a rounded rim's width
+/// ([`super::quality::MAX_RIM_MM`]), are left out. `None` when no hole could be fitted.
+pub fn refine_roll(
+    face: &[Point2<f64>],
+    center: &Point2<f64>,
+    spec: &FlangeSpec,
+    coarse_roll_deg: f64,
+    s: f64,
+) -> Option<RefinedRoll> {
+    const BINS: usize = 24;
+    let hole_r = spec.bolt_diameter_mm / 2.0;
+    let pitch_r = spec.pitch_circle_mm / 2.0;
+    let reach = hole_r + 3.0 * s;
+    let symmetry = TAU / spec.bolt_count as f64;
+    let coarse = coarse_roll_deg.to_radians();
+    let mut offsets = Vec::new();
+    for a in spec.bolt_angles_rad() {
+        let mut at = center + Vector2::new((a + coarse).cos(), (a + coarse).sin()) * pitch_r;
+        let mut fitted = None;
+        for _ in 0..2 {
+            let mut inner: Vec<Option<(f64, Point2<f64>)>> = vec![None; BINS];
+            for q in face {
+                let d = q - at;
+                let r = d.norm();
+                if r > reach || r < 0.5 * hole_r {
+                    continue;
+                }
+                let k =
+                    ((d.y.atan2(d.x).rem_euclid(TAU) / TAU * BINS as f64) as usize).min(BINS - 1);
+                if inner[k].is_none_or(|(best, _)| r < best) {
+                    inner[k] = Some((r, *q));
+                }
+            }
+            let samples: Vec<nalgebra::Point3<f64>> = inner
+                .iter()
+                .flatten()
+                .map(|(_, q)| nalgebra::Point3::new(q.x, q.y, 0.0))
+                .collect();
+            if samples.len() < 12 {
+                fitted = None;
+                break;
+            }
+            let start = crate::geometry::Circle3 {
+                center: nalgebra::Point3::new(at.x, at.y, 0.0),
+                normal: nalgebra::Vector3::z(),
+                radius_mm: hole_r,
+            };
+            fitted = crate::geometry::fit_circle_geometric(&samples, Some(start), Some(0.3 * s))
+                .filter(|f| {
+                    (0.75 * hole_r..=hole_r + super::quality::MAX_RIM_MM)
+                        .contains(&f.circle.radius_mm)
+                });
+            let Some(f) = &fitted else { break };
+            at = Point2::new(f.circle.center.x, f.circle.center.y);
+        }
+        if fitted.is_some() {
+            let d = at - center;
+            let offset = d.y.atan2(d.x) - a - coarse;
+            // Wrapped into (−π, π]: the hole's offset from where the coarse roll put it.
+            offsets.push(offset - TAU * (offset / TAU).round());
+        }
+    }
+    if offsets.is_empty() {
+        return None;
+    }
+    let n = offsets.len() as f64;
+    let mean = offsets.iter().sum::<f64>() / n;
+    let roll_std_deg = (offsets.len() >= 2).then(|| {
+        let var = offsets.iter().map(|o| (o - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        (var / n).sqrt().to_degrees()
+    });
+    Some(RefinedRoll {
+        roll_deg: (coarse + mean).rem_euclid(symmetry).to_degrees(),
+        roll_std_deg,
+        holes: offsets.len(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,6 +239,27 @@ mod tests {
                 "{step}: roll {:.2}° for {roll_deg}°",
                 p.roll_deg
             );
+        }
+    }
+
+    #[test]
+    fn the_holes_own_centres_refine_the_roll_to_a_fraction_of_a_cell() {
+        let spec = FlangeSpec::from_designation("50").unwrap();
+        for (step, roll_deg) in [(0.12, 17.3), (0.5, 71.5)] {
+            let pts = face(&spec, step, f64::to_radians(roll_deg), &[0, 1, 2, 3]);
+            let c = Point2::new(3.0, -2.0);
+            let coarse = find_bolt_pattern(&Occupancy::new(&pts, 2.0 * step), &c, &spec).unwrap();
+            let r = refine_roll(&pts, &c, &spec, coarse.roll_deg, step).unwrap();
+            let off = (r.roll_deg - roll_deg + 45.0).rem_euclid(90.0) - 45.0;
+            println!(
+                "spacing {step}: coarse {:.3}°, refined {:.4}° ± {:.4}° for {roll_deg}°",
+                coarse.roll_deg,
+                r.roll_deg,
+                r.roll_std_deg.unwrap()
+            );
+            assert_eq!(r.holes, 4);
+            // A tenth of a cell of arc on the 25 mm pitch radius.
+            assert!(off.abs() < (0.2 * step / 25.0).to_degrees(), "{off:.4}°");
         }
     }
 

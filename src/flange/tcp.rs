@@ -147,9 +147,15 @@ pub struct BoltHoles {
     pub judged: usize,
     /// Of the judged, those found empty where the pattern puts them.
     pub found: usize,
+    /// Of the found, those whose centres were fitted to the face points around them.
+    pub fitted: usize,
     /// The flange's x axis (scanner frame, unit, in the face plane) as the bolt holes place it:
     /// one of `expected` directions 360°/`expected` apart, which the pattern alone cannot tell.
+    /// From the fitted holes' centres where any were fitted, else from the grid match.
     pub x_axis: Vector3<f64>,
+    /// Standard error of the roll about the normal (deg), from the scatter of the fitted holes'
+    /// angles; null with fewer than two fitted.
+    pub roll_std_deg: Option<f64>,
 }
 
 /// A plane seen while looking for the face.
@@ -731,14 +737,30 @@ pub fn measure_cleaned(
     };
     let t3 = Instant::now();
     let circle = located.fit.circle;
-    let bolt_holes = face.bolts.map(|b| {
-        let roll = b.roll_deg.to_radians();
+    let bolt_holes = face.bolts.zip(settings.flange.as_ref()).map(|(b, spec)| {
+        // The coarse roll of the pattern (a grid match), refined from the holes' own centres
+        // fitted to the face points about each, all in the face candidate's plane coordinates.
+        let flat: Vec<nalgebra::Point2<f64>> = tight.iter().map(|p| frame0.to_2d(p)).collect();
+        let refined = (b.found > 0)
+            .then(|| {
+                super::pattern::refine_roll(
+                    &flat,
+                    &frame0.to_2d(&circle.center),
+                    spec,
+                    b.roll_deg,
+                    face.spacing_mm,
+                )
+            })
+            .flatten();
+        let roll = refined.map_or(b.roll_deg, |r| r.roll_deg).to_radians();
         let x = frame0.e1 * roll.cos() + frame0.e2 * roll.sin();
         BoltHoles {
             expected: b.expected,
             judged: b.judged,
             found: b.found,
+            fitted: refined.map_or(0, |r| r.holes),
             x_axis: (x - plane.normal * x.dot(&plane.normal)).normalize(),
+            roll_std_deg: refined.and_then(|r| r.roll_std_deg),
         }
     });
     warnings.extend(face_warnings(&sel, settings.flange.as_ref()));
