@@ -127,13 +127,19 @@ pub fn refine_roll(
     let reach = hole_r + 3.0 * s;
     let symmetry = TAU / spec.bolt_count as f64;
     let coarse = coarse_roll_deg.to_radians();
+    // Only the annulus of the pitch circle holds the holes' surroundings.
+    let annulus: Vec<Point2<f64>> = face
+        .iter()
+        .filter(|q| ((*q - center).norm() - pitch_r).abs() <= reach)
+        .copied()
+        .collect();
     let mut offsets = Vec::new();
     for a in spec.bolt_angles_rad() {
         let mut at = center + Vector2::new((a + coarse).cos(), (a + coarse).sin()) * pitch_r;
         let mut fitted = None;
         for _ in 0..2 {
             let mut inner: Vec<Option<(f64, Point2<f64>)>> = vec![None; BINS];
-            for q in face {
+            for q in &annulus {
                 let d = q - at;
                 let r = d.norm();
                 if r > reach || r < 0.5 * hole_r {

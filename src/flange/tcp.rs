@@ -740,7 +740,12 @@ pub fn measure_cleaned(
     let bolt_holes = face.bolts.zip(settings.flange.as_ref()).map(|(b, spec)| {
         // The coarse roll of the pattern (a grid match), refined from the holes' own centres
         // fitted to the face points about each, all in the face candidate's plane coordinates.
-        let flat: Vec<nalgebra::Point2<f64>> = tight.iter().map(|p| frame0.to_2d(p)).collect();
+        let (pitch_r, reach) = (spec.pitch_circle_mm / 2.0, spec.bolt_diameter_mm + 0.5);
+        let flat: Vec<nalgebra::Point2<f64>> = tight
+            .iter()
+            .filter(|p| ((*p - circle.center).norm() - pitch_r).abs() <= reach)
+            .map(|p| frame0.to_2d(p))
+            .collect();
         let refined = (b.found > 0)
             .then(|| {
                 super::pattern::refine_roll(
