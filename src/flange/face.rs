@@ -239,7 +239,11 @@ pub fn select_face(
         });
     }
     // The plane showing most of the flange's bolt holes; of those, the nearest to the scanner.
-    let found = |c: &PlaneCandidate| c.bolts.map_or(0, |b| b.found);
+    // A single empty spot where a bolt hole could be is no evidence: two are needed.
+    let found = |c: &PlaneCandidate| match c.bolts {
+        Some(b) if b.found >= 2 => b.found,
+        _ => 0,
+    };
     let chosen = candidates
         .iter()
         .enumerate()
