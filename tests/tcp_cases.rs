@@ -157,8 +157,8 @@ fn five_percent_outliers() {
     assert!(err <= 10.0, "{err:.2} µm");
 }
 
-#[test]
-fn a_quarter_of_the_face_occluded_fails_the_gate_naming_the_coverage() {
+/// An ISO 9409-1-50 flange with a quarter of its face hidden, and its pose.
+fn occluded_quarter() -> (FlangeModel, Isometry3<f64>) {
     let mut m = flange("50");
     m.occluded_sector_rad = Some((0.0, std::f64::consts::FRAC_PI_2));
     let p = pose(
@@ -167,6 +167,12 @@ fn a_quarter_of_the_face_occluded_fails_the_gate_naming_the_coverage() {
         Vector3::new(1.0, -0.3, 0.0),
         0.0,
     );
+    (m, p)
+}
+
+#[test]
+fn a_quarter_of_the_face_occluded_fails_the_gate_naming_the_coverage() {
+    let (m, p) = occluded_quarter();
     match outcome(
         &m,
         &Scene {
@@ -186,6 +192,57 @@ fn a_quarter_of_the_face_occluded_fails_the_gate_naming_the_coverage() {
             );
         }
     }
+}
+
+#[test]
+fn the_picture_of_an_occluded_scan_shows_its_coverage_gaps() {
+    use flangecal::report::face_plot::{face_plot_svg, gaps_deg};
+    let (m, p) = occluded_quarter();
+    let points = scan(
+        &Scene {
+            objects: vec![m.object(p)],
+        },
+        &issue_scanner(),
+        7,
+    )
+    .cloud
+    .points;
+    let settings = TcpSettings {
+        flange: Some(m.spec.clone()),
+        ..Default::default()
+    };
+    let t = measure_tcp(&points, &settings).unwrap();
+    let gaps = gaps_deg(&t);
+    let missing: f64 = gaps.iter().map(|(a, b)| b - a).sum();
+    println!("gaps {gaps:?}, coverage {:.1}°", t.coverage_deg);
+    // The arcs drawn are the coverage the gate judged: they add up to what it misses.
+    assert!((missing - (360.0 - t.coverage_deg)).abs() < 1e-9);
+    assert!(gaps.iter().any(|(a, b)| b - a >= 60.0), "{gaps:?}");
+    let svg = face_plot_svg(&t, "occluded.ply", Some(m.spec.centring_radius_mm()));
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches(r#"class="gap""#).count(), gaps.len());
+    assert!(
+        svg.contains("quality FAILED: coverage"),
+        "the caption names the failure"
+    );
+    assert!(svg.contains(r#"class="nominal""#));
+    // A whole edge has no gap to draw.
+    let whole = flange("50");
+    let points = scan(
+        &Scene {
+            objects: vec![whole.object(p)],
+        },
+        &issue_scanner(),
+        7,
+    )
+    .cloud
+    .points;
+    let t = measure_tcp(&points, &settings).unwrap();
+    assert!(
+        t.quality.ok && gaps_deg(&t).is_empty(),
+        "{:?}",
+        gaps_deg(&t)
+    );
 }
 
 #[test]

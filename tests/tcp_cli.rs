@@ -90,6 +90,27 @@ fn debug_output_and_failures() {
         debug.to_str().unwrap(),
     ]);
     assert_eq!(again.status.code(), Some(2), "refuses to overwrite");
+    // The picture: written, and never over an existing file without --force.
+    let svg = dir.path().join("face.svg");
+    let plot = |extra: &[&str]| {
+        let mut args = vec!["tcp", cloud.to_str().unwrap(), "--flange", "50", "--plot"];
+        args.push(svg.to_str().unwrap());
+        args.extend_from_slice(extra);
+        flangecal(&args)
+    };
+    assert!(plot(&[]).status.success());
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg")
+            && text.contains("quality ok")
+            && text.contains(r#"class="fitted""#)
+    );
+    assert_eq!(
+        plot(&[]).status.code(),
+        Some(2),
+        "refuses to overwrite the picture"
+    );
+    assert!(plot(&["--force"]).status.success());
     // A flat disc with no hole: no TCP, exit 1, the reason on stderr.
     let disc = dir.path().join("disc.xyz");
     std::fs::write(&disc, disc::flat_disc_xyz(0.0)).unwrap();

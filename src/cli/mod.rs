@@ -91,7 +91,7 @@ pub enum Command {
     Study(study::StudyArgs),
     /// The TCP of one flange scan: centre of the centring-hole edge, normal, radius, quality.
     #[command(
-        after_help = "Examples:\n  flangecal tcp clouds/flange_session/p01.laz --flange \"ISO 9409-1-50-4-M6\"\n  flangecal tcp scan.ply --json --save-debug /tmp/debug\n  flangecal tcp scan.ply --method paper\n  flangecal tcp ../shared/real/photoneo-aubo/a01.pcd --units m\n  flangecal tcp scan.ply --edge boundary   # viewpoint-free: resampled, merged or moved clouds\n\nExit codes: 0 ok; 1 no TCP found or the quality gate failed (the result is still printed); 2 bad input."
+        after_help = "Examples:\n  flangecal tcp clouds/flange_session/p01.laz --flange \"ISO 9409-1-50-4-M6\"\n  flangecal tcp scan.ply --json --save-debug /tmp/debug\n  flangecal tcp scan.ply --flange 50 --plot face.svg   # a picture of the measurement\n  flangecal tcp scan.ply --method paper\n  flangecal tcp ../shared/real/photoneo-aubo/a01.pcd --units m\n  flangecal tcp scan.ply --edge boundary   # viewpoint-free: resampled, merged or moved clouds\n\nExit codes: 0 ok; 1 no TCP found or the quality gate failed (the result is still printed); 2 bad input."
     )]
     Tcp(tcp::TcpArgs),
     /// The whole job on simulated data: session + ring, calibrate, study, ring check, reports.

@@ -82,7 +82,12 @@ pub struct TcpArgs {
     /// Write face inliers, edge points and the fitted circle as PLY files into DIR.
     #[arg(long)]
     pub save_debug: Option<PathBuf>,
-    /// Overwrite files in the --save-debug folder.
+    /// Draw the measurement into this SVG file: the face points coloured by their distance to
+    /// the plane, the edge samples, the fitted and nominal circles, the coverage gaps, the
+    /// centre's standard-error ellipse and the gate's verdict.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Overwrite files in the --save-debug folder and the --plot file.
     #[arg(long)]
     pub force: bool,
     /// Include the stage timings in --json (they differ from run to run).
@@ -164,6 +169,14 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let mut t = measure_tcp(&loaded.cloud.points, &settings)?;
     if let Some(dir) = &args.save_debug {
         save_debug(dir, &t.debug, args.force)?;
+    }
+    if let Some(file) = &args.plot {
+        let svg = flangecal::report::face_plot::face_plot_svg(
+            &t,
+            &args.cloud.display().to_string(),
+            settings.flange.as_ref().map(|f| f.centring_radius_mm()),
+        );
+        flangecal::io::write_file(file, svg.as_bytes(), args.force)?;
     }
     print_warnings(&t.warnings);
     let timings = t.timings.take().unwrap_or_default();

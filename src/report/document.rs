@@ -40,11 +40,7 @@ pub struct Report {
     pub sections: Vec<Section>,
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
+use super::svg::escape;
 
 fn md_cell(s: &str) -> String {
     s.replace('|', "\\|")

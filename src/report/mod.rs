@@ -4,6 +4,7 @@
 
 pub mod document;
 pub mod export;
+pub mod face_plot;
 pub mod inputs;
 pub mod sections;
 pub mod svg;

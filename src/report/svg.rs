@@ -86,7 +86,8 @@ fn label(v: f64) -> String {
     }
 }
 
-fn escape(s: &str) -> String {
+/// `s` with `&`, `<` and `>` escaped for XML and HTML text.
+pub(crate) fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

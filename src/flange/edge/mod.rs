@@ -18,10 +18,9 @@ pub mod paper;
 use crate::geometry::{Circle3, Plane};
 use nalgebra::Point3;
 
-/// Angular coverage of `points` about `circle` (deg): the total width of the occupied bins, with
-/// bins `bin_deg` wide (at least 1°; callers pass a few point spacings of arc, so sparse but
-/// complete edges count as complete).
-pub fn coverage_deg(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> f64 {
+/// Which of the `bin_deg`-wide angular bins about `circle` hold a point of `points` (at least
+/// 1° wide; the width is adjusted so whole bins fill the circle), and that width (deg).
+fn occupied_bins(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> (Vec<bool>, f64) {
     let bins = (360.0 / bin_deg.max(1.0)).floor().max(1.0) as usize;
     let width = 360.0 / bins as f64;
     let (e1, e2) = Plane::through(&circle.center, &circle.normal).basis();
@@ -31,7 +30,46 @@ pub fn coverage_deg(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> f
         let a = d.dot(&e2).atan2(d.dot(&e1)).to_degrees().rem_euclid(360.0);
         occupied[((a / width) as usize).min(bins - 1)] = true;
     }
+    (occupied, width)
+}
+
+/// Angular coverage of `points` about `circle` (deg): the total width of the occupied bins, with
+/// bins `bin_deg` wide (at least 1°; callers pass a few point spacings of arc, so sparse but
+/// complete edges count as complete).
+pub fn coverage_deg(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> f64 {
+    let (occupied, width) = occupied_bins(points, circle, bin_deg);
     occupied.iter().filter(|b| **b).count() as f64 * width
+}
+
+/// The gaps of that coverage: runs of empty bins as (start, end) angles (deg, in the plane basis
+/// of the circle's normal, [`Plane::basis`]; a run across 0° ends above 360°). Their widths add
+/// up to 360° less [`coverage_deg`].
+pub fn coverage_gaps(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> Vec<(f64, f64)> {
+    let (occupied, width) = occupied_bins(points, circle, bin_deg);
+    let n = occupied.len();
+    let Some(first_full) = occupied.iter().position(|b| *b) else {
+        return vec![(0.0, 360.0)];
+    };
+    // Walk once round from an occupied bin, so a run across 0° is one gap.
+    let mut gaps = Vec::new();
+    let mut start = None;
+    for k in 1..=n {
+        let i = first_full + k;
+        match (occupied[i % n], start) {
+            (false, None) => start = Some(i),
+            (true, Some(s)) => {
+                gaps.push((s as f64 * width, i as f64 * width));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    gaps.into_iter()
+        .map(|(a, b)| {
+            let shift = (a / 360.0).floor() * 360.0;
+            (a - shift, b - shift)
+        })
+        .collect()
 }
 
 /// Each point's angle around `circle` (deg, in the plane basis of its normal,

@@ -1,0 +1,251 @@
+//! The picture of one TCP measurement (`tcp --plot`): the face points in the face plane,
+//! coloured by their distance to it, the edge samples, the fitted and the nominal circle, the
+//! coverage gaps as arcs, the centre with its standard-error ellipse magnified, and the gate's
+//! verdict as a caption. Plane coordinates about the fitted centre, in the basis of the face
+//! normal ([`crate::geometry::Plane::basis`]), equal axes, ticks in mm. What is drawn is
+//! decimated (every k-th face point, at most [`MAX_DRAWN`]); what was measured is not.
+
+use super::svg::escape;
+use crate::flange::edge::coverage_gaps;
+use crate::flange::TcpEstimate;
+use crate::geometry::Plane;
+use std::fmt::Write as _;
+
+/// Most face points drawn.
+pub const MAX_DRAWN: usize = 20_000;
+
+const SIZE: f64 = 600.0;
+const MARGIN: f64 = 56.0;
+const CAPTION: f64 = 150.0;
+
+/// A diverging colour for `t` in [−1, 1]: blue below the plane, white on it, red above.
+fn diverging(t: f64) -> String {
+    let t = t.clamp(-1.0, 1.0);
+    let (r, g, b) = if t < 0.0 {
+        (1.0 + t, 1.0 + 0.6 * t, 1.0)
+    } else {
+        (1.0, 1.0 - 0.6 * t, 1.0 - t)
+    };
+    format!(
+        "#{:02x}{:02x}{:02x}",
+        (r * 255.0).round() as u8,
+        (g * 255.0).round() as u8,
+        (b * 255.0).round() as u8
+    )
+}
+
+/// `text` broken at spaces into lines of at most `width` characters (a longer word stays whole).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let last = lines.last_mut().expect("one line at least");
+        if !last.is_empty() && last.chars().count() + 1 + word.chars().count() > width {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    lines
+}
+
+/// The gaps of the measurement's coverage (deg, as [`coverage_gaps`]) with its own bins.
+pub fn gaps_deg(t: &TcpEstimate) -> Vec<(f64, f64)> {
+    match t.debug.circle {
+        Some(c) => coverage_gaps(&t.debug.ring, &c, t.thresholds.gate.coverage_bin_deg),
+        None => Vec::new(),
+    }
+}
+
+/// The picture as a standalone SVG document; `file` names the cloud in the caption and
+/// `nominal_radius_mm` draws the nominal circle when the flange is known.
+pub fn face_plot_svg(t: &TcpEstimate, file: &str, nominal_radius_mm: Option<f64>) -> String {
+    let c = t.center;
+    let (e1, e2) = Plane::through(&c, &t.normal).basis();
+    let to2 = |p: &nalgebra::Point3<f64>| {
+        let d = p - c;
+        (d.dot(&e1), d.dot(&e2), d.dot(&t.normal))
+    };
+    // Extent: the face points drawn, or twice the circle when there are none.
+    let step = t.debug.face.len().div_ceil(MAX_DRAWN).max(1);
+    let drawn: Vec<(f64, f64, f64)> = t.debug.face.iter().step_by(step).map(to2).collect();
+    let half = drawn
+        .iter()
+        .map(|(x, y, _)| x.abs().max(y.abs()))
+        .fold(1.2 * t.radius_mm, f64::max)
+        * 1.05;
+    let scale = (SIZE - 2.0 * MARGIN) / (2.0 * half);
+    let px = |x: f64| MARGIN + (x + half) * scale;
+    let py = |y: f64| MARGIN + (half - y) * scale;
+    let band = t.thresholds.face_band_mm.max(1e-6);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {SIZE} {h}" font-family="sans-serif" font-size="12"><rect width="{SIZE}" height="{h}" fill="white"/>"#,
+        h = SIZE + CAPTION
+    );
+    let _ = write!(
+        s,
+        r##"<rect x="{MARGIN}" y="{MARGIN}" width="{w}" height="{w}" fill="#eeeeee" stroke="#999"/>"##,
+        w = SIZE - 2.0 * MARGIN
+    );
+    // Face points, coloured by their distance to the plane (± the face band).
+    let dot = (0.6 * scale * t.spacing_mm * step as f64).clamp(0.6, 3.0);
+    s.push_str(r#"<g class="face">"#);
+    for (x, y, z) in &drawn {
+        let _ = write!(
+            s,
+            r#"<rect x="{:.1}" y="{:.1}" width="{dot:.2}" height="{dot:.2}" fill="{}"/>"#,
+            px(*x) - dot / 2.0,
+            py(*y) - dot / 2.0,
+            diverging(z / band)
+        );
+    }
+    s.push_str("</g>");
+    // Edge samples.
+    s.push_str(r#"<g class="edge" fill="black">"#);
+    for p in &t.debug.ring {
+        let (x, y, _) = to2(p);
+        let _ = write!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="1"/>"#, px(x), py(y));
+    }
+    s.push_str("</g>");
+    // The fitted and the nominal circle.
+    let _ = write!(
+        s,
+        r##"<circle class="fitted" cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="#2ca02c" stroke-width="1.5"/>"##,
+        px(0.0),
+        py(0.0),
+        t.radius_mm * scale
+    );
+    if let Some(r) = nominal_radius_mm {
+        let _ = write!(
+            s,
+            r##"<circle class="nominal" cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="#555" stroke-dasharray="6 4"/>"##,
+            px(0.0),
+            py(0.0),
+            r * scale
+        );
+    }
+    // Coverage gaps: arcs just outside the fitted circle.
+    let arc_r = t.radius_mm * 1.08;
+    for (a, b) in gaps_deg(t) {
+        let (a, b) = (a.to_radians(), b.to_radians());
+        let large = u8::from(b - a > std::f64::consts::PI);
+        let _ = write!(
+            s,
+            r##"<path class="gap" d="M {:.1} {:.1} A {r:.1} {r:.1} 0 {large} 0 {:.1} {:.1}" fill="none" stroke="#d62728" stroke-width="4"/>"##,
+            px(arc_r * a.cos()),
+            py(arc_r * a.sin()),
+            px(arc_r * b.cos()),
+            py(arc_r * b.sin()),
+            r = arc_r * scale
+        );
+    }
+    // The centre and its standard-error ellipse, magnified to about 4 % of the plot.
+    let sd = |e: &nalgebra::Vector3<f64>| {
+        (0..3)
+            .map(|k| (e[k] * t.center_std_mm[k]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let (sx, sy) = (sd(&e1), sd(&e2));
+    let sigma = sx.max(sy);
+    let magnify = if sigma > 0.0 && sigma.is_finite() {
+        10f64
+            .powf((0.04 * 2.0 * half / sigma).log10().floor())
+            .max(1.0)
+    } else {
+        1.0
+    };
+    let _ = write!(
+        s,
+        r##"<ellipse class="centre" cx="{:.1}" cy="{:.1}" rx="{:.1}" ry="{:.1}" fill="none" stroke="#1f77b4" stroke-width="1.5"/><path d="M {:.1} {:.1} h 12 M {:.1} {:.1} v 12" stroke="#1f77b4"/>"##,
+        px(0.0),
+        py(0.0),
+        (sx * magnify * scale).max(1.0),
+        (sy * magnify * scale).max(1.0),
+        px(0.0) - 6.0,
+        py(0.0),
+        px(0.0),
+        py(0.0) - 6.0
+    );
+    // Axes: ticks in mm about the centre.
+    let tick = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+        .into_iter()
+        .find(|t| 2.0 * half / t <= 8.0)
+        .unwrap_or(100.0);
+    let n = (half / tick).floor() as i64;
+    for k in -n..=n {
+        let v = k as f64 * tick;
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{v}</text><text x="{:.1}" y="{:.1}" text-anchor="end">{v}</text>"#,
+            px(v),
+            SIZE - MARGIN + 16.0,
+            MARGIN - 6.0,
+            py(v) + 4.0
+        );
+    }
+    let _ = write!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">mm in the face plane, about the fitted centre</text>"#,
+        SIZE / 2.0,
+        SIZE - MARGIN + 34.0
+    );
+    // Legend of the colour scale.
+    for k in 0..=10 {
+        let v = -1.0 + 0.2 * k as f64;
+        let _ = write!(
+            s,
+            r#"<rect x="{:.1}" y="18" width="20" height="10" fill="{}"/>"#,
+            SIZE - MARGIN - 220.0 + 20.0 * k as f64,
+            diverging(v)
+        );
+    }
+    let _ = write!(
+        s,
+        r#"<text x="{:.1}" y="14">distance to the face plane: −{b:.0} … +{b:.0} µm</text>"#,
+        SIZE - MARGIN - 220.0,
+        b = band * 1000.0
+    );
+    let _ = write!(s, r#"<text x="{MARGIN}" y="24">{}</text>"#, escape(file));
+    // Caption: the verdict and the figures.
+    let verdict = if t.quality.ok {
+        "quality ok".to_string()
+    } else {
+        format!("quality FAILED: {}", t.quality.failed_names())
+    };
+    let mut lines = vec![
+        format!(
+            "{verdict} · edge {} ({} samples, black), coverage {:.0}° (gaps in red), fit RMS {:.4} mm",
+            t.edge.name, t.ring_points, t.coverage_deg, t.fit_rms_mm
+        ),
+        format!(
+            "TCP {:.4}, {:.4}, {:.4} mm; Ø {:.4} mm (green{}); standard-error ellipse (blue) × {magnify}",
+            c.x,
+            c.y,
+            c.z,
+            t.diameter_mm,
+            if nominal_radius_mm.is_some() { "; nominal dashed" } else { "" }
+        ),
+        format!(
+            "{} of {} face points drawn",
+            drawn.len(),
+            t.debug.face.len()
+        ),
+    ];
+    lines.extend(t.quality.reasons.iter().cloned());
+    let lines: Vec<String> = lines.iter().flat_map(|l| wrap(l, 96)).collect();
+    for (i, line) in lines.iter().enumerate() {
+        let _ = write!(
+            s,
+            r#"<text x="12" y="{:.1}">{}</text>"#,
+            SIZE + 10.0 + 16.0 * i as f64,
+            escape(line)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
