@@ -47,29 +47,28 @@ fn five_simulated_positions_meet_the_accuracy_targets_and_beat_the_paper() {
     for (k, (pose, pts)) in scans.iter().enumerate() {
         let p = check(pts, k, Method::Improved);
         let q = check(pts, k, Method::Paper);
-        let centre_err =
-            (Point3::from(p.center_mean) - Point3::from(pose.translation.vector)).norm();
+        let centre_err = (p.center_mean_mm - Point3::from(pose.translation.vector)).norm();
         let wall = match &p.wall {
             Some(Wall::Fitted(w)) => format!(
                 "wall {:+.1} ± {:.1} µm",
-                (w.diameter - NOMINAL) * 1e3,
-                w.diameter_std * 1e3
+                (w.diameter_mm - NOMINAL) * 1e3,
+                w.diameter_std_mm * 1e3
             ),
             _ => "wall not in view".into(),
         };
         println!(
             "position {k}: improved {:+.1} µm (std {:.2} µm, centre {:.1} µm), paper {:+.1} µm (std {:.2} µm), {wall}",
             p.diameter_error_mm * 1e3,
-            p.diameter_std * 1e3,
+            p.diameter_std_mm * 1e3,
             centre_err * 1e3,
             q.diameter_error_mm * 1e3,
-            q.diameter_std * 1e3,
+            q.diameter_std_mm * 1e3,
         );
         assert!(p.quality.ok, "{:?}", p.quality.reasons);
         assert!(
-            p.diameter_std < 0.002,
+            p.diameter_std_mm < 0.002,
             "repeat spread {} mm",
-            p.diameter_std
+            p.diameter_std_mm
         );
         assert!(
             centre_err < 0.010,
@@ -77,9 +76,9 @@ fn five_simulated_positions_meet_the_accuracy_targets_and_beat_the_paper() {
         );
         if let Some(Wall::Fitted(w)) = &p.wall {
             assert!(
-                (w.diameter - NOMINAL).abs() < 0.02,
+                (w.diameter_mm - NOMINAL).abs() < 0.02,
                 "wall diameter {}",
-                w.diameter
+                w.diameter_mm
             );
         }
         improved.push(p);

@@ -46,12 +46,12 @@ fn json_reads_back_as_a_ring_document_and_the_diameter_matches_the_truth() {
     let p = &v.positions[0];
     assert_eq!(p.cloud, cloud.to_str().unwrap());
     let truth: Truth = schema::read(&ring_cloud().with_file_name("truth.json")).unwrap();
-    let d = p.diameter_mean;
+    let d = p.diameter_mean_mm;
     assert!((d - 2.0 * truth.inner_radius).abs() < 0.01, "{d}");
     let err = v.diameter_error_mm.unwrap();
     assert!((err - (d - 39.996).abs()).abs() < 1e-12);
     let t = truth.positions[0].tcp_scanner;
-    for (c, t) in p.center_mean.iter().zip(t) {
+    for (c, t) in p.center_mean_mm.iter().zip(t) {
         assert!((c - t).abs() < 0.02, "centre {c} vs {t}");
     }
 }

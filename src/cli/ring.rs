@@ -196,7 +196,7 @@ fn print_table(c: &RingCheck) -> anyhow::Result<()> {
     );
     for (i, p) in c.positions.iter().enumerate() {
         let wall = match &p.wall {
-            Some(Wall::Fitted(w)) => format!("{:.4} ± {:.4}", w.diameter, w.diameter_std),
+            Some(Wall::Fitted(w)) => format!("{:.4} ± {:.4}", w.diameter_mm, w.diameter_std_mm),
             Some(Wall::NotSeen { .. }) => "not in view".into(),
             None => "-".into(),
         };
@@ -204,15 +204,15 @@ fn print_table(c: &RingCheck) -> anyhow::Result<()> {
         outln!(
             "{:<4} {:>11.4} ± {:<6.4} {:>+9.1} {:>12.4} ± {:<7.4} {:>12.4} ± {:<7.4} {:>12.4} ± {:<7.4} {:>18}  {}{flag}",
             i + 1,
-            p.diameter_mean,
-            p.diameter_std,
+            p.diameter_mean_mm,
+            p.diameter_std_mm,
             p.diameter_error_mm * 1000.0,
-            p.center_mean[0],
-            p.center_std[0],
-            p.center_mean[1],
-            p.center_std[1],
-            p.center_mean[2],
-            p.center_std[2],
+            p.center_mean_mm[0],
+            p.center_std_mm[0],
+            p.center_mean_mm[1],
+            p.center_std_mm[1],
+            p.center_mean_mm[2],
+            p.center_std_mm[2],
             wall,
             p.cloud
         );

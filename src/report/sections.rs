@@ -477,13 +477,15 @@ pub fn ring_section(c: &RingCheck) -> Section {
         .map(|(i, p)| {
             vec![
                 format!("{} {}", i + 1, p.cloud),
-                format!("{:.4} ± {:.4}", p.diameter_mean, p.diameter_std),
+                format!("{:.4} ± {:.4}", p.diameter_mean_mm, p.diameter_std_mm),
                 format!("{:+.1}", p.diameter_error_mm * 1000.0),
-                format!("{:.4} ± {:.4}", p.center_mean[0], p.center_std[0]),
-                format!("{:.4} ± {:.4}", p.center_mean[1], p.center_std[1]),
-                format!("{:.4} ± {:.4}", p.center_mean[2], p.center_std[2]),
+                format!("{:.4} ± {:.4}", p.center_mean_mm[0], p.center_std_mm[0]),
+                format!("{:.4} ± {:.4}", p.center_mean_mm[1], p.center_std_mm[1]),
+                format!("{:.4} ± {:.4}", p.center_mean_mm[2], p.center_std_mm[2]),
                 match &p.wall {
-                    Some(Wall::Fitted(w)) => format!("{:.4} ± {:.4}", w.diameter, w.diameter_std),
+                    Some(Wall::Fitted(w)) => {
+                        format!("{:.4} ± {:.4}", w.diameter_mm, w.diameter_std_mm)
+                    }
                     Some(Wall::NotSeen { .. }) => "not in view".into(),
                     None => "-".into(),
                 },
@@ -501,9 +503,9 @@ pub fn ring_section(c: &RingCheck) -> Section {
                 .positions
                 .iter()
                 .enumerate()
-                .map(|(i, p)| ((i + 1) as f64, p.diameter_mean))
+                .map(|(i, p)| ((i + 1) as f64, p.diameter_mean_mm))
                 .collect(),
-            error: c.positions.iter().map(|p| p.diameter_std).collect(),
+            error: c.positions.iter().map(|p| p.diameter_std_mm).collect(),
             mark: Mark::Points,
         }],
         references: vec![

@@ -12,7 +12,7 @@
 pub mod wall;
 
 use crate::flange::{clean_points, measure_cleaned, TcpError, TcpSettings};
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -69,23 +69,29 @@ pub struct RingPosition {
     /// Repeats that gave a measurement.
     pub repeats: usize,
     /// Mean bore diameter over the repeats (mm).
-    pub diameter_mean: f64,
+    #[serde(rename = "diameter_mean")]
+    pub diameter_mean_mm: f64,
     /// Its standard deviation over the repeats (mm).
-    pub diameter_std: f64,
+    #[serde(rename = "diameter_std")]
+    pub diameter_std_mm: f64,
     /// Mean bore centre (scanner frame, mm).
-    pub center_mean: [f64; 3],
-    /// Standard deviation of the centre per coordinate over the repeats (mm).
-    pub center_std: [f64; 3],
+    #[serde(rename = "center_mean")]
+    pub center_mean_mm: Point3<f64>,
+    /// Standard deviation of the centre per coordinate over the repeats (scanner frame, mm).
+    #[serde(rename = "center_std")]
+    pub center_std_mm: Vector3<f64>,
     /// diameter_mean − nominal (mm).
     pub diameter_error_mm: f64,
     /// Standard error of one measurement's diameter from its fit (mm).
-    pub diameter_fit_std: f64,
+    #[serde(rename = "diameter_fit_std")]
+    pub diameter_fit_std_mm: f64,
     /// Edge points, coverage and fit RMS of the first repeat.
     pub ring_points: usize,
     /// Angular coverage of the edge (deg).
     pub coverage_deg: f64,
     /// RMS of the circle fit (mm).
-    pub fit_rms: f64,
+    #[serde(rename = "fit_rms")]
+    pub fit_rms_mm: f64,
     /// Quality gate of the first repeat (`ok`, `failed` names, `reasons`).
     pub quality: crate::flange::quality::Quality,
     /// Within tolerance and the gate passed.
@@ -199,15 +205,15 @@ pub fn check_cloud(
         cloud: name.to_string(),
         points: points.len(),
         repeats: ok.len(),
-        diameter_mean: d.mean,
-        diameter_std: d.std,
-        center_mean: [centre[0].mean, centre[1].mean, centre[2].mean],
-        center_std: [centre[0].std, centre[1].std, centre[2].std],
+        diameter_mean_mm: d.mean,
+        diameter_std_mm: d.std,
+        center_mean_mm: Point3::new(centre[0].mean, centre[1].mean, centre[2].mean),
+        center_std_mm: Vector3::new(centre[0].std, centre[1].std, centre[2].std),
         diameter_error_mm: error,
-        diameter_fit_std: 2.0 * first.radius_std_mm,
+        diameter_fit_std_mm: 2.0 * first.radius_std_mm,
         ring_points: first.ring_points,
         coverage_deg: first.coverage_deg,
-        fit_rms: first.fit_rms_mm,
+        fit_rms_mm: first.fit_rms_mm,
         pass: error.abs() <= settings.tolerance_mm && first.quality.ok,
         quality: first.quality,
         wall,
@@ -275,11 +281,11 @@ pub fn summarise(
         };
         ScanToScan {
             scans: positions.len(),
-            diameter: of(&|p| p.diameter_mean),
+            diameter: of(&|p| p.diameter_mean_mm),
             center: [
-                of(&|p| p.center_mean[0]),
-                of(&|p| p.center_mean[1]),
-                of(&|p| p.center_mean[2]),
+                of(&|p| p.center_mean_mm[0]),
+                of(&|p| p.center_mean_mm[1]),
+                of(&|p| p.center_mean_mm[2]),
             ],
         }
     });

@@ -38,9 +38,11 @@ pub enum Wall {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct WallFit {
     /// Bore diameter from the cylinder (mm).
-    pub diameter: f64,
+    #[serde(rename = "diameter")]
+    pub diameter_mm: f64,
     /// Its standard error from the fit (mm).
-    pub diameter_std: f64,
+    #[serde(rename = "diameter_std")]
+    pub diameter_std_mm: f64,
     /// Points on the wall (final band).
     pub points: usize,
     /// RMS of the orthogonal distances (mm).
@@ -173,8 +175,8 @@ pub fn fit_wall(
     }
     match fit {
         Some((fit, points)) => Wall::Fitted(WallFit {
-            diameter: 2.0 * fit.cylinder.radius_mm,
-            diameter_std: 2.0 * fit.radius_std_mm,
+            diameter_mm: 2.0 * fit.cylinder.radius_mm,
+            diameter_std_mm: 2.0 * fit.radius_std_mm,
             points,
             rms_mm: fit.rms_mm,
             arc_deg: arc,
