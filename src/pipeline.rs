@@ -304,11 +304,17 @@ pub fn study_input_kind(path: &Path) -> Result<StudyInput, PipelineError> {
     Ok(match ext.as_str() {
         "json" => StudyInput::Calibration,
         "csv" => {
-            let text = std::fs::read_to_string(path).map_err(|cause| SessionError::Io {
+            // Only up to the first line that is not blank or a comment: its header decides.
+            use std::io::BufRead;
+            let file = std::fs::File::open(path).map_err(|cause| SessionError::Io {
                 path: path.to_path_buf(),
                 cause,
             })?;
-            if crate::io::looks_like_pairs(&text) {
+            let first = std::io::BufReader::new(file)
+                .lines()
+                .map_while(Result::ok)
+                .find(|l| !l.trim().is_empty() && !l.trim().starts_with('#'));
+            if first.as_deref().is_some_and(crate::io::looks_like_pairs) {
                 StudyInput::Pairs
             } else {
                 StudyInput::Session
