@@ -40,15 +40,20 @@ fn flange(d: &str) -> FlangeModel {
     FlangeModel::new(FlangeSpec::from_designation(d).unwrap())
 }
 
-#[test]
-fn a_table_larger_than_the_face_is_not_taken_for_it() {
-    let m = flange("50");
-    let p = pose(
+/// A pose 750 mm from the scanner, 20 mm right and 15 mm down, tilted 15°.
+fn tilted_at_750() -> Isometry3<f64> {
+    pose(
         Vector3::new(20.0, -15.0, 750.0),
         15.0,
         Vector3::new(1.0, 0.4, 0.0),
         0.3,
-    );
+    )
+}
+
+#[test]
+fn a_table_larger_than_the_face_is_not_taken_for_it() {
+    let m = flange("50");
+    let p = tilted_at_750();
     let scene = Scene {
         objects: vec![m.object(p), background_plane(810.0, 400.0)],
     };
@@ -75,12 +80,7 @@ fn decoy_plate() -> Vec<Point3<f64>> {
 #[test]
 fn a_nearer_plate_with_a_centring_sized_hole_is_told_from_the_flange_by_its_bolt_holes() {
     let m = flange("50");
-    let p = pose(
-        Vector3::new(20.0, -15.0, 750.0),
-        15.0,
-        Vector3::new(1.0, 0.4, 0.0),
-        0.3,
-    );
+    let p = tilted_at_750();
     let scene = Scene {
         objects: vec![m.object(p)],
     };

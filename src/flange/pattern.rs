@@ -8,6 +8,7 @@
 //! it is face, and *found* where, besides, its inside holds no face points. The roll kept is the
 //! middle of those at which the most holes are empty.
 
+use super::edge::boundary::innermost;
 use super::hole::Occupancy;
 use super::iso9409::FlangeSpec;
 use nalgebra::{Point2, Vector2};
@@ -138,24 +139,11 @@ pub fn refine_roll(
         let mut at = center + Vector2::new((a + coarse).cos(), (a + coarse).sin()) * pitch_r;
         let mut fitted = None;
         for _ in 0..2 {
-            let mut inner: Vec<Option<(f64, Point2<f64>)>> = vec![None; BINS];
-            for q in &annulus {
-                let d = q - at;
-                let r = d.norm();
-                if r > reach || r < 0.5 * hole_r {
-                    continue;
-                }
-                let k =
-                    ((d.y.atan2(d.x).rem_euclid(TAU) / TAU * BINS as f64) as usize).min(BINS - 1);
-                if inner[k].is_none_or(|(best, _)| r < best) {
-                    inner[k] = Some((r, *q));
-                }
-            }
-            let samples: Vec<nalgebra::Point3<f64>> = inner
-                .iter()
-                .flatten()
-                .map(|(_, q)| nalgebra::Point3::new(q.x, q.y, 0.0))
-                .collect();
+            let samples: Vec<nalgebra::Point3<f64>> =
+                innermost(&annulus, &at, (0.5 * hole_r, reach), BINS, 0.0)
+                    .into_iter()
+                    .map(|i| nalgebra::Point3::new(annulus[i].x, annulus[i].y, 0.0))
+                    .collect();
             if samples.len() < 12 {
                 fitted = None;
                 break;

@@ -394,7 +394,7 @@ pub fn measure_tcp(
     let t0 = Instant::now();
     let pts = clean_points(points, settings);
     let clean_s = t0.elapsed().as_secs_f64();
-    let mut estimate = measure_cleaned(&pts, points.len(), settings)?;
+    let mut estimate = measure_valid(&pts, points.len(), settings)?;
     if let Some(t) = &mut estimate.timings {
         t.clean_s = clean_s;
     }
@@ -572,6 +572,15 @@ pub fn measure_cleaned(
     settings: &TcpSettings,
 ) -> Result<TcpEstimate, TcpError> {
     settings.validate()?;
+    measure_valid(pts, points_in, settings)
+}
+
+/// [`measure_cleaned`] with `settings` already validated.
+fn measure_valid(
+    pts: &[Point3<f64>],
+    points_in: usize,
+    settings: &TcpSettings,
+) -> Result<TcpEstimate, TcpError> {
     let t1 = Instant::now();
     if pts.len() < 100 {
         return Err(TcpError::TooFewPoints {
@@ -740,12 +749,7 @@ pub fn measure_cleaned(
     let bolt_holes = face.bolts.zip(settings.flange.as_ref()).map(|(b, spec)| {
         // The coarse roll of the pattern (a grid match), refined from the holes' own centres
         // fitted to the face points about each, all in the face candidate's plane coordinates.
-        let (pitch_r, reach) = (spec.pitch_circle_mm / 2.0, spec.bolt_diameter_mm + 0.5);
-        let flat: Vec<nalgebra::Point2<f64>> = tight
-            .iter()
-            .filter(|p| ((*p - circle.center).norm() - pitch_r).abs() <= reach)
-            .map(|p| frame0.to_2d(p))
-            .collect();
+        let flat: Vec<nalgebra::Point2<f64>> = tight.iter().map(|p| frame0.to_2d(p)).collect();
         let refined = (b.found > 0)
             .then(|| {
                 super::pattern::refine_roll(

@@ -5,7 +5,7 @@
 //! normal ([`crate::geometry::Plane::basis`]), equal axes, ticks in mm. What is drawn is
 //! decimated (every k-th face point, at most [`MAX_DRAWN`]); what was measured is not.
 
-use super::svg::escape;
+use super::svg::{escape, label, ticks};
 use crate::flange::edge::coverage_gaps;
 use crate::flange::TcpEstimate;
 use crate::geometry::Plane;
@@ -171,21 +171,16 @@ pub fn face_plot_svg(t: &TcpEstimate, file: &str, nominal_radius_mm: Option<f64>
         px(0.0),
         py(0.0) - 6.0
     );
-    // Axes: ticks in mm about the centre.
-    let tick = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
-        .into_iter()
-        .find(|t| 2.0 * half / t <= 8.0)
-        .unwrap_or(100.0);
-    let n = (half / tick).floor() as i64;
-    for k in -n..=n {
-        let v = k as f64 * tick;
+    // Axes: round ticks in mm about the centre.
+    for v in ticks(-half, half) {
         let _ = write!(
             s,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{v}</text><text x="{:.1}" y="{:.1}" text-anchor="end">{v}</text>"#,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{l}</text><text x="{:.1}" y="{:.1}" text-anchor="end">{l}</text>"#,
             px(v),
             SIZE - MARGIN + 16.0,
             MARGIN - 6.0,
-            py(v) + 4.0
+            py(v) + 4.0,
+            l = label(v)
         );
     }
     let _ = write!(

@@ -62,7 +62,7 @@ const TOP: f64 = 36.0;
 const BOTTOM: f64 = 70.0;
 
 /// Round tick positions covering [lo, hi].
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+pub(crate) fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     let span = (hi - lo).max(1e-12);
     let raw = span / 5.0;
     let mag = 10f64.powf(raw.log10().floor());
@@ -76,7 +76,8 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     (first..=last).map(|i| i as f64 * step).collect()
 }
 
-fn label(v: f64) -> String {
+/// `v` as a tick label: at most four decimals, no trailing zeros.
+pub(crate) fn label(v: f64) -> String {
     let s = format!("{v:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" {

@@ -94,7 +94,15 @@ pub fn locate_boundary(
         let mut fits = Vec::with_capacity(PHASES);
         let mut taken = vec![false; face.len()];
         for phase in 0..PHASES {
-            let inner = innermost(&face, &c, r, s, window, bins, phase as f64 / PHASES as f64);
+            // From 2 spacings inside the circle: face points deep inside it are not the hole's
+            // edge (a cable, a point of another surface within the band).
+            let inner = innermost(
+                &face,
+                &c,
+                (r - 2.0 * s, r + window),
+                bins,
+                phase as f64 / PHASES as f64,
+            );
             for &i in &inner {
                 taken[i] = true;
             }
@@ -162,16 +170,13 @@ pub fn bin_count(r: f64, s: f64) -> usize {
     ((std::f64::consts::TAU * r / (3.0 * s)).floor() as usize).max(36)
 }
 
-/// Indices into `face` of the innermost point of each of `bins` angular bins about `c`,
-/// shifted by `phase` of a bin, among the points from 2 spacings inside the circle of radius `r`
-/// to `window` outside it. Face points deep inside the circle are not the hole's edge (a cable,
-/// a point of another surface within the band).
-fn innermost(
+/// Indices into `face` of the point nearest `c` in each of `bins` angular bins about it,
+/// shifted by `phase` of a bin, among the points at distances `(from, to)` (mm) from `c`: the
+/// boundary samples of a hole about `c` in the face points around it.
+pub(crate) fn innermost(
     face: &[Point2<f64>],
     c: &Point2<f64>,
-    r: f64,
-    s: f64,
-    window: f64,
+    (from, to): (f64, f64),
     bins: usize,
     phase: f64,
 ) -> Vec<usize> {
@@ -179,7 +184,7 @@ fn innermost(
     for (i, q) in face.iter().enumerate() {
         let d = q - c;
         let rq = d.norm();
-        if rq < r - 2.0 * s || rq > r + window {
+        if rq < from || rq > to {
             continue;
         }
         let a = d.y.atan2(d.x).rem_euclid(std::f64::consts::TAU);
