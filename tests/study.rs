@@ -221,3 +221,15 @@ fn cli_reads_a_calibration_json_and_a_pairs_csv_alike() {
     let bad = run(&["study", pairs_csv.to_str().unwrap(), "--k", "3..5"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn subset_sizes_read_from_ranges_and_lists() {
+    use flangecal::calib::SubsetSizes;
+    let p = |t: &str| t.parse::<SubsetSizes>().map(|s| s.0);
+    assert_eq!(p("4..6"), Ok(vec![4, 5, 6]));
+    assert_eq!(p("4..=6"), Ok(vec![4, 5, 6]));
+    assert_eq!(p("4, 6,8"), Ok(vec![4, 6, 8]));
+    assert_eq!(p("5"), Ok(vec![5]));
+    assert!(p("9..4").unwrap_err().contains("empty"));
+    assert!(p("a..4").is_err() && p("4,x").is_err() && p("").is_err());
+}

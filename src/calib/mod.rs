@@ -16,6 +16,7 @@ pub use correspondence::{spread_mm, Correspondence, PointSet};
 pub use error::{CalibError, Degeneracy};
 pub use robust::Exclusion;
 pub use study::{
-    binomial, binomial_total, default_ks, run_study, run_study_with_progress, subsets_evaluated,
-    threshold_key, KStats, Study, StudyError, StudySettings,
+    binomial, binomial_total, default_ks, estimate_cost, run_study, run_study_with_progress,
+    subsets_evaluated, threshold_key, KStats, Study, StudyCost, StudyError, StudySettings,
+    SubsetSizes,
 };

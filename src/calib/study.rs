@@ -49,6 +49,38 @@ impl Default for StudySettings {
     }
 }
 
+/// Subset sizes, from their text form: "4..10", "4..=10" (both inclusive), "4,6,8" or "5".
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SubsetSizes(pub Vec<usize>);
+
+impl std::str::FromStr for SubsetSizes {
+    type Err = String;
+
+    /// Parses the text form; an empty range is an error.
+    fn from_str(text: &str) -> Result<SubsetSizes, String> {
+        let bad = || format!("expected \"4..10\", \"4,6,8\" or \"5\", found '{text}'");
+        let ks: Vec<usize> = if let Some((a, b)) = text.split_once("..") {
+            let a: usize = a.trim().parse().map_err(|_| bad())?;
+            let b: usize = b
+                .trim()
+                .trim_start_matches('=')
+                .parse()
+                .map_err(|_| bad())?;
+            if b < a {
+                return Err(format!(
+                    "the range {text} is empty (it runs from {a} down to {b})"
+                ));
+            }
+            (a..=b).collect()
+        } else {
+            text.split(',')
+                .map(|v| v.trim().parse().map_err(|_| bad()))
+                .collect::<Result<_, _>>()?
+        };
+        Ok(SubsetSizes(ks))
+    }
+}
+
 /// The default subset sizes for `n` pairs: 4 to n − 3 (at least 4, at most n − 1), empty when
 /// n < 5.
 pub fn default_ks(n: usize) -> Vec<usize> {
@@ -324,6 +356,37 @@ struct Evaluated {
 /// Subsets evaluated for size `k` of `n` with at most `max_subsets` (sampled above it).
 pub fn subsets_evaluated(n: usize, k: usize, max_subsets: u64) -> u64 {
     binomial(n, k).min(max_subsets)
+}
+
+/// Seconds per subset of 20 positions on a 2-core machine (README: about 3 M subsets per
+/// second); more positions cost proportionally more.
+const SECONDS_PER_SUBSET_AT_20: f64 = 0.35e-6;
+
+/// What a study would cost, estimated before running it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyCost {
+    /// Subsets it would evaluate.
+    pub subsets: u64,
+    /// Seconds on a 2-core machine.
+    pub seconds: f64,
+    /// Bytes of memory at the peak (each subset of one size keeps its 8-byte error norm until
+    /// that size's statistics are taken).
+    pub bytes: f64,
+}
+
+/// The estimated cost of a study of `n` pairs over the subset sizes `ks`, sampling at most
+/// `max_subsets` per size.
+pub fn estimate_cost(n: usize, ks: &[usize], max_subsets: u64) -> StudyCost {
+    let counts: Vec<u64> = ks
+        .iter()
+        .map(|&k| subsets_evaluated(n, k, max_subsets))
+        .collect();
+    let subsets = counts.iter().fold(0u64, |a, &c| a.saturating_add(c));
+    StudyCost {
+        subsets,
+        seconds: subsets as f64 * SECONDS_PER_SUBSET_AT_20 * (n as f64 / 20.0).max(1.0),
+        bytes: counts.iter().copied().max().unwrap_or(0) as f64 * 8.0,
+    }
 }
 
 fn evaluate_k(

@@ -174,117 +174,46 @@ pub fn hint(e: &anyhow::Error) -> Option<String> {
         .map(|mm| format!("to accept residuals of this size, pass --robot-repeatability {mm:.2}"))
 }
 
+/// A number from `s` that passes `ok`, else "expected `what`, found …".
+fn number<T: std::str::FromStr>(s: &str, ok: impl Fn(&T) -> bool, what: &str) -> Result<T, String> {
+    s.trim()
+        .parse::<T>()
+        .ok()
+        .filter(ok)
+        .ok_or_else(|| format!("expected {what}, found '{s}'"))
+}
+
 /// A clap value parser: a positive, finite number (of mm, unless the option says otherwise).
 pub fn positive_mm(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("expected a positive number, found '{s}'")),
-    }
+    number(s, |v: &f64| v.is_finite() && *v > 0.0, "a positive number")
 }
 
 /// A clap value parser: a finite number ≥ 0.
 pub fn non_negative(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("expected a number ≥ 0, found '{s}'")),
-    }
+    number(s, |v: &f64| v.is_finite() && *v >= 0.0, "a number ≥ 0")
 }
 
 /// A clap value parser: a fraction in [0, 1].
 pub fn fraction(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
-        _ => Err(format!("expected a fraction between 0 and 1, found '{s}'")),
-    }
+    let what = "a fraction between 0 and 1";
+    number(s, |v| (0.0..=1.0).contains(v), what)
 }
 
 /// A clap value parser: an angle in degrees within [0, 360].
 pub fn degrees(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if (0.0..=360.0).contains(&v) => Ok(v),
-        _ => Err(format!(
-            "expected an angle between 0 and 360 degrees, found '{s}'"
-        )),
-    }
+    let what = "an angle between 0 and 360 degrees";
+    number(s, |v| (0.0..=360.0).contains(v), what)
 }
 
 /// A clap value parser: an angle in degrees within [0, 90].
 pub fn right_angle(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if (0.0..=90.0).contains(&v) => Ok(v),
-        _ => Err(format!(
-            "expected an angle between 0 and 90 degrees, found '{s}'"
-        )),
-    }
+    let what = "an angle between 0 and 90 degrees";
+    number(s, |v| (0.0..=90.0).contains(v), what)
 }
 
 /// A clap value parser: a count of at least 1.
 pub fn at_least_one(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(v) if v >= 1 => Ok(v),
-        _ => Err(format!(
-            "expected a whole number of at least 1, found '{s}'"
-        )),
-    }
-}
-
-/// The TCP settings a session command measures its positions with: the default pipeline, the
-/// nominal flange `--flange` names (else the manifest's), and the seed.
-pub fn session_tcp(
-    flange: Option<&str>,
-    seed: u64,
-) -> anyhow::Result<flangecal::flange::TcpSettings> {
-    Ok(flangecal::flange::TcpSettings {
-        flange: flange
-            .map(flangecal::flange::FlangeSpec::from_designation)
-            .transpose()?,
-        seed,
-        ..Default::default()
-    })
-}
-
-/// A report titled `title` of `sections`, stamped now; its inputs end with the seed and the
-/// version.
-pub fn report(
-    title: &str,
-    mut inputs: Vec<(String, String)>,
-    sections: Vec<flangecal::report::Section>,
-    seed: u64,
-) -> flangecal::report::Report {
-    inputs.push(("seed".into(), seed.to_string()));
-    inputs.push(("flangecal".into(), env!("CARGO_PKG_VERSION").into()));
-    flangecal::report::Report {
-        title: title.into(),
-        generated: flangecal::report::generated_now(),
-        inputs,
-        sections,
-    }
-}
-
-/// Writes the JSON `documents` (name, text) and the files of `report` (report.md, report.html,
-/// the charts' SVGs for the Markdown) into `dir`, creating it; refuses, before writing anything, when one
-/// of the files exists unless `force`.
-pub fn write_outputs(
-    dir: &std::path::Path,
-    mut documents: Vec<(String, String)>,
-    report: &flangecal::report::Report,
-    force: bool,
-) -> anyhow::Result<()> {
-    documents.extend(report.files());
-    if !force {
-        if let Some((name, _)) = documents.iter().find(|(n, _)| dir.join(n).exists()) {
-            anyhow::bail!(
-                "{}: already exists; pass --force to overwrite it",
-                dir.join(name).display()
-            );
-        }
-    }
-    std::fs::create_dir_all(dir)
-        .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", dir.display()))?;
-    for (name, text) in &documents {
-        flangecal::io::write_file(&dir.join(name), text.as_bytes(), true)?;
-    }
-    Ok(())
+    number(s, |v| *v >= 1, "a whole number of at least 1")
 }
 
 /// A progress callback drawing an indicatif bar "`label` [====  ] done/total elapsed" on stderr

@@ -107,12 +107,8 @@ pub struct SimulateArgs {
 }
 
 fn parse_distortion(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v.abs() <= 10.0 => Ok(v),
-        _ => Err(format!(
-            "expected a distortion k1 between -10 and 10, found '{s}'"
-        )),
-    }
+    let what = "a distortion k1 between -10 and 10";
+    super::number(s, |v: &f64| v.abs() <= 10.0, what)
 }
 
 fn parse_holes(s: &str) -> Result<(usize, f64, f64), String> {

@@ -4,8 +4,7 @@ use super::{print_warnings, CloudPath, MeasurementFailed, ReadArgs};
 use flangecal::filter::Crop;
 use flangecal::flange::tcp::Clean;
 use flangecal::flange::{measure_tcp, EdgeChoice, FlangeSpec, Method, TcpSettings};
-use flangecal::io::{read_cloud, write_cloud, WriteOptions};
-use flangecal::PointCloud;
+use flangecal::io::read_cloud;
 use nalgebra::Point3;
 use std::path::PathBuf;
 
@@ -65,7 +64,7 @@ pub struct TcpArgs {
     #[arg(long, value_parser = parse_point)]
     pub viewpoint: Option<Point3<f64>>,
     /// Keep only points within this distance (mm) of "x,y,z" (a sphere crop): "x,y,z,r".
-    #[arg(long, value_parser = parse_sphere)]
+    #[arg(long, value_parser = str::parse::<Crop>)]
     pub crop_sphere: Option<Crop>,
     /// Thin to one point per voxel of this size (mm).
     #[arg(long, value_parser = super::positive_mm)]
@@ -95,32 +94,14 @@ pub struct TcpArgs {
     pub timings: bool,
 }
 
-fn parse_numbers(s: &str, n: usize) -> Result<Vec<f64>, String> {
-    let v: Result<Vec<f64>, _> = s.split(',').map(|t| t.trim().parse::<f64>()).collect();
-    match v {
-        Ok(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v),
-        _ => Err(format!("expected {n} comma-separated numbers, found '{s}'")),
-    }
-}
-
 fn parse_point(s: &str) -> Result<Point3<f64>, String> {
-    let v = parse_numbers(s, 3)?;
-    Ok(Point3::new(v[0], v[1], v[2]))
-}
-
-fn parse_sphere(s: &str) -> Result<Crop, String> {
-    let v = parse_numbers(s, 4)?;
-    if v[3] <= 0.0 {
-        return Err(format!("the radius must be positive, found {}", v[3]));
+    let v: Vec<f64> = s.split(',').filter_map(|t| t.trim().parse().ok()).collect();
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) && s.split(',').count() == 3 => {
+            Ok(Point3::new(x, y, z))
+        }
+        _ => Err(format!("expected 3 comma-separated numbers, found '{s}'")),
     }
-    Ok(Crop::Sphere {
-        center: Point3::new(v[0], v[1], v[2]),
-        radius_mm: v[3],
-    })
-}
-
-fn fmt3(v: &nalgebra::Vector3<f64>, digits: usize) -> String {
-    format!("{:.d$}, {:.d$}, {:.d$}", v[0], v[1], v[2], d = digits)
 }
 
 pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
@@ -168,7 +149,7 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     settings.limits.min_coverage_deg = args.min_coverage;
     let mut t = measure_tcp(&loaded.cloud.points, &settings)?;
     if let Some(dir) = &args.save_debug {
-        save_debug(dir, &t.debug, args.force)?;
+        flangecal::pipeline::save_debug(dir, &t.debug, args.force)?;
     }
     if let Some(file) = &args.plot {
         let svg = flangecal::report::face_plot::face_plot_svg(
@@ -188,7 +169,8 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         outln!("{}", flangecal::schema::to_json(&doc).trim_end());
         t = doc.tcp;
     } else {
-        print_estimate(args, &t, &timings)?;
+        let text = flangecal::report::text::tcp_text(&args.cloud, &t, &timings);
+        outln!("{}", text.trim_end());
     }
     if !t.quality.ok {
         return Err(MeasurementFailed(format!(
@@ -196,142 +178,6 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             t.quality.failed_names()
         ))
         .into());
-    }
-    Ok(())
-}
-
-fn print_estimate(
-    args: &TcpArgs,
-    t: &flangecal::flange::TcpEstimate,
-    timings: &flangecal::flange::tcp::Timings,
-) -> anyhow::Result<()> {
-    outln!("file         {}", args.cloud.display());
-    outln!(
-        "method       {} (edge: {}, {})",
-        t.method.name(),
-        t.edge.name,
-        t.edge.reason
-    );
-    outln!(
-        "TCP          {} mm (scanner frame)",
-        fmt3(&t.center.coords, 4)
-    );
-    outln!("  std error  {} mm", fmt3(&t.center_std_mm, 4));
-    outln!("normal       {} (towards the scanner)", fmt3(&t.normal, 6));
-    outln!(
-        "diameter     {:.4} mm (radius {:.4} ± {:.4})",
-        t.diameter_mm,
-        t.radius_mm,
-        t.radius_std_mm
-    );
-    outln!(
-        "edge         {} points, coverage {:.0}°, fit RMS {:.4} mm",
-        t.ring_points,
-        t.coverage_deg,
-        t.fit_rms_mm
-    );
-    outln!(
-        "scan         spacing {:.3} mm, noise σ {:.4} mm (from its dominant plane of {} points)",
-        t.scan.spacing_mm,
-        t.scan.noise_mm,
-        t.scan.plane_points
-    );
-    outln!(
-        "face         {} of {} points, plane RMS {:.4} mm, flatness {:.4} mm, spacing {:.3} mm",
-        t.face_points,
-        t.points_in,
-        t.plane_rms_mm,
-        t.flatness_mm,
-        t.spacing_mm
-    );
-    let th = &t.thresholds;
-    outln!(
-        "thresholds   plane {:.4} mm, face band {:.4} mm, edge points ≥ {}, fit RMS ≤ {:.4} mm, coverage ≥ {:.0}° in {:.1}° bins, flatness ≤ {:.4} mm",
-        th.plane_mm,
-        th.face_band_mm,
-        th.gate.min_ring_points,
-        th.gate.max_fit_rms_mm,
-        th.gate.min_coverage_deg,
-        th.gate.coverage_bin_deg,
-        th.gate.max_flatness_mm
-    );
-    if let Some(e) = &t.evidence {
-        let m = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.3}"));
-        outln!(
-            "evidence     lattice misfit {} (rays) / {} (orthogonal) spacing, viewpoint {:?}, {} points seen through the hole",
-            m(e.lattice_ray),
-            m(e.lattice_orthogonal),
-            e.viewpoint,
-            e.seen_through
-        );
-    }
-    if let Some(b) = &t.bolt_holes {
-        outln!(
-            "bolt holes   {} of {} found ({} with face around them, {} fitted), flange x axis {}{} (or turned by a multiple of {:.0}°)",
-            b.found,
-            b.expected,
-            b.judged,
-            b.fitted,
-            fmt3(&b.x_axis, 4),
-            b.roll_std_deg.map_or(String::new(), |s| format!(" ± {s:.3}°")),
-            360.0 / b.expected as f64
-        );
-    }
-    for (k, p) in t.planes.iter().enumerate() {
-        outln!(
-            "plane {}      {} points, {:.1}° from facing the scanner: {}",
-            k + 1,
-            p.points,
-            p.view_angle_deg,
-            p.verdict
-        );
-    }
-    outln!(
-        "time         {:.3} s clean, {:.3} s face, {:.3} s edge",
-        timings.clean_s,
-        timings.face_s,
-        timings.edge_s
-    );
-    if t.quality.ok {
-        outln!("quality      ok");
-    } else {
-        for r in &t.quality.reasons {
-            outln!("quality      FAILED: {r}");
-        }
-    }
-    Ok(())
-}
-
-fn save_debug(
-    dir: &std::path::Path,
-    d: &flangecal::flange::tcp::TcpDebug,
-    force: bool,
-) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let opts = WriteOptions { overwrite: force };
-    write_cloud(
-        &dir.join("face_inliers.ply"),
-        &PointCloud::from_points(d.face.clone()),
-        &opts,
-    )?;
-    write_cloud(
-        &dir.join("ring_points.ply"),
-        &PointCloud::from_points(d.ring.clone()),
-        &opts,
-    )?;
-    if let Some(c) = d.circle {
-        let (e1, e2) = flangecal::geometry::Plane::through(&c.center, &c.normal).basis();
-        let pts = (0..720).map(|k| {
-            let a = k as f64 * std::f64::consts::TAU / 720.0;
-            c.center + (e1 * a.cos() + e2 * a.sin()) * c.radius_mm
-        });
-        let mut circle: Vec<Point3<f64>> = pts.collect();
-        circle.push(c.center);
-        write_cloud(
-            &dir.join("circle.ply"),
-            &PointCloud::from_points(circle),
-            &opts,
-        )?;
     }
     Ok(())
 }

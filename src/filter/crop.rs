@@ -34,6 +34,28 @@ impl Crop {
     }
 }
 
+impl std::str::FromStr for Crop {
+    type Err = String;
+
+    /// A sphere "x,y,z,r" (mm, scanner frame; r > 0).
+    fn from_str(s: &str) -> Result<Crop, String> {
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .ok()
+            .filter(|v: &Vec<f64>| v.len() == 4 && v.iter().all(|x| x.is_finite()))
+            .ok_or_else(|| format!("expected 4 comma-separated numbers x,y,z,r, found '{s}'"))?;
+        if v[3] <= 0.0 {
+            return Err(format!("the radius must be positive, found {}", v[3]));
+        }
+        Ok(Crop::Sphere {
+            center: Point3::new(v[0], v[1], v[2]),
+            radius_mm: v[3],
+        })
+    }
+}
+
 /// Indices of one point per `voxel_mm` cube, the first of each in input order.
 pub fn voxel_thin(points: &[Point3<f64>], voxel_mm: f64) -> Vec<usize> {
     let mut seen = HashSet::with_capacity(points.len() / 4);
@@ -69,5 +91,27 @@ mod tests {
         };
         assert_eq!(pts.iter().filter(|p| s.contains(p)).count(), 6);
         assert_eq!(voxel_thin(&pts, 1.0).len(), 10);
+    }
+
+    #[test]
+    fn a_sphere_reads_from_its_text_form_and_bad_text_is_refused() {
+        let c: Crop = "1, 2.5,-3,4".parse().unwrap();
+        assert_eq!(
+            c,
+            Crop::Sphere {
+                center: Point3::new(1.0, 2.5, -3.0),
+                radius_mm: 4.0
+            }
+        );
+        for bad in [
+            "1,2,3",
+            "1,2,3,4,5",
+            "1,2,x,4",
+            "1,2,3,0",
+            "1,2,3,-1",
+            "nan,0,0,1",
+        ] {
+            assert!(bad.parse::<Crop>().is_err(), "{bad}");
+        }
     }
 }

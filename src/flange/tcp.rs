@@ -116,6 +116,22 @@ impl Method {
     }
 }
 
+impl TcpSettings {
+    /// The settings a session's positions are measured with: the default pipeline, the nominal
+    /// flange `flange` names (an ISO 9409-1 designation or pitch circle; none: the manifest's),
+    /// and `seed`.
+    pub fn for_session(
+        flange: Option<&str>,
+        seed: u64,
+    ) -> Result<TcpSettings, super::UnknownFlange> {
+        Ok(TcpSettings {
+            flange: flange.map(FlangeSpec::from_designation).transpose()?,
+            seed,
+            ..TcpSettings::default()
+        })
+    }
+}
+
 impl Default for TcpSettings {
     fn default() -> Self {
         TcpSettings {

@@ -47,6 +47,24 @@ fn md_cell(s: &str) -> String {
 }
 
 impl Report {
+    /// A report titled `title` of `sections`, stamped now ([`super::generated_now`]); its
+    /// inputs end with the seed and flangecal's version.
+    pub fn new(
+        title: &str,
+        mut inputs: Vec<(String, String)>,
+        sections: Vec<Section>,
+        seed: u64,
+    ) -> Report {
+        inputs.push(("seed".into(), seed.to_string()));
+        inputs.push(("flangecal".into(), env!("CARGO_PKG_VERSION").into()));
+        Report {
+            title: title.into(),
+            generated: super::generated_now(),
+            inputs,
+            sections,
+        }
+    }
+
     /// Markdown; chart `stem` is linked as `stem.svg` (write them with [`Report::charts`]).
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();

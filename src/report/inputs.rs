@@ -25,6 +25,36 @@ pub fn file_entry(label: &str, path: &Path) -> (String, String) {
     (label.to_string(), format!("{} ({hash})", path.display()))
 }
 
+/// A calibration report's inputs: the manifest `session` and every cloud of `cal` (relative
+/// to the manifest) with their SHA-256, then `settings` (described by the caller).
+pub fn session_inputs(
+    session: &Path,
+    cal: &crate::schema::CalibrationDoc,
+    settings: String,
+) -> Vec<(String, String)> {
+    let base = session.parent().unwrap_or(Path::new("."));
+    let mut inputs = vec![file_entry("session", session)];
+    inputs.extend(
+        cal.positions
+            .iter()
+            .map(|p| file_entry(&format!("cloud {}", p.name), &base.join(&p.cloud))),
+    );
+    inputs.push(("settings".into(), settings));
+    inputs
+}
+
+/// A report's inputs: every cloud of `clouds` ("cloud 1", "cloud 2", …) with its SHA-256, then
+/// `settings` (described by the caller).
+pub fn cloud_inputs(clouds: &[std::path::PathBuf], settings: String) -> Vec<(String, String)> {
+    let mut inputs: Vec<(String, String)> = clouds
+        .iter()
+        .enumerate()
+        .map(|(i, c)| file_entry(&format!("cloud {}", i + 1), c))
+        .collect();
+    inputs.push(("settings".into(), settings));
+    inputs
+}
+
 /// The time to stamp a report with: `SOURCE_DATE_EPOCH` (seconds, the reproducible-builds
 /// convention) when set, else now.
 pub fn generated_now() -> String {

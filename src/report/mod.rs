@@ -8,8 +8,9 @@ pub mod face_plot;
 pub mod inputs;
 pub mod sections;
 pub mod svg;
+pub mod text;
 
 pub use document::{utc_timestamp, Report, Section, Table};
 pub use export::{export, split, ExportFormat};
-pub use inputs::{file_entry, file_sha256, generated_now};
+pub use inputs::{cloud_inputs, file_entry, file_sha256, generated_now, session_inputs};
 pub use sections::{calibration_section, ring_section, study_section, EdgeProfile};

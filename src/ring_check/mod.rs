@@ -244,6 +244,17 @@ pub fn check_ring(
     summarise(positions, failures, settings, same_position)
 }
 
+/// Seconds the whole check of `clouds` would take on this machine, estimated before it starts
+/// from one repeat of the first cloud, timed ([`time_one_repeat`]); 0 for no clouds.
+pub fn estimate_seconds(clouds: &[(String, &[Point3<f64>])], settings: &RingCheckSettings) -> f64 {
+    let Some((_, first)) = clouds.first() else {
+        return 0.0;
+    };
+    let one = time_one_repeat(first, settings);
+    let threads = rayon::current_num_threads().max(1) as f64;
+    one * (settings.repeat as f64 / threads).max(1.0) * clouds.len() as f64
+}
+
 /// Seconds one repeat of one cloud takes: the measurement of `points` with the first repeat's
 /// seed, timed (for the estimate of a long check before it starts).
 pub fn time_one_repeat(points: &[Point3<f64>], settings: &RingCheckSettings) -> f64 {

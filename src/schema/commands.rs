@@ -41,6 +41,35 @@ pub struct InfoDoc {
     pub warnings: Vec<String>,
 }
 
+impl InfoDoc {
+    /// The document of the cloud `loaded` (its bounds; all zero for an empty cloud, which the
+    /// readers refuse).
+    pub fn of(loaded: &crate::io::LoadedCloud) -> InfoDoc {
+        let r = &loaded.report;
+        let (lo, hi) = loaded
+            .cloud
+            .bounds()
+            .map_or(([0.0; 3], [0.0; 3]), |b| (b.min.into(), b.max.into()));
+        InfoDoc {
+            schema: InfoDoc::schema(),
+            file: r.path.clone(),
+            format: r.format.name().into(),
+            flavour: r.flavour.clone(),
+            points: loaded.cloud.len(),
+            declared: r.declared,
+            dropped: r.dropped(),
+            dropped_non_finite: r.dropped_non_finite,
+            dropped_invalid: r.dropped_invalid,
+            units: r.units.as_str().into(),
+            units_assumed: r.units_assumed,
+            bounds_min: lo,
+            bounds_max: hi,
+            attributes: r.attribute_names.clone(),
+            warnings: r.warnings.clone(),
+        }
+    }
+}
+
 impl Document for InfoDoc {
     const KIND: &'static str = "info";
 }

@@ -41,3 +41,19 @@ pub fn rotation_error_deg(a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]) -> f64 {
         .norm()
         .to_degrees()
 }
+
+/// Mean and worst distance (µm) of the `measured` TCPs (scanner frame, mm; one per position of
+/// `truth`, `None` where a position gave none) from the true ones, over the positions that gave
+/// a TCP; `[0, 0]` when none did.
+pub fn tcp_errors_um(measured: &[Option<[f64; 3]>], truth: &super::Truth) -> [f64; 2] {
+    let errs: Vec<f64> = measured
+        .iter()
+        .zip(&truth.positions)
+        .filter_map(|(m, t)| {
+            let m = nalgebra::Point3::from((*m)?);
+            Some((m - nalgebra::Point3::from(t.tcp_scanner)).norm() * 1000.0)
+        })
+        .collect();
+    let mean = errs.iter().sum::<f64>() / errs.len().max(1) as f64;
+    [mean, errs.iter().copied().fold(0.0, f64::max)]
+}

@@ -12,6 +12,11 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
+pub mod demo;
+mod outputs;
+
+pub use outputs::{save_debug, write_outputs};
+
 /// Why a session could not be measured or calibrated.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -28,6 +33,9 @@ pub enum PipelineError {
     /// A pairs file could not be read.
     #[error(transparent)]
     Pairs(#[from] PairsError),
+    /// An output could not be written.
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
     /// The manifest names a flange the ISO 9409-1 table does not have.
     #[error("{path}: {problem}")]
     Flange {

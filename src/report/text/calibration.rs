@@ -1,0 +1,62 @@
+//! The text of `flangecal calibrate`.
+
+use super::{join, triple};
+use crate::schema::CalibrationDoc;
+
+/// The calibration `doc`: scanner_to_base (mm), the scale when it was estimated (`scale`), the
+/// RMSE, the standard errors, the spread of the positions and every position's residual (robot
+/// base frame, mm) or why it was left out.
+pub fn calibration_text(doc: &CalibrationDoc, scale: bool) -> String {
+    let or_none =
+        |v: &Option<[f64; 3]>, d| v.map_or("not estimated".into(), |v| triple(&v, " ", d));
+    let mut out = vec!["scanner_to_base (4 × 4, mm):".to_string()];
+    out.extend(doc.scanner_to_base.iter().map(|row| {
+        format!(
+            "  {:12.6} {:12.6} {:12.6} {:12.4}",
+            row[0], row[1], row[2], row[3]
+        )
+    }));
+    if scale {
+        out.push(format!(
+            "scale        {:.9} ({:+.1} ppm)",
+            doc.scale, doc.scale_ppm
+        ));
+    }
+    let used = doc.positions.iter().filter(|p| p.used).count();
+    out.push(format!(
+        "rmse         {:.4} mm over {used} of {} positions",
+        doc.rmse_mm,
+        doc.positions.len()
+    ));
+    let u = &doc.uncertainty;
+    out.push(format!(
+        "std error    translation {} mm; rotation {}°",
+        or_none(&u.translation_mm, 4),
+        or_none(&u.rotation_deg, 5)
+    ));
+    out.push(format!(
+        "             a point at the positions' centre: {} mm ({} resamples)",
+        or_none(&u.point_mm, 4),
+        u.resamples
+    ));
+    if let Some(note) = &u.note {
+        out.push(format!("             {note}"));
+    }
+    out.push(format!(
+        "spread       {} mm (singular values of the TCPs used)",
+        triple(&doc.spread_mm, " ", 1)
+    ));
+    for p in &doc.positions {
+        let res = p
+            .residual_mm
+            .map(|r| format!("{:+.4} {:+.4} {:+.4} mm", r[0], r[1], r[2]))
+            .unwrap_or_else(|| "-".into());
+        let why = p
+            .reason
+            .as_deref()
+            .map(|r| format!("  EXCLUDED: {r}"))
+            .unwrap_or_default();
+        out.push(format!("  {:6} residual {res}{why}", p.name));
+    }
+    join(out)
+}
