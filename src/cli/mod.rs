@@ -151,6 +151,8 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         || e.downcast_ref::<flangecal::pipeline::PipelineError>()
             .is_some_and(|e| e.is_measurement_failure())
         || e.downcast_ref::<flangecal::calib::CalibError>()
+            .is_some_and(|e| e.is_measurement_failure())
+        || e.downcast_ref::<flangecal::pipeline::demo::DemoError>()
             .is_some_and(|e| e.is_measurement_failure());
     if measurement {
         1
