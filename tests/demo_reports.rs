@@ -207,6 +207,36 @@ fn demo_writes_reproducible_reports_that_render_in_a_browser() {
     assert!(dom.contains("data-name=\"&lt; 0.1 mm\""));
     // The layouts carry one residual arrow per measured position.
     assert!(dom.matches("class=\"arrow\"").count() >= 2 * 12);
+    // One picture per position: the 13 flange positions and the 5 ring scans, each a thumbnail
+    // holding its drawn face (cells), edge samples and fitted circle, the face's cells drawn.
+    let thumbs: Vec<&str> = dom.split("<figure class=\"thumb").skip(1).collect();
+    assert_eq!(thumbs.len(), 13 + 5);
+    for (k, name) in (1..=13).map(|k| (k, format!("p{k:02}"))) {
+        let id = format!("id=\"face-{k:02}-{name}\"");
+        let fig = thumbs
+            .iter()
+            .find(|t| t.contains(&id))
+            .unwrap_or_else(|| panic!("{name}: its picture in the rendered page"));
+        let fig = &fig[..fig.find("</figure>").unwrap()];
+        for part in [
+            "<svg",
+            "class=\"face\"",
+            "class=\"edge\"",
+            "class=\"fitted\"",
+        ] {
+            assert!(fig.contains(part), "{name}: {part}");
+        }
+        assert!(fig.matches("h0").count() > 500, "{name}: the face drawn");
+        assert!(fig.contains(&format!("{name}: ")), "{name}: its verdict");
+    }
+    assert_eq!(
+        thumbs
+            .iter()
+            .filter(|t| t.contains("-p0") && t.contains(".laz: "))
+            .count(),
+        5,
+        "the ring scans' pictures"
+    );
     let png = dir.path().join("report.png");
     let shot = browser(&[
         "--window-size=900,1400",

@@ -177,6 +177,37 @@ fn the_real_session_calibrates_with_an_honest_uncertainty() {
         u.translation_mm.unwrap(),
         u.rotation_deg.unwrap()
     );
+    // The report, with one picture per position: all 27, the failed one (a26, flatness)
+    // first, and the page under 5 MB.
+    let report = flangecal::report::Report::new(
+        "real session",
+        Vec::new(),
+        vec![
+            flangecal::report::calibration_section(&doc, &m.edge_profiles()),
+            m.pictures(&doc),
+        ],
+        0,
+    );
+    let figures = &report.sections[1].figures;
+    assert_eq!(figures.len(), 27);
+    assert!(
+        figures[0].failed
+            && figures[0]
+                .title
+                .starts_with("a26: quality FAILED: flatness"),
+        "{}",
+        figures[0].title
+    );
+    assert_eq!(figures.iter().filter(|f| f.failed).count(), 1);
+    let html = report
+        .files()
+        .into_iter()
+        .find(|(name, _)| name == "report.html")
+        .unwrap()
+        .1;
+    println!("report.html {} bytes", html.len());
+    assert!(html.len() < 5_000_000, "{} bytes", html.len());
+    assert_eq!(html.matches("<figure class=\"thumb").count(), 27);
 }
 
 /// The robot's flange x axis (base frame) at each position, from `robot_poses.csv`

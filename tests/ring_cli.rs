@@ -98,6 +98,20 @@ fn out_writes_ring_json_and_refuses_to_overwrite() {
     ];
     assert_eq!(flangecal(&args).status.code(), Some(0));
     let first = std::fs::read_to_string(dir.path().join("ring.json")).unwrap();
+    // The report shows the scan's picture, inline in the page and beside the Markdown.
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert_eq!(
+        html.matches("<figure class=\"thumb\"").count(),
+        1,
+        "one picture, passed"
+    );
+    let svg = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .find(|e| e.file_name().to_string_lossy().starts_with("face-01-"))
+        .expect("face-01-….svg beside report.md");
+    let svg = std::fs::read_to_string(svg.path()).unwrap();
+    assert!(svg.contains("class=\"face\"") && svg.contains("quality ok"));
     let again = flangecal(&args);
     assert_eq!(again.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));

@@ -218,7 +218,12 @@ fn the_picture_of_an_occluded_scan_shows_its_coverage_gaps() {
     // The arcs drawn are the coverage the gate judged: they add up to what it misses.
     assert!((missing - (360.0 - t.coverage_deg)).abs() < 1e-9);
     assert!(gaps.iter().any(|(a, b)| b - a >= 60.0), "{gaps:?}");
-    let svg = face_plot_svg(&t, "occluded.ply", Some(m.spec.centring_radius_mm()));
+    let svg = face_plot_svg(
+        &t,
+        "occluded.ply",
+        Some(m.spec.centring_radius_mm()),
+        flangecal::report::face_plot::PLOT_CELLS,
+    );
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert_eq!(svg.matches(r#"class="gap""#).count(), gaps.len());
     assert!(

@@ -72,7 +72,10 @@ pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         let report = Report::new(
             "flangecal calibration",
             session_inputs(&args.session, &doc, described),
-            vec![calibration_section(&doc, &measured.edge_profiles())],
+            vec![
+                calibration_section(&doc, &measured.edge_profiles()),
+                measured.pictures(&doc),
+            ],
             seed,
         );
         let documents = vec![("calibration.json".to_string(), text.clone())];

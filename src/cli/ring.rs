@@ -3,7 +3,7 @@
 use super::{print_warnings, progress_bar, MeasurementFailed, ReadArgs};
 use flangecal::flange::{Method, TcpSettings};
 use flangecal::pipeline::read_clouds;
-use flangecal::report::ring_section;
+use flangecal::report::{ring_pictures, ring_section};
 use flangecal::ring_check::{check_ring, estimate_seconds, RingCheckSettings};
 use std::path::PathBuf;
 
@@ -110,7 +110,7 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         let report = flangecal::report::Report::new(
             "flangecal setting-ring check",
             inputs,
-            vec![ring_section(&check)],
+            vec![ring_section(&check), ring_pictures(&check)],
             seed,
         );
         let documents = vec![("ring.json".to_string(), text.clone())];

@@ -156,6 +156,7 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             &t,
             &args.cloud.display().to_string(),
             settings.flange.as_ref().map(|f| f.centring_radius_mm()),
+            flangecal::report::face_plot::PLOT_CELLS,
         );
         flangecal::io::write_file(file, svg.as_bytes(), args.force)?;
     }

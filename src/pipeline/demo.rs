@@ -5,7 +5,9 @@
 use super::{measure_session, read_clouds, PipelineError};
 use crate::calib::{default_ks, run_study, CalibSettings, Study, StudyError, StudySettings};
 use crate::flange::{FlangeSpec, TcpSettings};
-use crate::report::{calibration_section, ring_section, study_section, Report, Section, Table};
+use crate::report::{
+    calibration_section, ring_pictures, ring_section, study_section, Report, Section, Table,
+};
 use crate::ring_check::{check_ring, RingCheck, RingCheckSettings};
 use crate::schema::{to_json, CalibrationDoc, Headline, RingDoc, SchemaError, StudyDoc};
 use crate::seed::{derive_path, Stream};
@@ -273,8 +275,10 @@ pub fn run_demo(
         vec![
             headline_section(&headline, &truth, &ring),
             calibration_section(&cal, &measured.edge_profiles()),
+            measured.pictures(&cal),
             study_section(&study),
             ring_section(&ring),
+            ring_pictures(&ring),
         ],
         seed,
     );
@@ -327,5 +331,6 @@ fn headline_section(h: &Headline, truth: &Truth, ring: &RingCheck) -> Section {
             ],
         }],
         charts: Vec::new(),
+        figures: Vec::new(),
     }
 }

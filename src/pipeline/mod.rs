@@ -112,6 +112,8 @@ pub struct MeasuredSession {
     pub session: Session,
     /// Every position, in manifest order.
     pub positions: Vec<MeasuredPosition>,
+    /// The nominal flange they were measured with (the settings', else the manifest's).
+    pub flange: Option<FlangeSpec>,
 }
 
 /// The seed of the TCP measurement of session position `k`.
@@ -183,6 +185,7 @@ pub fn measure_session(
         manifest: manifest.to_path_buf(),
         session,
         positions: positions.into_iter().collect::<Result<_, _>>()?,
+        flange: tcp.flange.clone(),
     })
 }
 
@@ -364,6 +367,30 @@ pub fn study_pairs(
 }
 
 impl MeasuredSession {
+    /// The report's section of one picture per position (failed and excluded ones first) for
+    /// the calibration document `doc` made from this session.
+    pub fn pictures(&self, doc: &CalibrationDoc) -> crate::report::Section {
+        let items: Vec<crate::report::Pictured> = self
+            .positions
+            .iter()
+            .zip(&doc.positions)
+            .map(|(p, d)| crate::report::Pictured {
+                name: &p.name,
+                file: p.cloud.display().to_string(),
+                measured: p.tcp.as_ref().map_err(|e| e.to_string()),
+                excluded: d
+                    .reason
+                    .as_deref()
+                    .filter(|_| p.unusable_reason().is_none()),
+            })
+            .collect();
+        crate::report::pictures_section(
+            "Positions: what each scan showed",
+            &items,
+            self.flange.as_ref().map(|f| f.centring_radius_mm()),
+        )
+    }
+
     /// Each measured position's edge points against its fitted circle, for the report.
     pub fn edge_profiles(&self) -> Vec<crate::report::EdgeProfile> {
         self.positions

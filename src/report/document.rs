@@ -24,6 +24,22 @@ pub struct Section {
     pub tables: Vec<Table>,
     /// Charts, each with a file stem for the Markdown rendering.
     pub charts: Vec<(String, Chart)>,
+    /// Pictures already drawn (one per position), shown as a grid of thumbnails that open large.
+    pub figures: Vec<Figure>,
+}
+
+/// A picture already drawn as SVG: inline in the HTML page (a thumbnail that opens large), a
+/// file `id.svg` beside the Markdown.
+#[derive(Debug, Clone, Default)]
+pub struct Figure {
+    /// Its anchor and file stem (letters, digits, `-`, `_`).
+    pub id: String,
+    /// What it shows, in one line (the position's name and verdict).
+    pub title: String,
+    /// The SVG document (with a viewBox, so that it scales).
+    pub svg: String,
+    /// True for a failed measurement (drawn with a red frame).
+    pub failed: bool,
 }
 
 /// A whole report.
@@ -91,6 +107,9 @@ impl Report {
             for (stem, chart) in &sec.charts {
                 let _ = writeln!(s, "![{}]({stem}.svg)\n", chart.title);
             }
+            for f in &sec.figures {
+                let _ = writeln!(s, "- [{}]({}.svg)", md_cell(&f.title), f.id);
+            }
         }
         s
     }
@@ -113,6 +132,12 @@ impl Report {
                 .into_iter()
                 .map(|(stem, svg)| (format!("{stem}.svg"), svg)),
         );
+        files.extend(
+            self.sections
+                .iter()
+                .flat_map(|sec| &sec.figures)
+                .map(|f| (format!("{}.svg", f.id), f.svg.clone())),
+        );
         files
     }
 
@@ -126,7 +151,11 @@ impl Report {
 body{{font-family:sans-serif;max-width:46em;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}}\
 table{{border-collapse:collapse;margin:1em 0;font-size:0.9em}}td,th{{border:1px solid #bbb;padding:0.2em 0.5em;text-align:right}}\
 th{{background:#f0f0f0}}td:first-child,th:first-child{{text-align:left}}figure{{margin:1em 0;page-break-inside:avoid}}\
-code{{font-size:0.85em;word-break:break-all}}@page{{size:A4;margin:15mm}}@media print{{body{{max-width:none;margin:0}}}}\
+code{{font-size:0.85em;word-break:break-all}}\
+.thumbs{{display:grid;grid-template-columns:repeat(auto-fill,minmax(13em,1fr));gap:0.6em}}.thumb{{margin:0;border:1px solid #bbb;padding:0.2em;background:#fff}}\
+.thumb.failed{{border:2px solid #d62728}}.thumb svg{{display:block;width:100%;height:auto}}.thumb figcaption{{font-size:0.8em}}.thumb .close{{display:none}}\
+.thumb:target{{position:fixed;inset:1vh 1vw;z-index:10;overflow:auto;box-shadow:0 0 0 100vmax rgba(0,0,0,0.6)}}\
+.thumb:target svg{{width:auto;height:88vh;margin:auto}}.thumb:target .close{{display:inline}}@page{{size:A4;margin:15mm}}@media print{{body{{max-width:none;margin:0}}}}\
 </style></head><body>\n<h1>{}</h1>\n<p>Generated {}.</p>\n<h2>Inputs</h2>\n<ul>\n",
             escape(&self.title),
             escape(&self.title),
@@ -159,6 +188,20 @@ code{{font-size:0.85em;word-break:break-all}}@page{{size:A4;margin:15mm}}@media 
             }
             for (stem, svg) in svgs.by_ref().take(sec.charts.len()) {
                 let _ = writeln!(s, "<figure id=\"{stem}\">{svg}</figure>");
+            }
+            if !sec.figures.is_empty() {
+                s.push_str("<div class=\"thumbs\">\n");
+                for f in &sec.figures {
+                    let _ = writeln!(
+                        s,
+                        "<figure class=\"thumb{}\" id=\"{id}\"><a href=\"#{id}\" title=\"open large\">{}</a><figcaption>{} <a class=\"close\" href=\"#_\">close</a></figcaption></figure>",
+                        if f.failed { " failed" } else { "" },
+                        f.svg.trim_end(),
+                        escape(&f.title),
+                        id = f.id
+                    );
+                }
+                s.push_str("</div>\n");
             }
         }
         s.push_str("</body></html>\n");
@@ -213,18 +256,30 @@ mod tests {
                     rows: vec![vec!["4".into(), "0.1".into()]],
                 }],
                 charts: vec![("plot".into(), Chart::default())],
+                figures: vec![Figure {
+                    id: "face-01-p1".into(),
+                    title: "p1: quality FAILED: coverage".into(),
+                    svg: "<svg viewBox=\"0 0 1 1\"></svg>\n".into(),
+                    failed: true,
+                }],
             }],
         };
         let md = r.to_markdown();
         assert!(
             md.contains("| k | mm |") && md.contains("| 4 | 0.1 |") && md.contains("(plot.svg)")
         );
+        assert!(md.contains("- [p1: quality FAILED: coverage](face-01-p1.svg)"));
         let files = r.files();
-        assert_eq!(files.len(), 3);
+        assert_eq!(files.len(), 4);
         let html = &files[1].1;
         assert!(
             html.contains("<td>0.1</td>") && html.contains("a | b &lt; c") && html.contains("<svg")
         );
+        // The picture: a thumbnail that links to itself (opens large), framed as failed.
+        assert!(html.contains(
+            "<figure class=\"thumb failed\" id=\"face-01-p1\"><a href=\"#face-01-p1\" title=\"open large\"><svg viewBox=\"0 0 1 1\"></svg></a>"
+        ));
         assert_eq!(files[2].0, "plot.svg");
+        assert_eq!(files[3].0, "face-01-p1.svg");
     }
 }

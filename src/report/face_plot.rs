@@ -1,18 +1,26 @@
-//! The picture of one TCP measurement (`tcp --plot`): the face points in the face plane,
-//! coloured by their distance to it, the edge samples, the fitted and the nominal circle, the
-//! coverage gaps as arcs, the centre with its standard-error ellipse magnified, and the gate's
-//! verdict as a caption. Plane coordinates about the fitted centre, in the basis of the face
-//! normal ([`crate::geometry::Plane::basis`]), equal axes, ticks in mm. What is drawn is
-//! decimated (every k-th face point, at most [`MAX_DRAWN`]); what was measured is not.
+//! The picture of one TCP measurement (`tcp --plot`, and each position of a report): the face
+//! points in the face plane, coloured by their distance to it, the edge samples, the fitted and
+//! the nominal circle, the coverage gaps as arcs, the centre with its standard-error ellipse
+//! magnified, and the gate's verdict as a caption. Plane coordinates about the fitted centre, in
+//! the basis of the face normal ([`crate::geometry::Plane::basis`]), equal axes, ticks in mm.
+//! What is drawn is decimated — the face as square cells, each coloured by the mean distance of
+//! its points, `cells_across` of them across the picture — what was measured is not.
 
 use super::svg::{escape, label, ticks};
 use crate::flange::edge::coverage_gaps;
 use crate::flange::TcpEstimate;
 use crate::geometry::Plane;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-/// Most face points drawn.
-pub const MAX_DRAWN: usize = 20_000;
+/// Cells across the picture of `tcp --plot` (each about 0.5 mm on an ISO 9409-1-50 face).
+pub const PLOT_CELLS: usize = 200;
+/// Cells across a report's picture of one position (each about 1 mm), so that 27 of them stay
+/// under a few megabytes.
+pub const REPORT_CELLS: usize = 90;
+
+/// Colour steps of the distance scale on each side of zero.
+const STEPS: i32 = 10;
 
 const SIZE: f64 = 600.0;
 const MARGIN: f64 = 56.0;
@@ -51,6 +59,33 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
+/// A picture the size of [`face_plot_svg`]'s saying that `file` gave no measurement, and `why`.
+pub fn no_measurement_svg(file: &str, why: &str) -> String {
+    let mut s = format!(
+        r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {SIZE} {h}" font-family="sans-serif" font-size="12"><rect width="{SIZE}" height="{h}" fill="white"/><rect x="{MARGIN}" y="{MARGIN}" width="{w}" height="{w}" fill="#eeeeee" stroke="#999"/><text x="{MARGIN}" y="24">{}</text><text x="{c}" y="{c}" text-anchor="middle" font-size="20">no measurement</text>"##,
+        escape(file),
+        h = SIZE + CAPTION,
+        w = SIZE - 2.0 * MARGIN,
+        c = SIZE / 2.0
+    );
+    caption(&mut s, &[why.to_string()]);
+    s
+}
+
+/// Writes `lines`, wrapped, under the plot and closes the SVG.
+fn caption(s: &mut String, lines: &[String]) {
+    let lines: Vec<String> = lines.iter().flat_map(|l| wrap(l, 96)).collect();
+    for (i, line) in lines.iter().enumerate() {
+        let _ = write!(
+            s,
+            r#"<text x="12" y="{:.1}">{}</text>"#,
+            SIZE + 10.0 + 16.0 * i as f64,
+            escape(line)
+        );
+    }
+    s.push_str("</svg>\n");
+}
+
 /// The gaps of the measurement's coverage (deg, as [`coverage_gaps`]) with its own bins.
 pub fn gaps_deg(t: &TcpEstimate) -> Vec<(f64, f64)> {
     match t.debug.circle {
@@ -59,19 +94,24 @@ pub fn gaps_deg(t: &TcpEstimate) -> Vec<(f64, f64)> {
     }
 }
 
-/// The picture as a standalone SVG document; `file` names the cloud in the caption and
-/// `nominal_radius_mm` draws the nominal circle when the flange is known.
-pub fn face_plot_svg(t: &TcpEstimate, file: &str, nominal_radius_mm: Option<f64>) -> String {
+/// The picture as a standalone SVG document; `file` names the cloud in the caption,
+/// `nominal_radius_mm` draws the nominal circle when the flange is known, and the face is
+/// drawn as `cells_across` cells across (e.g. [`PLOT_CELLS`]).
+pub fn face_plot_svg(
+    t: &TcpEstimate,
+    file: &str,
+    nominal_radius_mm: Option<f64>,
+    cells_across: usize,
+) -> String {
     let c = t.center;
     let (e1, e2) = Plane::through(&c, &t.normal).basis();
     let to2 = |p: &nalgebra::Point3<f64>| {
         let d = p - c;
         (d.dot(&e1), d.dot(&e2), d.dot(&t.normal))
     };
-    // Extent: the face points drawn, or twice the circle when there are none.
-    let step = t.debug.face.len().div_ceil(MAX_DRAWN).max(1);
-    let drawn: Vec<(f64, f64, f64)> = t.debug.face.iter().step_by(step).map(to2).collect();
-    let half = drawn
+    // Extent: the face points, or twice the circle when there are none.
+    let face: Vec<(f64, f64, f64)> = t.debug.face.iter().map(to2).collect();
+    let half = face
         .iter()
         .map(|(x, y, _)| x.abs().max(y.abs()))
         .fold(1.2 * t.radius_mm, f64::max)
@@ -91,26 +131,56 @@ pub fn face_plot_svg(t: &TcpEstimate, file: &str, nominal_radius_mm: Option<f64>
         r##"<rect x="{MARGIN}" y="{MARGIN}" width="{w}" height="{w}" fill="#eeeeee" stroke="#999"/>"##,
         w = SIZE - 2.0 * MARGIN
     );
-    // Face points, coloured by their distance to the plane (± the face band).
-    let dot = (0.6 * scale * t.spacing_mm * step as f64).clamp(0.6, 3.0);
-    s.push_str(r#"<g class="face">"#);
-    for (x, y, z) in &drawn {
+    // Face points: the mean distance to the plane (± the face band) of each cell's points, one
+    // path of square dots per colour step.
+    let cells_across = cells_across.max(1);
+    let cell_mm = 2.0 * half / cells_across as f64;
+    let mut cells: BTreeMap<(i64, i64), (f64, usize)> = BTreeMap::new();
+    for (x, y, z) in &face {
+        let key = (
+            ((x + half) / cell_mm).floor() as i64,
+            ((y + half) / cell_mm).floor() as i64,
+        );
+        let c = cells.entry(key).or_insert((0.0, 0));
+        *c = (c.0 + z, c.1 + 1);
+    }
+    let mut by_colour: BTreeMap<i32, String> = BTreeMap::new();
+    for ((i, j), (sum, n)) in &cells {
+        let step = ((sum / *n as f64 / band).clamp(-1.0, 1.0) * STEPS as f64).round() as i32;
+        let (x, y) = (
+            (*i as f64 + 0.5) * cell_mm - half,
+            (*j as f64 + 0.5) * cell_mm - half,
+        );
+        let _ = write!(
+            by_colour.entry(step).or_default(),
+            "M{:.1} {:.1}h0",
+            px(x),
+            py(y)
+        );
+    }
+    let _ = write!(
+        s,
+        r#"<g class="face" stroke-linecap="square" stroke-width="{:.2}">"#,
+        cell_mm * scale + 0.3
+    );
+    for (step, d) in &by_colour {
         let _ = write!(
             s,
-            r#"<rect x="{:.1}" y="{:.1}" width="{dot:.2}" height="{dot:.2}" fill="{}"/>"#,
-            px(*x) - dot / 2.0,
-            py(*y) - dot / 2.0,
-            diverging(z / band)
+            r#"<path stroke="{}" d="{d}"/>"#,
+            diverging(*step as f64 / STEPS as f64)
         );
     }
     s.push_str("</g>");
     // Edge samples.
-    s.push_str(r#"<g class="edge" fill="black">"#);
+    let mut d = String::new();
     for p in &t.debug.ring {
         let (x, y, _) = to2(p);
-        let _ = write!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="1"/>"#, px(x), py(y));
+        let _ = write!(d, "M{:.1} {:.1}h0", px(x), py(y));
     }
-    s.push_str("</g>");
+    let _ = write!(
+        s,
+        r#"<path class="edge" stroke="black" stroke-width="2" stroke-linecap="round" d="{d}"/>"#
+    );
     // The fitted and the nominal circle.
     let _ = write!(
         s,
@@ -226,21 +296,13 @@ pub fn face_plot_svg(t: &TcpEstimate, file: &str, nominal_radius_mm: Option<f64>
             if nominal_radius_mm.is_some() { "; nominal dashed" } else { "" }
         ),
         format!(
-            "{} of {} face points drawn",
-            drawn.len(),
-            t.debug.face.len()
+            "{} face points drawn as {} cells of {:.2} mm, each coloured by its points' mean distance",
+            face.len(),
+            cells.len(),
+            cell_mm
         ),
     ];
     lines.extend(t.quality.reasons.iter().cloned());
-    let lines: Vec<String> = lines.iter().flat_map(|l| wrap(l, 96)).collect();
-    for (i, line) in lines.iter().enumerate() {
-        let _ = write!(
-            s,
-            r#"<text x="12" y="{:.1}">{}</text>"#,
-            SIZE + 10.0 + 16.0 * i as f64,
-            escape(line)
-        );
-    }
-    s.push_str("</svg>\n");
+    caption(&mut s, &lines);
     s
 }

@@ -295,6 +295,7 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
                 ),
             ),
         ],
+        figures: Vec::new(),
     };
     section.charts.extend(charts_extra);
     section
@@ -464,6 +465,7 @@ pub fn study_section(study: &Study) -> Section {
             ("study-axes".into(), axes),
             ("study-probability".into(), probability),
         ],
+        figures: Vec::new(),
     }
 }
 
@@ -570,5 +572,6 @@ pub fn ring_section(c: &RingCheck) -> Section {
             rows,
         }],
         charts: vec![("ring-diameters".into(), diameters)],
+        figures: Vec::new(),
     }
 }

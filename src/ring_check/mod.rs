@@ -102,6 +102,10 @@ pub struct RingPosition {
     /// inputs and the seed).
     #[serde(skip)]
     pub time_s: f64,
+    /// The first repeat's measurement, with its debug data, for the report's picture (not in
+    /// the JSON).
+    #[serde(skip)]
+    pub first: Option<Box<crate::flange::TcpEstimate>>,
 }
 
 /// Repeatability over several scans of one ring position.
@@ -215,9 +219,10 @@ pub fn check_cloud(
         coverage_deg: first.coverage_deg,
         fit_rms_mm: first.fit_rms_mm,
         pass: error.abs() <= settings.tolerance_mm && first.quality.ok,
-        quality: first.quality,
+        quality: first.quality.clone(),
         wall,
         time_s: t0.elapsed().as_secs_f64(),
+        first: Some(Box::new(first)),
     })
 }
 
