@@ -60,6 +60,29 @@ fn a_table_larger_than_the_face_is_not_taken_for_it() {
     let err = outcome(&m, &scene, &p, &issue_scanner()).expect("measured");
     println!("table in view: centre error {err:.2} µm");
     assert!(err <= 10.0, "{err:.2} µm");
+    // Its picture greys the table around the face (decimated to at most MAX_OTHERS points).
+    let settings = TcpSettings {
+        flange: Some(m.spec.clone()),
+        ..Default::default()
+    };
+    let t = measure_tcp(&scan(&scene, &issue_scanner(), 7).cloud.points, &settings).unwrap();
+    let kept = t.debug.others.len();
+    assert!(
+        kept > 1000 && kept <= flangecal::flange::tcp::MAX_OTHERS,
+        "{kept}"
+    );
+    let svg = flangecal::report::face_plot::face_plot_svg(
+        &t,
+        "table.ply",
+        None,
+        flangecal::report::face_plot::PLOT_CELLS,
+    );
+    let others = svg
+        .split(r#"class="others""#)
+        .nth(1)
+        .expect("the others drawn");
+    let cells = others[..others.find("/>").unwrap()].matches("h0").count();
+    assert!(cells > 1000, "{cells} grey cells");
 }
 
 /// A flat plate with a 31.5 mm hole (the centring hole's size) and no bolt holes, 40 mm nearer

@@ -299,15 +299,36 @@ pub struct TcpEstimate {
     pub debug: TcpDebug,
 }
 
+/// Most points of the other planes kept in [`TcpDebug::others`] (a large background plane would
+/// otherwise hold millions of points in every session position's result).
+pub const MAX_OTHERS: usize = 100_000;
+
 /// What `--save-debug` writes.
 #[derive(Debug, Clone, Default)]
 pub struct TcpDebug {
     /// Face inliers (scanner frame).
     pub face: Vec<Point3<f64>>,
+    /// The inliers of the other planes found (scanner frame), every k-th of them so that at most
+    /// [`MAX_OTHERS`] are kept: for pictures only.
+    pub others: Vec<Point3<f64>>,
     /// Edge points (pair midpoints, boundary samples or ring points).
     pub ring: Vec<Point3<f64>>,
     /// The fitted circle.
     pub circle: Option<Circle3>,
+}
+
+/// The inliers of the planes of `sel` that are not the face, every k-th so that at most
+/// [`MAX_OTHERS`] are returned.
+fn other_planes(sel: &FaceSelection, pts: &[Point3<f64>]) -> Vec<Point3<f64>> {
+    let others = || {
+        sel.candidates
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != sel.chosen)
+            .flat_map(|(_, c)| c.inliers.iter().map(|&i| pts[i]))
+    };
+    let step = others().count().div_ceil(MAX_OTHERS).max(1);
+    others().step_by(step).collect()
 }
 
 /// Applies the crop, voxel thinning and outlier removal of `settings` (the first, deterministic
@@ -862,6 +883,7 @@ fn measure_valid(
             edge_s: (t3 - t2).as_secs_f64(),
         }),
         debug: TcpDebug {
+            others: other_planes(&sel, pts),
             face: face_pts,
             ring: located.samples,
             circle: Some(circle),

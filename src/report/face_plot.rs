@@ -59,6 +59,25 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
+/// The points `(x, y, z)` (plane coordinates, mm) in square cells of `cell_mm` from
+/// `(−half, −half)`: per cell, the sum of z and the count.
+fn binned(
+    points: &[(f64, f64, f64)],
+    half: f64,
+    cell_mm: f64,
+) -> BTreeMap<(i64, i64), (f64, usize)> {
+    let mut cells: BTreeMap<(i64, i64), (f64, usize)> = BTreeMap::new();
+    for (x, y, z) in points {
+        let key = (
+            ((x + half) / cell_mm).floor() as i64,
+            ((y + half) / cell_mm).floor() as i64,
+        );
+        let c = cells.entry(key).or_insert((0.0, 0));
+        *c = (c.0 + z, c.1 + 1);
+    }
+    cells
+}
+
 /// A picture the size of [`face_plot_svg`]'s saying that `file` gave no measurement, and `why`.
 pub fn no_measurement_svg(file: &str, why: &str) -> String {
     let mut s = format!(
@@ -132,31 +151,30 @@ pub fn face_plot_svg(
         w = SIZE - 2.0 * MARGIN
     );
     // Face points: the mean distance to the plane (± the face band) of each cell's points, one
-    // path of square dots per colour step.
+    // path of square dots per colour step; the other planes' points in grey beneath.
     let cells_across = cells_across.max(1);
     let cell_mm = 2.0 * half / cells_across as f64;
-    let mut cells: BTreeMap<(i64, i64), (f64, usize)> = BTreeMap::new();
-    for (x, y, z) in &face {
-        let key = (
-            ((x + half) / cell_mm).floor() as i64,
-            ((y + half) / cell_mm).floor() as i64,
-        );
-        let c = cells.entry(key).or_insert((0.0, 0));
-        *c = (c.0 + z, c.1 + 1);
-    }
+    let cells = binned(&face, half, cell_mm);
+    let others: Vec<(f64, f64, f64)> = t.debug.others.iter().map(to2).collect();
+    let dot = |(i, j): (i64, i64)| {
+        let at = |k: i64| (k as f64 + 0.5) * cell_mm - half;
+        format!("M{:.1} {:.1}h0", px(at(i)), py(at(j)))
+    };
+    let _ = write!(
+        s,
+        r##"<g stroke-linecap="square" stroke-width="{:.2}"><path class="others" stroke="#b0b0b0" d="{}"/></g>"##,
+        cell_mm * scale + 0.3,
+        binned(&others, half, cell_mm)
+            .keys()
+            .filter(|(i, j)| (0..cells_across as i64).contains(i)
+                && (0..cells_across as i64).contains(j))
+            .map(|&k| dot(k))
+            .collect::<String>()
+    );
     let mut by_colour: BTreeMap<i32, String> = BTreeMap::new();
-    for ((i, j), (sum, n)) in &cells {
+    for (&key, (sum, n)) in &cells {
         let step = ((sum / *n as f64 / band).clamp(-1.0, 1.0) * STEPS as f64).round() as i32;
-        let (x, y) = (
-            (*i as f64 + 0.5) * cell_mm - half,
-            (*j as f64 + 0.5) * cell_mm - half,
-        );
-        let _ = write!(
-            by_colour.entry(step).or_default(),
-            "M{:.1} {:.1}h0",
-            px(x),
-            py(y)
-        );
+        by_colour.entry(step).or_default().push_str(&dot(key));
     }
     let _ = write!(
         s,
@@ -296,10 +314,11 @@ pub fn face_plot_svg(
             if nominal_radius_mm.is_some() { "; nominal dashed" } else { "" }
         ),
         format!(
-            "{} face points drawn as {} cells of {:.2} mm, each coloured by its points' mean distance",
+            "{} face points drawn as {} cells of {:.2} mm, each coloured by its points' mean distance; {} points of other planes in grey",
             face.len(),
             cells.len(),
-            cell_mm
+            cell_mm,
+            others.len()
         ),
     ];
     lines.extend(t.quality.reasons.iter().cloned());
