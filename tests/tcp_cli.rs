@@ -111,6 +111,22 @@ fn debug_output_and_failures() {
         "refuses to overwrite the picture"
     );
     assert!(plot(&["--force"]).status.success());
+    // The same picture as a PNG, twice the SVG's 600 × 750 size.
+    let png = dir.path().join("face.png");
+    let out = flangecal(&[
+        "tcp",
+        cloud.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    let be = |k: usize| u32::from_be_bytes(bytes[k..k + 4].try_into().unwrap());
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && (be(16), be(20)) == (1200, 1500));
     // A flat disc with no hole: no TCP, exit 1, the reason on stderr.
     let disc = dir.path().join("disc.xyz");
     std::fs::write(&disc, disc::flat_disc_xyz(0.0)).unwrap();

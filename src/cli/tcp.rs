@@ -81,10 +81,11 @@ pub struct TcpArgs {
     /// Write face inliers, edge points and the fitted circle as PLY files into DIR.
     #[arg(long)]
     pub save_debug: Option<PathBuf>,
-    /// Draw the measurement into this SVG file: the face points coloured by their distance to
-    /// the plane, the edge samples, the fitted and nominal circles, the coverage gaps, the
-    /// centre's standard-error ellipse and the gate's verdict.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Draw the measurement into this SVG file (a PNG, 1200 px wide, when it ends in .png): the
+    /// face points coloured by their distance to the plane, the other planes in grey, the edge
+    /// samples, the fitted and nominal circles, the coverage gaps, the centre's standard-error
+    /// ellipse and the gate's verdict.
+    #[arg(long, value_name = "FILE.svg|FILE.png")]
     pub plot: Option<PathBuf>,
     /// Overwrite files in the --save-debug folder and the --plot file.
     #[arg(long)]
@@ -158,7 +159,7 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             settings.flange.as_ref().map(|f| f.centring_radius_mm()),
             flangecal::report::face_plot::PLOT_CELLS,
         );
-        flangecal::io::write_file(file, svg.as_bytes(), args.force)?;
+        flangecal::io::write_file(file, &picture_bytes(file, svg)?, args.force)?;
     }
     print_warnings(&t.warnings);
     let timings = t.timings.take().unwrap_or_default();
@@ -181,4 +182,31 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
+}
+
+/// The bytes of the picture `svg` for `file`: a PNG at twice the SVG's size when `file` ends in
+/// `.png`, else the SVG.
+fn picture_bytes(file: &std::path::Path, svg: String) -> anyhow::Result<Vec<u8>> {
+    let png = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return Ok(svg.into_bytes());
+    }
+    #[cfg(feature = "png")]
+    {
+        use flangecal::report::raster;
+        if !raster::has_fonts() {
+            eprintln!(
+                "warning: no system font found: {} has no text (an SVG would have it)",
+                file.display()
+            );
+        }
+        Ok(raster::svg_to_png(&svg, 2.0)?)
+    }
+    #[cfg(not(feature = "png"))]
+    anyhow::bail!(
+        "{}: PNG pictures need flangecal built with its png feature; write a .svg instead",
+        file.display()
+    )
 }

@@ -81,7 +81,7 @@ fn binned(
 /// A picture the size of [`face_plot_svg`]'s saying that `file` gave no measurement, and `why`.
 pub fn no_measurement_svg(file: &str, why: &str) -> String {
     let mut s = format!(
-        r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {SIZE} {h}" font-family="sans-serif" font-size="12"><rect width="{SIZE}" height="{h}" fill="white"/><rect x="{MARGIN}" y="{MARGIN}" width="{w}" height="{w}" fill="#eeeeee" stroke="#999"/><text x="{MARGIN}" y="24">{}</text><text x="{c}" y="{c}" text-anchor="middle" font-size="20">no measurement</text>"##,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {SIZE} {h}" font-family="sans-serif" font-size="12"><rect width="{SIZE}" height="{h}" fill="white"/><rect x="{MARGIN}" y="{MARGIN}" width="{w}" height="{w}" fill="#eeeeee" stroke="#999"/><text x="{MARGIN}" y="46">{}</text><text x="{c}" y="{c}" text-anchor="middle" font-size="20">no measurement</text>"##,
         escape(file),
         h = SIZE + CAPTION,
         w = SIZE - 2.0 * MARGIN,
@@ -93,7 +93,8 @@ pub fn no_measurement_svg(file: &str, why: &str) -> String {
 
 /// Writes `lines`, wrapped, under the plot and closes the SVG.
 fn caption(s: &mut String, lines: &[String]) {
-    let lines: Vec<String> = lines.iter().flat_map(|l| wrap(l, 96)).collect();
+    // 84 characters of 12 px text fit the width in the widest common sans-serif (DejaVu Sans).
+    let lines: Vec<String> = lines.iter().flat_map(|l| wrap(l, 84)).collect();
     for (i, line) in lines.iter().enumerate() {
         let _ = write!(
             s,
@@ -289,11 +290,11 @@ pub fn face_plot_svg(
     }
     let _ = write!(
         s,
-        r#"<text x="{:.1}" y="14">distance to the face plane: −{b:.0} … +{b:.0} µm</text>"#,
-        SIZE - MARGIN - 220.0,
+        r#"<text x="{:.1}" y="14" text-anchor="end">distance to the face plane: −{b:.0} … +{b:.0} µm</text>"#,
+        SIZE - MARGIN,
         b = band * 1000.0
     );
-    let _ = write!(s, r#"<text x="{MARGIN}" y="24">{}</text>"#, escape(file));
+    let _ = write!(s, r#"<text x="{MARGIN}" y="46">{}</text>"#, escape(file));
     // Caption: the verdict and the figures.
     let verdict = if t.quality.ok {
         "quality ok".to_string()

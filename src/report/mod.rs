@@ -7,6 +7,8 @@ pub mod export;
 pub mod face_plot;
 pub mod inputs;
 pub mod pictures;
+#[cfg(feature = "png")]
+pub mod raster;
 pub mod sections;
 pub mod svg;
 pub mod text;
