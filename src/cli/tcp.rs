@@ -159,7 +159,7 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             settings.flange.as_ref().map(|f| f.centring_radius_mm()),
             flangecal::report::face_plot::PLOT_CELLS,
         );
-        flangecal::io::write_file(file, &picture_bytes(file, svg)?, args.force)?;
+        print_warnings(&flangecal::pipeline::write_picture(file, svg, args.force)?);
     }
     print_warnings(&t.warnings);
     let timings = t.timings.take().unwrap_or_default();
@@ -182,31 +182,4 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
-}
-
-/// The bytes of the picture `svg` for `file`: a PNG at twice the SVG's size when `file` ends in
-/// `.png`, else the SVG.
-fn picture_bytes(file: &std::path::Path, svg: String) -> anyhow::Result<Vec<u8>> {
-    let png = file
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if !png {
-        return Ok(svg.into_bytes());
-    }
-    #[cfg(feature = "png")]
-    {
-        use flangecal::report::raster;
-        if !raster::has_fonts() {
-            eprintln!(
-                "warning: no system font found: {} has no text (an SVG would have it)",
-                file.display()
-            );
-        }
-        Ok(raster::svg_to_png(&svg, 2.0)?)
-    }
-    #[cfg(not(feature = "png"))]
-    anyhow::bail!(
-        "{}: PNG pictures need flangecal built with its png feature; write a .svg instead",
-        file.display()
-    )
 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 pub mod demo;
 mod outputs;
 
-pub use outputs::{save_debug, write_outputs};
+pub use outputs::{save_debug, write_outputs, write_picture};
 
 /// Why a session could not be measured or calibrated.
 #[derive(Debug, thiserror::Error)]
@@ -36,6 +36,13 @@ pub enum PipelineError {
     /// An output could not be written.
     #[error(transparent)]
     Write(#[from] crate::io::WriteError),
+    /// A picture could not be rasterised.
+    #[cfg(feature = "png")]
+    #[error(transparent)]
+    Raster(#[from] crate::report::raster::RasterError),
+    /// A PNG was asked of a build without the png feature.
+    #[error("{0}: PNG pictures need flangecal built with its png feature; write a .svg instead")]
+    NoPng(PathBuf),
     /// The manifest names a flange the ISO 9409-1 table does not have.
     #[error("{path}: {problem}")]
     Flange {

@@ -37,6 +37,47 @@ pub fn write_outputs(
     Ok(())
 }
 
+/// Writes the picture `svg` to `path`: as a PNG at twice the SVG's size when `path` ends in
+/// `.png`, else as the SVG; an existing file is replaced only when `overwrite`. Returns what a
+/// person should know (a PNG without text for want of a font).
+pub fn write_picture(
+    path: &Path,
+    svg: String,
+    overwrite: bool,
+) -> Result<Vec<String>, PipelineError> {
+    let png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let (bytes, warnings) = if png {
+        png_of(path, &svg)?
+    } else {
+        (svg.into_bytes(), Vec::new())
+    };
+    write_file(path, &bytes, overwrite)?;
+    Ok(warnings)
+}
+
+/// The PNG of `svg` at twice its size, and a warning when the system has no font for its text.
+#[cfg(feature = "png")]
+fn png_of(path: &Path, svg: &str) -> Result<(Vec<u8>, Vec<String>), PipelineError> {
+    use crate::report::raster;
+    let warnings = if raster::has_fonts() {
+        Vec::new()
+    } else {
+        vec![format!(
+            "no system font found: {} has no text (an SVG would have it)",
+            path.display()
+        )]
+    };
+    Ok((raster::svg_to_png(svg, 2.0)?, warnings))
+}
+
+/// Without the png feature: the error that says so.
+#[cfg(not(feature = "png"))]
+fn png_of(path: &Path, _svg: &str) -> Result<(Vec<u8>, Vec<String>), PipelineError> {
+    Err(PipelineError::NoPng(path.to_path_buf()))
+}
+
 /// Points drawn along a debug circle.
 const CIRCLE_POINTS: usize = 720;
 
