@@ -49,7 +49,7 @@ fn flange_session_is_consistent_with_its_truth() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = truth(&out);
     assert_eq!(t.inner_radius, 15.75);
-    assert_eq!(t.settings["seed"], 3);
+    assert_eq!(t.settings.seed, 3);
     let m = matrix(&t.scanner_to_base.unwrap());
     let r = m.fixed_view::<3, 3>(0, 0).into_owned();
     assert!(

@@ -14,5 +14,7 @@ pub mod surface;
 
 pub use parts::{background_plane, facing_pose, FlangeModel, Object, RingModel, Scene};
 pub use scanner::{scan, Scan, ScanStats, ScannerModel};
-pub use session::{generate, Export, Part, RobotError, SessionSpec, SimError, Truth};
+pub use session::{
+    generate, Export, Part, PartSettings, RobotError, SessionSpec, SimError, Truth, TruthSettings,
+};
 pub use surface::Label;

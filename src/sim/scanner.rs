@@ -25,7 +25,7 @@ use rand_distr::StandardNormal;
 use rayon::prelude::*;
 
 /// Sensor settings (mm and degrees).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ScannerModel {
     /// Point spacing at the working distance (mm).
     pub spacing_mm: f64,

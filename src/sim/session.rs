@@ -130,7 +130,7 @@ pub struct SessionSpec {
 }
 
 /// What a scanner's export software does to a scan before writing it, as real exports show.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct Export {
     /// Keep only the points within this distance (mm) of the part's face plane and within
     /// 1 mm outside its outer radius: a face-only export as plane segmentation leaves it (no
@@ -228,7 +228,68 @@ pub struct Truth {
     /// The positions.
     pub positions: Vec<TruthPosition>,
     /// Every setting, and the seed.
-    pub settings: serde_json::Value,
+    pub settings: TruthSettings,
+}
+
+/// Every setting a session was simulated with (`truth.json`'s `settings`).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct TruthSettings {
+    /// The part scanned.
+    pub part: PartSettings,
+    /// Positions.
+    pub positions: usize,
+    /// The sensor.
+    pub scanner: ScannerModel,
+    /// Largest tilt of the face away from the scanner axis (deg).
+    pub tilt_deg: f64,
+    /// σ of the reported robot TCP per axis (mm).
+    pub robot_noise_mm: f64,
+    /// The robot's systematic error.
+    pub robot_error: RobotError,
+    /// A background plane behind the part.
+    pub background: bool,
+    /// Format of the clouds.
+    pub format: String,
+    /// What the export software did.
+    pub export: Export,
+    /// The seed of everything.
+    pub seed: u64,
+    /// flangecal's version.
+    pub version: String,
+}
+
+/// The part of [`TruthSettings`] (mm, degrees).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum PartSettings {
+    /// A robot flange.
+    Flange {
+        /// Its ISO 9409-1 designation.
+        flange: String,
+        /// 45° chamfer width at the centring-hole edge (mm).
+        chamfer_mm: f64,
+        /// Rounded edge radius (mm).
+        round_mm: f64,
+        /// Extra cut-outs: count, diameter and pitch radius (mm).
+        extra_holes: Option<(usize, f64, f64)>,
+        /// The wrist behind the flange.
+        wrist: bool,
+        /// Depth of the shoulder behind the face (mm).
+        shoulder_depth_mm: f64,
+        /// A cable of this radius across the face (mm).
+        cable_radius_mm: Option<f64>,
+        /// The face sector hidden behind a plate, from and to (deg).
+        occluded_sector_deg: Option<[f64; 2]>,
+    },
+    /// A setting ring.
+    Ring {
+        /// Bore diameter (mm).
+        bore_diameter_mm: f64,
+        /// Outer diameter (mm).
+        outer_diameter_mm: f64,
+        /// Width (mm).
+        width_mm: f64,
+    },
 }
 
 /// Errors of writing a session.
@@ -337,39 +398,39 @@ fn part_poses(
         .collect()
 }
 
-fn settings_json(spec: &SessionSpec) -> serde_json::Value {
+fn truth_settings(spec: &SessionSpec) -> TruthSettings {
     let part = match &spec.part {
-        Part::Flange(f) => serde_json::json!({
-            "kind": "flange",
-            "flange": f.spec.designation,
-            "chamfer_mm": f.chamfer_mm,
-            "round_mm": f.round_mm,
-            "extra_holes": f.extra_holes,
-            "wrist": f.wrist,
-            "shoulder_depth_mm": f.shoulder_depth_mm,
-            "cable_radius_mm": f.cable_radius_mm,
-            "occluded_sector_deg": f.occluded_sector_rad.map(|(a, b)| [a.to_degrees(), b.to_degrees()]),
-        }),
-        Part::Ring(r) => serde_json::json!({
-            "kind": "ring",
-            "bore_diameter_mm": r.bore_diameter_mm,
-            "outer_diameter_mm": r.outer_diameter_mm,
-            "width_mm": r.width_mm,
-        }),
+        Part::Flange(f) => PartSettings::Flange {
+            flange: f.spec.designation.clone(),
+            chamfer_mm: f.chamfer_mm,
+            round_mm: f.round_mm,
+            extra_holes: f.extra_holes,
+            wrist: f.wrist,
+            shoulder_depth_mm: f.shoulder_depth_mm,
+            cable_radius_mm: f.cable_radius_mm,
+            occluded_sector_deg: f
+                .occluded_sector_rad
+                .map(|(a, b)| [a.to_degrees(), b.to_degrees()]),
+        },
+        Part::Ring(r) => PartSettings::Ring {
+            bore_diameter_mm: r.bore_diameter_mm,
+            outer_diameter_mm: r.outer_diameter_mm,
+            width_mm: r.width_mm,
+        },
     };
-    serde_json::json!({
-        "part": part,
-        "positions": spec.positions,
-        "scanner": spec.scanner,
-        "tilt_deg": spec.tilt_deg,
-        "robot_noise_mm": spec.robot_noise_mm,
-        "robot_error": spec.robot_error,
-        "background": spec.background,
-        "format": spec.format.name(),
-        "export": spec.export,
-        "seed": spec.seed,
-        "version": env!("CARGO_PKG_VERSION"),
-    })
+    TruthSettings {
+        part,
+        positions: spec.positions,
+        scanner: spec.scanner.clone(),
+        tilt_deg: spec.tilt_deg,
+        robot_noise_mm: spec.robot_noise_mm,
+        robot_error: spec.robot_error,
+        background: spec.background,
+        format: spec.format.name().into(),
+        export: spec.export,
+        seed: spec.seed,
+        version: env!("CARGO_PKG_VERSION").into(),
+    }
 }
 
 /// Simulates the session `spec` into `out` (created if needed); refuses a non-empty folder
@@ -515,7 +576,7 @@ pub fn generate(
         scanner_to_base: s2b_rows,
         inner_radius,
         positions: truth_positions,
-        settings: settings_json(spec),
+        settings: truth_settings(spec),
     };
     let path = out.join("truth.json");
     let text = serde_json::to_string_pretty(&truth).expect("truth serialises") + "\n";
