@@ -178,7 +178,14 @@ pub fn check_cloud(
                 seed: repeat_seed(settings.tcp.seed, k, r),
                 ..settings.tcp.clone()
             };
-            measure_cleaned(&cleaned, points.len(), &tcp)
+            // Only the first repeat's debug data (its points) is kept, for the wall fit and the
+            // picture: 100 repeats of a large scan would otherwise hold them all at once.
+            measure_cleaned(&cleaned, points.len(), &tcp).map(|mut e| {
+                if r > 0 {
+                    e.debug = Default::default();
+                }
+                e
+            })
         })
         .collect();
     // The first repeat's failure is the cloud's; later failures only reduce the count.
