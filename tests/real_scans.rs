@@ -8,7 +8,7 @@
 #[path = "support/shared.rs"]
 mod shared;
 
-use flangecal::calib::{CalibSettings, Correspondence};
+use flangecal::calib::{CalibSettings, Correspondence, ModelKind};
 use flangecal::flange::TcpSettings;
 use flangecal::geometry::fit_similarity;
 use flangecal::pipeline::{measure_session, MeasuredSession};
@@ -177,6 +177,32 @@ fn the_real_session_calibrates_with_an_honest_uncertainty() {
         u.translation_mm.unwrap(),
         u.rotation_deg.unwrap()
     );
+    // The models, cross-validated over the 26 positions used (leave-one-out): auto picks one
+    // that is not rigid, whose held-out mean error is at most 0.6 × rigid's.
+    let auto = m
+        .calibrate(&CalibSettings {
+            model: flangecal::calib::ModelChoice::Auto,
+            ..settings.clone()
+        })
+        .unwrap();
+    let cv = |k| {
+        auto.models
+            .iter()
+            .find(|s| s.name == k)
+            .map(|s| s.cv_mean_mm)
+            .unwrap()
+    };
+    let (rigid, chosen) = (cv(ModelKind::Rigid), cv(auto.mapping.name));
+    println!(
+        "models {:?}; auto chose {:?}: {chosen:.4} mm against rigid's {rigid:.4}",
+        auto.models
+            .iter()
+            .map(|s| (s.name, s.cv_mean_mm))
+            .collect::<Vec<_>>(),
+        auto.mapping.name
+    );
+    assert_ne!(auto.mapping.name, ModelKind::Rigid);
+    assert!(chosen <= 0.6 * rigid, "{chosen:.4} against {rigid:.4}");
     // The report, with one picture per position: all 27, the failed one (a26, flatness)
     // first, and the page under 5 MB.
     let report = flangecal::report::Report::new(

@@ -9,6 +9,9 @@ use super::bootstrap::{bootstrap, Uncertainty};
 use super::checks::{check_geometry, check_values, diagnose};
 use super::correspondence::{spread_mm, Correspondence};
 use super::error::CalibError;
+use super::models::{
+    compare_models, fit_model, one_standard_error, Mapping, ModelKind, ModelScore,
+};
 use super::robust::{fit_robustly, fit_subset, round_up_cents, Bounds, Exclusion};
 use crate::geometry::Similarity;
 use nalgebra::{Point3, Vector3};
@@ -36,8 +39,10 @@ pub struct CalibSettings {
     pub accept_inconsistent: bool,
     /// Weight each pair by 1 / (|σ_TCP|² + 3 σ_robot²). Default off.
     pub weighted: bool,
-    /// Estimate a scale too. Default off.
+    /// Estimate a scale too (the similarity model). Default off.
     pub with_scale: bool,
+    /// The model of the map: one of [`ModelKind`], or chosen by cross-validation. Default rigid.
+    pub model: ModelChoice,
     /// Largest |scale − 1| accepted when a scale is estimated (ppm). Default 20,000 (2 %).
     pub max_scale_ppm: f64,
     /// Bootstrap resamples for the uncertainty. Default 500.
@@ -57,6 +62,7 @@ impl Default for CalibSettings {
             accept_inconsistent: false,
             weighted: false,
             with_scale: false,
+            model: ModelChoice::Fixed(ModelKind::Rigid),
             max_scale_ppm: 20_000.0,
             bootstrap: 500,
             seed: 0,
@@ -101,12 +107,36 @@ impl CalibSettings {
     }
 }
 
+/// Which model a calibration uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelChoice {
+    /// This one.
+    Fixed(ModelKind),
+    /// The simplest within one standard error of the best cross-validated mean error
+    /// ([`one_standard_error`]): rigid unless the data show a gain.
+    Auto,
+}
+
+impl std::str::FromStr for ModelChoice {
+    type Err = String;
+
+    /// `auto` or a model's name.
+    fn from_str(s: &str) -> Result<ModelChoice, String> {
+        if s.trim().eq_ignore_ascii_case("auto") {
+            return Ok(ModelChoice::Auto);
+        }
+        s.parse()
+            .map(ModelChoice::Fixed)
+            .map_err(|e: String| e.replace("affine or poly2", "affine, poly2 or auto"))
+    }
+}
+
 /// One pair's part in the calibration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairFit {
     /// The position's name.
     pub name: String,
-    /// Robot TCP minus the transformed scanner TCP (mm, base frame).
+    /// Robot TCP minus the scanner TCP mapped by the calibration's model (mm, base frame).
     pub residual_mm: Vector3<f64>,
     /// Why robust exclusion left it out, if it did.
     pub excluded: Option<Exclusion>,
@@ -122,9 +152,14 @@ impl PairFit {
 /// The calibration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Calibration {
-    /// scanner_to_base (rigid unless a scale was asked for).
+    /// scanner_to_base (rigid unless a scale was asked for): the model's rigid part, which the
+    /// robust exclusion and the bootstrap work with.
     pub transform: Similarity,
-    /// RMS residual norm of the pairs used (mm).
+    /// The model chosen, fitted to the pairs used.
+    pub mapping: Mapping,
+    /// Every model's cross-validated errors on the pairs used, simplest first.
+    pub models: Vec<ModelScore>,
+    /// RMS residual norm of the pairs used under the model (mm).
     pub rmse_mm: f64,
     /// Every pair, in input order.
     pub pairs: Vec<PairFit>,
@@ -165,7 +200,9 @@ pub fn calibrate(
         .map(|v| 1.0 / (v + 3.0 * sigma * sigma))
         .collect();
     let w = settings.weighted.then_some(weights.as_slice());
-    let fit = |ps: &[Correspondence], idx: &[usize]| fit_subset(ps, idx, w, settings.with_scale);
+    let with_scale =
+        settings.with_scale || settings.model == ModelChoice::Fixed(ModelKind::Similarity);
+    let fit = |ps: &[Correspondence], idx: &[usize]| fit_subset(ps, idx, w, with_scale);
     let max_excluded = if settings.robust {
         (settings.max_excluded_fraction * pairs.len() as f64).floor() as usize
     } else {
@@ -182,7 +219,7 @@ pub fn calibrate(
         sigma_mm: sigma,
     };
     let (transform, excluded) = fit_robustly(pairs, &fit, &bounds)?;
-    if settings.with_scale {
+    if with_scale {
         let ppm = (transform.scale - 1.0) * 1e6;
         if ppm.abs() > settings.max_scale_ppm {
             return Err(CalibError::ImplausibleScale {
@@ -195,13 +232,33 @@ pub fn calibrate(
     let used: Vec<usize> = (0..pairs.len())
         .filter(|&i| excluded[i].is_none())
         .collect();
-    let residual = |i: usize| pairs[i].robot - transform.apply(&pairs[i].scanner);
+    // The models, cross-validated on the pairs used; the one asked for (or chosen) fitted.
+    let used_pairs: Vec<Correspondence> = used.iter().map(|&i| pairs[i].clone()).collect();
+    let models = compare_models(&used_pairs);
+    let chosen = match settings.model {
+        ModelChoice::Fixed(k) => k,
+        ModelChoice::Auto => one_standard_error(&models).unwrap_or(ModelKind::Rigid),
+    };
+    let mapping = if chosen == ModelKind::Rigid || chosen == ModelKind::Similarity {
+        // The robust (and maybe weighted) fit itself.
+        let s_used: Vec<Point3<f64>> = used_pairs.iter().map(|p| p.scanner).collect();
+        let kind = if with_scale {
+            ModelKind::Similarity
+        } else {
+            ModelKind::Rigid
+        };
+        Mapping::linear(kind, transform.to_rows(), &s_used)
+    } else {
+        fit_model(chosen, &used_pairs)?
+    };
+    let residual = |i: usize| pairs[i].robot - mapping.apply(&pairs[i].scanner);
     let sum_sq: f64 = used.iter().map(|&i| residual(i).norm_squared()).sum();
     let rmse_mm = (sum_sq / used.len() as f64).sqrt();
-    // Residual σ per axis with the fit's degrees of freedom taken out (6, or 7 with a scale),
-    // against what the robot and the TCPs' own standard errors lead one to expect.
-    let dof = 3 * used.len() - if settings.with_scale { 7 } else { 6 };
-    let rms_per_axis_mm = (sum_sq / dof as f64).sqrt();
+    // Residual σ per axis with the fit's degrees of freedom taken out (6, 7 with a scale, the
+    // model's otherwise), against what the robot and the TCPs' own standard errors lead one
+    // to expect.
+    let dof = (3 * used.len()) as f64 - mapping.fitted_parameters();
+    let rms_per_axis_mm = (sum_sq / dof.max(1.0)).sqrt();
     let expected_mm = (sigma * sigma
         + used.iter().map(|&i| tcp_var[i]).sum::<f64>() / (3 * used.len()) as f64)
         .sqrt();
@@ -232,23 +289,26 @@ pub fn calibrate(
         &s_used,
         &r_used,
         settings.weighted.then_some(w_used.as_slice()),
-        settings.with_scale,
+        with_scale,
         &transform,
         settings.bootstrap,
         crate::seed::derive_path(settings.seed, &[crate::seed::Stream::Bootstrap as u64]),
     );
+    let pair_fits = pairs
+        .iter()
+        .enumerate()
+        .map(|(i, p)| PairFit {
+            name: p.name.clone(),
+            residual_mm: residual(i),
+            excluded: excluded[i],
+        })
+        .collect();
     Ok(Calibration {
         transform,
+        mapping,
+        models,
         rmse_mm,
-        pairs: pairs
-            .iter()
-            .enumerate()
-            .map(|(i, p)| PairFit {
-                name: p.name.clone(),
-                residual_mm: residual(i),
-                excluded: excluded[i],
-            })
-            .collect(),
+        pairs: pair_fits,
         spread_mm: sv,
         uncertainty,
         warnings,

@@ -10,6 +10,9 @@ use crate::geometry::RigidError;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum CalibError {
+    /// The model asked for cannot be fitted to the positions used.
+    #[error(transparent)]
+    Model(#[from] super::models::ModelError),
     /// Fewer pairs than the fit needs.
     #[error("{usable} usable positions; at least {needed} non-coplanar ones are needed")]
     TooFew {

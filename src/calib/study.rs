@@ -374,6 +374,26 @@ pub struct StudyCost {
     pub bytes: f64,
 }
 
+/// What finishes in about a minute on a 2-core machine (s).
+pub const BUDGET_S: f64 = 60.0;
+/// What fits in the memory of a small machine (bytes).
+pub const BUDGET_BYTES: f64 = 4e9;
+
+impl StudyCost {
+    /// Why the study is too large to run unasked ([`BUDGET_S`], [`BUDGET_BYTES`]), if it is.
+    pub fn over_budget(&self) -> Option<String> {
+        (self.seconds > BUDGET_S || self.bytes > BUDGET_BYTES).then(|| {
+            format!(
+                "the study would evaluate {} subsets (about {:.0} s and {:.1} GB on 2 cores), more than the {BUDGET_S:.0} s / {:.0} GB budget",
+                self.subsets,
+                self.seconds,
+                self.bytes / 1e9,
+                BUDGET_BYTES / 1e9
+            )
+        })
+    }
+}
+
 /// The estimated cost of a study of `n` pairs over the subset sizes `ks`, sampling at most
 /// `max_subsets` per size.
 pub fn estimate_cost(n: usize, ks: &[usize], max_subsets: u64) -> StudyCost {

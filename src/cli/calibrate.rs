@@ -1,7 +1,7 @@
 //! `flangecal calibrate SESSION`: scanner_to_base from every position of a session.
 
 use super::{positive_mm, progress_bar};
-use flangecal::calib::CalibSettings;
+use flangecal::calib::{CalibSettings, ModelChoice};
 use flangecal::pipeline::{measure_session, write_outputs};
 use flangecal::report::{calibration_section, session_inputs, Report};
 use flangecal::schema::to_json;
@@ -27,9 +27,15 @@ pub struct CalibrateArgs {
     /// Weight each position by its TCP's standard error and the robot repeatability.
     #[arg(long)]
     pub weighted: bool,
-    /// Also estimate a scale factor (a scanner scale diagnostic, reported in ppm).
+    /// Also estimate a scale factor (a scanner scale diagnostic, reported in ppm); the same as
+    /// --model similarity.
     #[arg(long)]
     pub scale: bool,
+    /// The model of scanner → base: rigid, similarity, affine, poly2 (rigid and a quadratic
+    /// correction field), or auto (the simplest within one standard error of the best
+    /// cross-validated error). Every model's cross-validated error is reported either way.
+    #[arg(long, default_value = "rigid", value_parser = str::parse::<ModelChoice>)]
+    pub model: ModelChoice,
     /// Write calibration.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -47,6 +53,7 @@ impl CalibrateArgs {
             accept_inconsistent: self.accept_inconsistent,
             weighted: self.weighted,
             with_scale: self.scale,
+            model: self.model,
             seed,
             ..CalibSettings::default()
         }
@@ -62,12 +69,13 @@ pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let text = to_json(&doc);
     if let Some(dir) = &args.out {
         let described = format!(
-            "flange {}, robot repeatability {} mm, robust {}, weighted {}, scale {}",
+            "flange {}, robot repeatability {} mm, robust {}, weighted {}, scale {}, model {:?}",
             args.flange.as_deref().unwrap_or("(manifest)"),
             args.robot_repeatability,
             !args.no_robust,
             args.weighted,
-            args.scale
+            args.scale,
+            args.model
         );
         let report = Report::new(
             "flangecal calibration",

@@ -1,5 +1,6 @@
 //! `flangecal export CALIBRATION --format …`: the transform the way a controller takes a frame.
 
+use super::print_warnings;
 use flangecal::report::{export, split, ExportFormat};
 use flangecal::schema::{CalibrationDoc, Document, ExportDoc};
 use std::path::PathBuf;
@@ -30,6 +31,7 @@ pub struct ExportArgs {
 pub fn run(args: &ExportArgs, json: bool) -> anyhow::Result<()> {
     let doc: CalibrationDoc = flangecal::schema::read(&args.calibration)?;
     let rows = doc.rigid_rows(&args.calibration)?;
+    print_warnings(doc.export_note(&args.calibration).as_slice());
     let (r, t) = split(&rows, args.invert);
     let (parent, child) = if args.invert {
         ("scanner", "base")

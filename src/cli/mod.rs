@@ -10,6 +10,7 @@ macro_rules! outln {
     }};
 }
 
+mod apply;
 mod calibrate;
 mod convert;
 mod demo;
@@ -104,6 +105,11 @@ pub enum Command {
         after_help = "Formats: matrix (4x4 row-major, mm), quaternion (x y z mm, qw qx qy qz), kuka (X Y Z A B C, Z-Y'-X''), abb (wobjdata uframe, q1 = w), ur (p[x,y,z m, rotation vector rad]), fanuc (X Y Z W P R), yaskawa (X Y Z Rx Ry Rz), ros (static_transform_publisher + tf2 YAML, m).\n\nExamples:\n  flangecal export reports/demo/calibration.json --format kuka\n  flangecal export calibration.json --format ros --invert"
     )]
     Export(export::ExportArgs),
+    /// Map scanner-frame points into the robot base frame with a calibration's model.
+    #[command(
+        after_help = "Examples:\n  flangecal apply reports/cal/calibration.json part_scan.ply part_in_base.ply\n  flangecal apply calibration.json points.csv points_base.csv --force\n\nA warning counts the points outside the box of the positions the model was fitted to."
+    )]
+    Apply(apply::ApplyArgs),
     /// Setting-ring check: bore diameter and centre, mean ± std over repeats, against the nominal.
     #[command(
         after_help = "Examples:\n  flangecal ring clouds/ring/p01.laz --nominal 39.996\n  flangecal ring p1.ply p2.ply p3.ply p4.ply p5.ply --nominal 39.996 --repeat 100 --tolerance 0.010 --out reports/ring\n  flangecal ring scan*.ply --nominal 39.996 --same-position   # scan-to-scan repeatability\n  flangecal ring p1.ply --nominal 39.996 --method paper\n\nA check estimated (from one timed repeat) to take more than a minute is refused unless --force.\n\nExit codes: 0 every cloud within tolerance; 1 a cloud outside tolerance, failing its quality gate or giving no measurement (the table is still printed); 2 bad input."
@@ -127,21 +133,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Study(args) => study::run(&args, cli.json, cli.seed),
         Command::Ring(args) => ring::run(&args, cli.json, cli.seed),
         Command::Export(args) => export::run(&args, cli.json),
+        Command::Apply(args) => apply::run(&args, cli.json),
         Command::Demo(args) => demo::run(&args, cli.json, cli.seed),
     }
 }
 
 /// A measurement or check that ran but failed (exit code 1), as opposed to bad input (2).
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
 pub struct MeasurementFailed(pub String);
-
-impl std::fmt::Display for MeasurementFailed {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for MeasurementFailed {}
 
 /// Exit code for an error: 1 for a failed measurement, 2 for everything else (bad input, usage).
 pub fn exit_code(e: &anyhow::Error) -> u8 {

@@ -71,21 +71,17 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         .map(|(n, c)| (n.clone(), c.points.as_slice()))
         .collect();
     let estimate_s = estimate_seconds(&views, &settings);
-    if estimate_s > BUDGET_S && !args.force {
-        anyhow::bail!(
-            "{} repeats of {} clouds would take about {}; lower --repeat, or pass --force to run it",
-            args.repeat,
-            views.len(),
-            flangecal::report::text::duration(estimate_s)
-        );
+    let about = format!(
+        "{} repeats of {} clouds would take about {}",
+        args.repeat,
+        views.len(),
+        flangecal::report::text::duration(estimate_s)
+    );
+    if estimate_s > flangecal::calib::study::BUDGET_S && !args.force {
+        anyhow::bail!("{about}; lower --repeat, or pass --force to run it");
     }
     if estimate_s > 10.0 && !json {
-        eprintln!(
-            "note: about {} for {} repeats of {} clouds",
-            flangecal::report::text::duration(estimate_s),
-            args.repeat,
-            views.len()
-        );
+        eprintln!("note: {about}");
     }
     let check = check_ring(
         &views,
@@ -126,6 +122,3 @@ pub fn run(args: &RingArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     }
     Ok(())
 }
-
-/// What finishes in about a minute.
-const BUDGET_S: f64 = 60.0;

@@ -68,7 +68,7 @@ pub struct SimulateArgs {
     pub round: f64,
     /// Extra cut-outs in the face, "N:D:R": N holes of diameter D on a circle of radius R (mm),
     /// 3 mm deep (pockets; a narrow land next to the centring hole).
-    #[arg(long, value_parser = parse_holes)]
+    #[arg(long, value_parser = FlangeModel::parse_holes)]
     pub holes: Option<(usize, f64, f64)>,
     /// Radial lens distortion k₁ (on tan θ; e.g. 0.3): a non-uniform ray grid.
     #[arg(long, default_value_t = 0.0, value_parser = parse_distortion)]
@@ -96,7 +96,7 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = super::positive_mm)]
     pub cable: Option<f64>,
     /// Hide the face sector FROM:TO (deg, about the flange axis) behind a plate.
-    #[arg(long, value_parser = parse_sector)]
+    #[arg(long, value_parser = FlangeModel::parse_sector)]
     pub occlude: Option<(f64, f64)>,
     /// Setting-ring bore diameter (mm).
     #[arg(long, default_value_t = 39.996, value_parser = super::positive_mm)]
@@ -109,33 +109,6 @@ pub struct SimulateArgs {
 fn parse_distortion(s: &str) -> Result<f64, String> {
     let what = "a distortion k1 between -10 and 10";
     super::number(s, |v: &f64| v.abs() <= 10.0, what)
-}
-
-fn parse_holes(s: &str) -> Result<(usize, f64, f64), String> {
-    let f: Vec<&str> = s.split(':').collect();
-    let bad = || format!("expected N:D:R (count, diameter mm, pitch radius mm), found '{s}'");
-    if f.len() != 3 {
-        return Err(bad());
-    }
-    let n: usize = f[0].trim().parse().map_err(|_| bad())?;
-    let d = super::positive_mm(f[1]).map_err(|_| bad())?;
-    let r = super::positive_mm(f[2]).map_err(|_| bad())?;
-    if n == 0 {
-        return Err(bad());
-    }
-    Ok((n, d, r))
-}
-
-fn parse_sector(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("expected FROM:TO in degrees, found '{s}'"))?;
-    let p = |v: &str| {
-        v.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("expected a number of degrees, found '{v}'"))
-    };
-    Ok((p(a)?.to_radians(), p(b)?.to_radians()))
 }
 
 pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {

@@ -2,8 +2,7 @@
 
 use super::positive_mm;
 use flangecal::calib::{
-    default_ks, estimate_cost, run_study_with_progress, CalibSettings, StudyCost, StudySettings,
-    SubsetSizes,
+    default_ks, estimate_cost, run_study_with_progress, CalibSettings, StudySettings, SubsetSizes,
 };
 use flangecal::pipeline::study_pairs;
 use flangecal::report::{file_entry, study_section};
@@ -39,10 +38,6 @@ pub struct StudyArgs {
     pub out: Option<PathBuf>,
 }
 
-/// What finishes in about a minute, and fits in memory.
-const BUDGET_S: f64 = 60.0;
-const BUDGET_BYTES: f64 = 4e9;
-
 pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let cal = CalibSettings {
         robot_repeatability_mm: args.robot_repeatability,
@@ -65,20 +60,15 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         robot_repeatability_mm: args.robot_repeatability,
         seed,
     };
-    let StudyCost {
-        subsets: total,
-        seconds,
-        bytes,
-    } = estimate_cost(n, &ks, args.max_subsets);
-    if (seconds > BUDGET_S || bytes > BUDGET_BYTES) && !args.force {
-        anyhow::bail!(
-            "the study would evaluate {total} subsets (about {seconds:.0} s and {:.1} GB on 2 cores), more than the {BUDGET_S:.0} s / {:.0} GB budget; lower --max-subsets or narrow --k, or pass --force to run it",
-            bytes / 1e9,
-            BUDGET_BYTES / 1e9
-        );
+    let cost = estimate_cost(n, &ks, args.max_subsets);
+    if let (Some(why), false) = (cost.over_budget(), args.force) {
+        anyhow::bail!("{why}; lower --max-subsets or narrow --k, or pass --force to run it");
     }
-    if seconds > 5.0 && !json {
-        eprintln!("note: {total} subsets, about {seconds:.0} s");
+    if cost.seconds > 5.0 && !json {
+        eprintln!(
+            "note: {} subsets, about {:.0} s",
+            cost.subsets, cost.seconds
+        );
     }
     let study = run_study_with_progress(
         &pairs,

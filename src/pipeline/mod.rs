@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 pub mod demo;
 mod outputs;
 
-pub use outputs::{save_debug, write_outputs, write_picture};
+pub use outputs::{apply_calibration, save_debug, write_outputs, write_picture};
 
 /// Why a session could not be measured or calibrated.
 #[derive(Debug, thiserror::Error)]
@@ -262,7 +262,7 @@ impl MeasuredSession {
                     cloud: p.cloud.clone(),
                     tcp_scanner: center.map(|c| c.into()),
                     tcp_robot: p.robot_tcp_mm.into(),
-                    residual_mm: center.map(|c| (p.robot_tcp_mm - cal.transform.apply(&c)).into()),
+                    residual_mm: center.map(|c| (p.robot_tcp_mm - cal.mapping.apply(&c)).into()),
                     used: reason.is_none(),
                     reason,
                 }
@@ -283,6 +283,9 @@ pub fn calibration_document(
         schema: CalibrationDoc::schema(),
         session: input.to_path_buf(),
         scanner_to_base: cal.transform.to_rows(),
+        model: cal.mapping.name,
+        mapping: Some(cal.mapping.clone()),
+        models: cal.models.clone(),
         scale: cal.transform.scale,
         scale_ppm: (cal.transform.scale - 1.0) * 1e6,
         rmse_mm: cal.rmse_mm,

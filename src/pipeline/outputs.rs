@@ -78,6 +78,50 @@ fn png_of(path: &Path, _svg: &str) -> Result<(Vec<u8>, Vec<String>), PipelineErr
     Err(PipelineError::NoPng(path.to_path_buf()))
 }
 
+/// Maps the cloud `input` (scanner frame, read with `read`) into the robot base frame with the
+/// calibration document at `calibration` (its model complete) and writes it to `output`
+/// (format from its extension; attributes kept); `output` is replaced only when `overwrite`.
+pub fn apply_calibration(
+    calibration: &Path,
+    input: &Path,
+    output: &Path,
+    read: &crate::io::ReadOptions,
+    overwrite: bool,
+) -> Result<crate::schema::ApplyDoc, PipelineError> {
+    use crate::schema::Document as _;
+    let doc: crate::schema::CalibrationDoc = crate::schema::read(calibration)?;
+    let mapping = doc.mapping_or_rigid(calibration)?;
+    let mut loaded = crate::io::read_cloud(input, read)?;
+    let outside = loaded
+        .cloud
+        .points
+        .iter()
+        .filter(|p| !mapping.covers(p, 0.0))
+        .count();
+    for p in &mut loaded.cloud.points {
+        *p = mapping.apply(p);
+    }
+    write_cloud(output, &loaded.cloud, &WriteOptions { overwrite })?;
+    let points = loaded.cloud.points.len();
+    let mut warnings = loaded.report.warnings;
+    if outside > 0 {
+        warnings.push(format!(
+            "{outside} of {points} points lie outside the box of the positions the {} model was fitted to: it is extrapolated there",
+            mapping.name.name()
+        ));
+    }
+    Ok(crate::schema::ApplyDoc {
+        schema: crate::schema::ApplyDoc::schema(),
+        calibration: calibration.to_path_buf(),
+        input: input.to_path_buf(),
+        output: output.to_path_buf(),
+        model: mapping.name,
+        points,
+        outside,
+        warnings,
+    })
+}
+
 /// Points drawn along a debug circle.
 const CIRCLE_POINTS: usize = 720;
 

@@ -267,10 +267,40 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
             },
         ));
     }
+    let models = Table {
+        header: [
+            "model",
+            "parameters",
+            "CV mean (mm)",
+            "CV RMS (mm)",
+            "CV max (mm)",
+            "used",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows: cal
+            .models
+            .iter()
+            .map(|m| {
+                vec![
+                    m.name.name().to_string(),
+                    m.parameters.to_string(),
+                    format!("{:.4} ± {:.4}", m.cv_mean_mm, m.cv_se_mm),
+                    format!("{:.4}", m.cv_rms_mm),
+                    format!("{:.4}", m.cv_max_mm),
+                    if m.name == cal.model { "yes" } else { "" }.into(),
+                ]
+            })
+            .collect(),
+    };
+    paragraphs.push(format!(
+        "Model: {}. Each model's error is cross-validated over the positions used (leave-one-out: each position's robot TCP against where the model fitted without it puts it); the residuals below are under the model used, the standard errors above of its rigid part.",
+        cal.model.name()
+    ));
     let mut section = Section {
         heading: "Calibration".into(),
         paragraphs,
-        tables: vec![uncertainty, matrix, positions],
+        tables: vec![uncertainty, matrix, models, positions],
         charts: vec![
             ("calibration-residuals".into(), residuals),
             ("calibration-edges".into(), edge_chart),

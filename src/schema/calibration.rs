@@ -2,6 +2,7 @@
 //! read back.
 
 use super::{Document, SchemaError};
+use crate::calib::{Mapping, ModelKind, ModelScore};
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -15,8 +16,18 @@ pub struct CalibrationDoc {
     /// The session manifest the calibration was made from.
     #[serde(default)]
     pub session: PathBuf,
-    /// scanner_to_base, 4 × 4 row-major (mm): p_B = M p_S.
+    /// scanner_to_base, 4 × 4 row-major (mm): p_B = M p_S; the model's rigid (or similarity)
+    /// part, which `export` writes.
     pub scanner_to_base: [[f64; 4]; 4],
+    /// The model chosen (`rigid` for a document without one).
+    #[serde(default = "rigid")]
+    pub model: ModelKind,
+    /// The chosen model complete: its linear part, poly2's field, the box it was fitted in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mapping: Option<Mapping>,
+    /// Every model's cross-validated errors on the positions used, simplest first.
+    #[serde(default)]
+    pub models: Vec<ModelScore>,
     /// Scale (1 unless estimated).
     #[serde(default = "one")]
     pub scale: f64,
@@ -42,6 +53,10 @@ pub struct CalibrationDoc {
 
 fn one() -> f64 {
     1.0
+}
+
+fn rigid() -> ModelKind {
+    ModelKind::Rigid
 }
 
 /// One position of a calibration document.
@@ -111,6 +126,35 @@ impl CalibrationDoc {
             });
         }
         Ok(*m)
+    }
+
+    /// The map the document describes: its model complete, or, for a document without one
+    /// (written by hand or by an older flangecal), `scanner_to_base` checked to be rigid with
+    /// no box it is known to be valid in. `path` names the file in errors.
+    pub fn mapping_or_rigid(&self, path: &Path) -> Result<Mapping, SchemaError> {
+        match &self.mapping {
+            Some(m) => Ok(m.clone()),
+            None => {
+                let rows = self.rigid_rows(path)?;
+                Ok(Mapping {
+                    valid_min_mm: [f64::NEG_INFINITY; 3],
+                    valid_max_mm: [f64::INFINITY; 3],
+                    ..Mapping::linear(ModelKind::Rigid, rows, &[])
+                })
+            }
+        }
+    }
+
+    /// What a person exporting `scanner_to_base` of the document at `path` should know: that
+    /// it is the rigid part of a model that is not rigid.
+    pub fn export_note(&self, path: &Path) -> Option<String> {
+        (self.model != ModelKind::Rigid).then(|| {
+            format!(
+                "{} uses the {} model; this is its rigid part only (map points with the whole model by `flangecal apply`)",
+                path.display(),
+                self.model.name()
+            )
+        })
     }
 
     /// The positions used in the fit, as correspondences (their scanner and robot TCPs).

@@ -114,6 +114,31 @@ impl Document for ExportDoc {
     const KIND: &'static str = "export";
 }
 
+/// `flangecal.apply/1`: points mapped into the robot base frame by a calibration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ApplyDoc {
+    /// `flangecal.apply/1`.
+    pub schema: String,
+    /// The calibration.json read.
+    pub calibration: PathBuf,
+    /// The scanner-frame points read.
+    pub input: PathBuf,
+    /// The base-frame points written.
+    pub output: PathBuf,
+    /// The model used.
+    pub model: crate::calib::ModelKind,
+    /// Points mapped.
+    pub points: usize,
+    /// Of them, outside the scanner-frame box the model was fitted in.
+    pub outside: usize,
+    /// The reader's warnings, and one when points lie outside the box.
+    pub warnings: Vec<String>,
+}
+
+impl Document for ApplyDoc {
+    const KIND: &'static str = "apply";
+}
+
 /// The demo's headline figures against the simulated truth.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Headline {

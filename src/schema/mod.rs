@@ -8,7 +8,7 @@ mod commands;
 mod results;
 
 pub use calibration::{CalibrationDoc, PositionDoc, UncertaintyDoc};
-pub use commands::{ConvertDoc, DemoDoc, ExportDoc, Headline, InfoDoc};
+pub use commands::{ApplyDoc, ConvertDoc, DemoDoc, ExportDoc, Headline, InfoDoc};
 pub use results::{RingDoc, StudyDoc, TcpDoc};
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};

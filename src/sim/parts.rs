@@ -51,6 +51,37 @@ pub struct FlangeModel {
 }
 
 impl FlangeModel {
+    /// Parses extra cut-outs "N:D:R" (count ≥ 1, diameter and pitch radius in mm, positive) for
+    /// [`FlangeModel::extra_holes`].
+    pub fn parse_holes(s: &str) -> Result<(usize, f64, f64), String> {
+        let bad = || format!("expected N:D:R (count, diameter mm, pitch radius mm), found '{s}'");
+        let f: Vec<&str> = s.split(':').map(str::trim).collect();
+        let positive = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0);
+        match f[..] {
+            [n, d, r] => match (n.parse::<usize>(), positive(d), positive(r)) {
+                (Ok(n), Some(d), Some(r)) if n >= 1 => Ok((n, d, r)),
+                _ => Err(bad()),
+            },
+            _ => Err(bad()),
+        }
+    }
+
+    /// Parses a face sector "FROM:TO" in degrees into radians, for
+    /// [`FlangeModel::occluded_sector_rad`].
+    pub fn parse_sector(s: &str) -> Result<(f64, f64), String> {
+        let (a, b) = s
+            .split_once(':')
+            .ok_or_else(|| format!("expected FROM:TO in degrees, found '{s}'"))?;
+        let p = |v: &str| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("expected a number of degrees, found '{v}'"))
+        };
+        Ok((p(a)?.to_radians(), p(b)?.to_radians()))
+    }
+
     /// The plain flange: sharp hole edge, wrist behind, no clutter.
     pub fn new(spec: FlangeSpec) -> Self {
         FlangeModel {

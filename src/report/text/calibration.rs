@@ -46,6 +46,7 @@ pub fn calibration_text(doc: &CalibrationDoc, scale: bool) -> String {
         "spread       {} mm (singular values of the TCPs used)",
         triple(&doc.spread_mm, " ", 1)
     ));
+    out.extend(models_lines(doc));
     for p in &doc.positions {
         let res = p
             .residual_mm
@@ -59,4 +60,31 @@ pub fn calibration_text(doc: &CalibrationDoc, scale: bool) -> String {
         out.push(format!("  {:6} residual {res}{why}", p.name));
     }
     join(out)
+}
+
+/// The model used and every model's cross-validated errors (the chosen one marked `*`).
+fn models_lines(doc: &CalibrationDoc) -> Vec<String> {
+    let mut out = vec![format!(
+        "model        {} (residuals below are under it)",
+        doc.model.name()
+    )];
+    if doc.models.is_empty() {
+        return out;
+    }
+    out.push(format!(
+        "  {:<11} {:>10} {:>10} {:>10} {:>10}   cross-validated over the positions used (mm)",
+        "model", "parameters", "mean", "RMS", "max"
+    ));
+    out.extend(doc.models.iter().map(|m| {
+        format!(
+            "{} {:<11} {:>10} {:>10.4} {:>10.4} {:>10.4}",
+            if m.name == doc.model { "*" } else { " " },
+            m.name.name(),
+            m.parameters,
+            m.cv_mean_mm,
+            m.cv_rms_mm,
+            m.cv_max_mm
+        )
+    }));
+    out
 }
