@@ -233,3 +233,51 @@ fn subset_sizes_read_from_ranges_and_lists() {
     assert!(p("9..4").unwrap_err().contains("empty"));
     assert!(p("a..4").is_err() && p("4,x").is_err() && p("").is_err());
 }
+
+#[test]
+fn a_study_with_a_model_calibrates_each_subset_with_it() {
+    use flangecal::calib::{ModelKind, StudyError};
+    // A scanner scale error of 0.1 % (1 mm per metre) on top of the rigid map: every affine
+    // subset follows it exactly, every rigid one cannot.
+    let scaled: Vec<Correspondence> = pairs(12, 0.0, 5)
+        .into_iter()
+        .map(|mut p| {
+            p.scanner = Point3::from(p.scanner.coords * 1.001);
+            p
+        })
+        .collect();
+    let study = |model| {
+        run_study(
+            &scaled,
+            &StudySettings {
+                model,
+                ..options(vec![6, 8])
+            },
+        )
+    };
+    let (rigid, affine) = (
+        study(ModelKind::Rigid).unwrap(),
+        study(ModelKind::Affine).unwrap(),
+    );
+    for (r, a) in rigid.by_k.iter().zip(&affine.by_k) {
+        println!(
+            "k {}: rigid max {:.5} mm, affine max {:.2e} mm",
+            r.k, r.max_norm_mm, a.max_norm_mm
+        );
+        assert_eq!(r.subsets, a.subsets, "the same subsets");
+        assert!(a.max_norm_mm < 1e-9 && r.mean_norm_mm > 1e-3);
+    }
+    // A size below what the model needs is refused, naming it.
+    let e = run_study(
+        &scaled,
+        &StudySettings {
+            model: ModelKind::Poly2,
+            ..options(vec![6])
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, StudyError::KTooSmallForModel { needed: 12, .. }),
+        "{e}"
+    );
+}

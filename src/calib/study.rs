@@ -14,6 +14,7 @@
 use super::checks::{check_geometry, check_values};
 use super::correspondence::Correspondence;
 use super::error::CalibError;
+use super::models::{fit_model, ModelKind};
 use crate::seed::{derive_path, Stream};
 use nalgebra::{Matrix3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -35,6 +36,8 @@ pub struct StudySettings {
     pub robot_repeatability_mm: f64,
     /// Seed of the sampling.
     pub seed: u64,
+    /// The model each subset is calibrated with. Default rigid.
+    pub model: ModelKind,
 }
 
 impl Default for StudySettings {
@@ -45,6 +48,7 @@ impl Default for StudySettings {
             max_subsets: 2_000_000,
             robot_repeatability_mm: 0.02,
             seed: 0,
+            model: ModelKind::Rigid,
         }
     }
 }
@@ -131,6 +135,9 @@ pub struct KStats {
 pub struct Study {
     /// Positions.
     pub n: usize,
+    /// The model each subset was calibrated with.
+    #[serde(default = "rigid")]
+    pub model: ModelKind,
     /// Per subset size.
     pub by_k: Vec<KStats>,
     /// For each threshold, the smallest k whose subsets reach it in at least 95 % of cases.
@@ -139,6 +146,10 @@ pub struct Study {
     pub best_subset: (Vec<String>, f64),
     /// The worst subset over all sizes.
     pub worst_subset: (Vec<String>, f64),
+}
+
+fn rigid() -> ModelKind {
+    ModelKind::Rigid
 }
 
 /// Why a study cannot run.
@@ -160,6 +171,16 @@ pub enum StudyError {
     NoK {
         /// Positions.
         n: usize,
+    },
+    /// A subset size is too small for the model.
+    #[error("subset size {k} is too small for the {model} model, which needs at least {needed} positions")]
+    KTooSmallForModel {
+        /// The size.
+        k: usize,
+        /// The model.
+        model: &'static str,
+        /// Its fewest positions.
+        needed: usize,
     },
     /// A threshold is not a positive number.
     #[error("threshold {value} mm: expected a positive, finite number of mm")]
@@ -238,10 +259,12 @@ struct Prepared {
     p: Vec<Vector3<f64>>,
     q: Vec<Vector3<f64>>,
     qp: Vec<Matrix3<f64>>,
+    /// The pairs and the model, for a model other than rigid.
+    general: Option<(Vec<Correspondence>, ModelKind)>,
 }
 
 impl Prepared {
-    fn new(pairs: &[Correspondence]) -> Self {
+    fn new(pairs: &[Correspondence], model: ModelKind) -> Self {
         let n = pairs.len() as f64;
         let cs = pairs
             .iter()
@@ -254,12 +277,43 @@ impl Prepared {
         let p: Vec<Vector3<f64>> = pairs.iter().map(|x| x.scanner.coords - cs).collect();
         let q: Vec<Vector3<f64>> = pairs.iter().map(|x| x.robot.coords - cr).collect();
         let qp = p.iter().zip(&q).map(|(p, q)| q * p.transpose()).collect();
-        Prepared { p, q, qp }
+        let general = (model != ModelKind::Rigid).then(|| (pairs.to_vec(), model));
+        Prepared { p, q, qp, general }
+    }
+
+    /// [`Prepared::subset_error`] with `model` fitted by [`fit_model`]: NaN when the subset
+    /// cannot determine it.
+    fn model_error(
+        pairs: &[Correspondence],
+        model: ModelKind,
+        sel: &[usize],
+        inside: &mut [bool],
+    ) -> Vector3<f64> {
+        let subset: Vec<Correspondence> = sel.iter().map(|&i| pairs[i].clone()).collect();
+        let Ok(m) = fit_model(model, &subset) else {
+            return Vector3::repeat(f64::NAN);
+        };
+        for &i in sel {
+            inside[i] = true;
+        }
+        let held: Vec<Vector3<f64>> = pairs
+            .iter()
+            .zip(inside.iter())
+            .filter(|(_, inside)| !**inside)
+            .map(|(p, _)| p.robot - m.apply(&p.scanner))
+            .collect();
+        for &i in sel {
+            inside[i] = false;
+        }
+        held.iter().sum::<Vector3<f64>>() / held.len() as f64
     }
 
     /// Mean held-out error vector of the subset `sel` (sorted indices), with `inside` a scratch
     /// mask of length n.
     fn subset_error(&self, sel: &[usize], inside: &mut [bool]) -> Vector3<f64> {
+        if let Some((pairs, model)) = &self.general {
+            return Self::model_error(pairs, *model, sel, inside);
+        }
         let k = sel.len() as f64;
         let (mut sp, mut sq, mut h) = (Vector3::zeros(), Vector3::zeros(), Matrix3::zeros());
         for &i in sel {
@@ -394,9 +448,20 @@ impl StudyCost {
     }
 }
 
+/// How much longer a subset takes to fit with `model` than with the rigid fit's closed form
+/// (measured on the real session's 27 pairs, k = 6 and 12).
+fn model_cost_factor(model: ModelKind) -> f64 {
+    match model {
+        ModelKind::Rigid => 1.0,
+        ModelKind::Similarity => 10.0,
+        ModelKind::Affine => 4.0,
+        ModelKind::Poly2 => 100.0,
+    }
+}
+
 /// The estimated cost of a study of `n` pairs over the subset sizes `ks`, sampling at most
-/// `max_subsets` per size.
-pub fn estimate_cost(n: usize, ks: &[usize], max_subsets: u64) -> StudyCost {
+/// `max_subsets` per size, each subset calibrated with `model`.
+pub fn estimate_cost(n: usize, ks: &[usize], max_subsets: u64, model: ModelKind) -> StudyCost {
     let counts: Vec<u64> = ks
         .iter()
         .map(|&k| subsets_evaluated(n, k, max_subsets))
@@ -404,7 +469,10 @@ pub fn estimate_cost(n: usize, ks: &[usize], max_subsets: u64) -> StudyCost {
     let subsets = counts.iter().fold(0u64, |a, &c| a.saturating_add(c));
     StudyCost {
         subsets,
-        seconds: subsets as f64 * SECONDS_PER_SUBSET_AT_20 * (n as f64 / 20.0).max(1.0),
+        seconds: subsets as f64
+            * SECONDS_PER_SUBSET_AT_20
+            * (n as f64 / 20.0).max(1.0)
+            * model_cost_factor(model),
         bytes: counts.iter().copied().max().unwrap_or(0) as f64 * 8.0,
     }
 }
@@ -539,6 +607,14 @@ fn check(pairs: &[Correspondence], settings: &StudySettings) -> Result<(), Study
             });
         }
     }
+    let needed = settings.model.min_positions();
+    if let Some(&k) = settings.ks.iter().find(|&&k| k < needed) {
+        return Err(StudyError::KTooSmallForModel {
+            k,
+            model: settings.model.name(),
+            needed,
+        });
+    }
     if let Some(&value) = settings
         .thresholds_mm
         .iter()
@@ -567,7 +643,7 @@ pub fn run_study_with_progress(
 ) -> Result<Study, StudyError> {
     check(pairs, settings)?;
     let n = pairs.len();
-    let prep = Prepared::new(pairs);
+    let prep = Prepared::new(pairs, settings.model);
     let names = |c: &[usize]| -> Vec<String> { c.iter().map(|&i| pairs[i].name.clone()).collect() };
     let total_chunks: usize = settings
         .ks
@@ -641,6 +717,7 @@ pub fn run_study_with_progress(
         .map(|s| s.worst_subset.clone())
         .expect("at least one k");
     Ok(Study {
+        model: settings.model,
         n,
         by_k,
         recommended_k,

@@ -2,7 +2,8 @@
 
 use super::positive_mm;
 use flangecal::calib::{
-    default_ks, estimate_cost, run_study_with_progress, CalibSettings, StudySettings, SubsetSizes,
+    default_ks, estimate_cost, run_study_with_progress, CalibSettings, ModelKind, StudySettings,
+    SubsetSizes,
 };
 use flangecal::pipeline::study_pairs;
 use flangecal::report::{file_entry, study_section};
@@ -29,6 +30,9 @@ pub struct StudyArgs {
     /// Nominal flange when running a session (default: the manifest's).
     #[arg(long)]
     pub flange: Option<String>,
+    /// The model each subset is calibrated with: rigid, similarity, affine or poly2.
+    #[arg(long, default_value = "rigid", value_parser = str::parse::<ModelKind>)]
+    pub model: ModelKind,
     /// Run even when the study is estimated to take more than a minute or 4 GB of memory; with
     /// --out, overwrite the files there.
     #[arg(long)]
@@ -59,8 +63,9 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         max_subsets: args.max_subsets,
         robot_repeatability_mm: args.robot_repeatability,
         seed,
+        model: args.model,
     };
-    let cost = estimate_cost(n, &ks, args.max_subsets);
+    let cost = estimate_cost(n, &ks, args.max_subsets, args.model);
     if let (Some(why), false) = (cost.over_budget(), args.force) {
         anyhow::bail!("{why}; lower --max-subsets or narrow --k, or pass --force to run it");
     }
@@ -83,8 +88,11 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         inputs.push((
             "settings".into(),
             format!(
-                "k {:?}, thresholds {:?} mm, max subsets {}",
-                ks, args.thresholds, args.max_subsets
+                "k {:?}, thresholds {:?} mm, max subsets {}, model {}",
+                ks,
+                args.thresholds,
+                args.max_subsets,
+                args.model.name()
             ),
         ));
         let report = flangecal::report::Report::new(

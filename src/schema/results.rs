@@ -109,6 +109,7 @@ mod tests {
             "s.toml".into(),
             Study {
                 n: 5,
+                model: crate::calib::ModelKind::Rigid,
                 by_k: vec![],
                 recommended_k: Default::default(),
                 best_subset: (vec!["p1".into()], 0.1),

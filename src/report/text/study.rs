@@ -8,7 +8,8 @@ use crate::calib::{threshold_key, Study};
 /// and the best and worst subsets.
 pub fn study_text(study: &Study, positions: usize, thresholds_mm: &[f64]) -> String {
     let mut out = vec![format!(
-        "{positions} positions; error = norm of the mean held-out residual (mm)"
+        "{positions} positions, each subset calibrated with the {} model; error = norm of the mean held-out residual (mm)",
+        study.model.name()
     )];
     let head: Vec<String> = thresholds_mm.iter().map(|t| format!("<{t}")).collect();
     out.push(format!(
