@@ -70,10 +70,8 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         anyhow::bail!("{why}; lower --max-subsets or narrow --k, or pass --force to run it");
     }
     if cost.seconds > 5.0 && !json {
-        eprintln!(
-            "note: {} subsets, about {:.0} s",
-            cost.subsets, cost.seconds
-        );
+        let (subsets, seconds) = (cost.subsets, cost.seconds);
+        eprintln!("note: {subsets} subsets, about {seconds:.0} s");
     }
     let study = run_study_with_progress(
         &pairs,
@@ -84,17 +82,12 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let text = flangecal::schema::to_json(&doc);
     let study = doc.study;
     if let Some(dir) = &args.out {
-        let mut inputs = vec![file_entry("input", &args.input)];
-        inputs.push((
-            "settings".into(),
-            format!(
-                "k {:?}, thresholds {:?} mm, max subsets {}, model {}",
-                ks,
-                args.thresholds,
-                args.max_subsets,
-                args.model.name()
-            ),
-        ));
+        let (t, max, model) = (&args.thresholds, args.max_subsets, args.model.name());
+        let described = format!("k {ks:?}, thresholds {t:?} mm, max subsets {max}, model {model}");
+        let inputs = vec![
+            file_entry("input", &args.input),
+            ("settings".into(), described),
+        ];
         let report = flangecal::report::Report::new(
             "flangecal leave-k-out study",
             inputs,
