@@ -24,12 +24,13 @@ fn demo(out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-const CHARTS: [&str; 10] = [
+const CHARTS: [&str; 11] = [
     "calibration-residuals",
     "calibration-edges",
     "calibration-edge-worst",
     "calibration-layout-xy",
     "calibration-layout-xz",
+    "calibration-models",
     "study-error",
     "study-distribution",
     "study-axes",

@@ -148,24 +148,42 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
         references: vec![(0.0, String::new())],
         ..Chart::default()
     };
-    // Residual vectors drawn at each position, scaled so the largest is 15 % of the spread.
+    // Residual vectors drawn at each position, scaled so the largest is 15 % of the spread;
+    // with a model that is not rigid, the rigid part's residuals too ("before"), at one gain.
+    let m = &cal.scanner_to_base;
+    let rigid_residual = |p: &crate::schema::PositionDoc| {
+        let s = p.tcp_scanner?;
+        Some(std::array::from_fn::<f64, 3, _>(|i| {
+            p.tcp_robot[i] - (0..3).map(|j| m[i][j] * s[j]).sum::<f64>() - m[i][3]
+        }))
+    };
+    let before = cal.model != crate::calib::ModelKind::Rigid;
     let largest = cal
         .positions
         .iter()
         .filter_map(|p| p.residual_mm)
+        .chain(
+            cal.positions
+                .iter()
+                .filter_map(|p| rigid_residual(p).filter(|_| before)),
+        )
         .map(|r| Vector3::from(r).norm())
         .fold(0.0, f64::max);
     let span = cal.spread_mm.iter().copied().fold(0.0, f64::max).max(1.0);
     let gain = round_gain(0.15 * span, largest);
-    let layout = |a: usize, b: usize, title: &str, xl: &str, yl: &str| Chart {
+    let layout = |a: usize, b: usize, rigid: bool, title: &str, xl: &str, yl: &str| Chart {
         arrows: cal
             .positions
             .iter()
             .filter_map(|p| {
-                let (t, r) = (p.tcp_scanner?, p.residual_mm?);
+                let r = if rigid {
+                    rigid_residual(p)?
+                } else {
+                    p.residual_mm?
+                };
+                let t = p.tcp_scanner?;
                 // The residual is in the base frame; drawn in the scanner's axes it is rotated
                 // back by Rᵀ so it points the way it does in the picture.
-                let m = &cal.scanner_to_base;
                 let rs = Vector3::from_fn(|i, _| (0..3).map(|j| m[j][i] * r[j]).sum::<f64>());
                 Some(((t[a], t[b]), (t[a] + gain * rs[a], t[b] + gain * rs[b])))
             })
@@ -297,6 +315,11 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
         "Model: {}. Each model's error is cross-validated over the positions used (leave-one-out: each position's robot TCP against where the model fitted without it puts it); the residuals below are under the model used, the standard errors above of its rigid part.",
         cal.model.name()
     ));
+    let after = if before {
+        format!("after: the {} model's ", cal.model.name())
+    } else {
+        String::new()
+    };
     let mut section = Section {
         heading: "Calibration".into(),
         paragraphs,
@@ -309,7 +332,10 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
                 layout(
                     0,
                     1,
-                    &format!("Positions seen from the scanner (x–y); arrows: residuals × {gain}"),
+                    false,
+                    &format!(
+                        "Positions seen from the scanner (x–y); arrows: {after}residuals × {gain}"
+                    ),
                     "x scanner (mm)",
                     "y scanner (mm)",
                 ),
@@ -319,7 +345,8 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
                 layout(
                     0,
                     2,
-                    &format!("Positions in depth (x–z); arrows: residuals × {gain}"),
+                    false,
+                    &format!("Positions in depth (x–z); arrows: {after}residuals × {gain}"),
                     "x scanner (mm)",
                     "z scanner (mm)",
                 ),
@@ -328,7 +355,54 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
         figures: Vec::new(),
     };
     section.charts.extend(charts_extra);
+    if before {
+        for (stem, b, view, yl) in [
+            (
+                "calibration-layout-xy-rigid",
+                1,
+                "seen from the scanner (x–y)",
+                "y scanner (mm)",
+            ),
+            (
+                "calibration-layout-xz-rigid",
+                2,
+                "in depth (x–z)",
+                "z scanner (mm)",
+            ),
+        ] {
+            let title =
+                format!("Before: positions {view}; arrows: the rigid part's residuals × {gain}");
+            let chart = layout(0, b, true, &title, "x scanner (mm)", yl);
+            section.charts.push((stem.into(), chart));
+        }
+    }
     section
+        .charts
+        .push(("calibration-models".into(), models_chart(cal)));
+    section
+}
+
+/// Each model's cross-validated mean error with its standard error, one series per model.
+fn models_chart(cal: &CalibrationDoc) -> Chart {
+    Chart {
+        title: format!(
+            "Cross-validated error per model (mean ± standard error, leave-one-out); used: {}",
+            cal.model.name()
+        ),
+        x_label: "parameters".into(),
+        y_label: "held-out error (mm)".into(),
+        series: cal
+            .models
+            .iter()
+            .map(|m| Series {
+                name: m.name.name().into(),
+                points: vec![(m.parameters as f64, m.cv_mean_mm)],
+                error: vec![m.cv_se_mm],
+                mark: Mark::Points,
+            })
+            .collect(),
+        ..Chart::default()
+    }
 }
 
 /// The study: statistics per k, the recommended k per threshold, and charts of the error and
