@@ -177,6 +177,25 @@ fn the_real_session_calibrates_with_an_honest_uncertainty() {
         u.translation_mm.unwrap(),
         u.rotation_deg.unwrap()
     );
+    // The faces' normals against the robot's flange z axes: about 0.1° apart (0.141° RMS under
+    // the points-only fit), so auto fits them with the points at the default σ 0.05°.
+    let o = cal
+        .orientation
+        .clone()
+        .expect("the session has robot_z_axis");
+    println!("normals vs robot z axes: {o:?}");
+    assert!(
+        !o.used && o.normal_rms_deg < 0.2 && o.normal_max_deg < 0.5,
+        "{o:?}"
+    );
+    let with = m
+        .calibrate(&CalibSettings {
+            orientation: flangecal::calib::Orientation::Auto,
+            ..settings.clone()
+        })
+        .unwrap();
+    let w = with.orientation.unwrap();
+    assert!(w.used && w.normal_rms_deg < o.normal_rms_deg, "{w:?}");
     // The models, cross-validated over the 26 positions used (leave-one-out): auto picks one
     // that is not rigid, whose held-out mean error is at most 0.6 × rigid's.
     let auto = m

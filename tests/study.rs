@@ -30,6 +30,7 @@ fn pairs(n: usize, noise_mm: f64, seed: u64) -> Vec<Correspondence> {
                 scanner: s,
                 robot: Point3::from(rot * s.coords + t + noise),
                 scanner_std_mm: None,
+                normals: None,
             }
         })
         .collect()

@@ -15,6 +15,7 @@ use super::models::{
 use super::robust::{fit_robustly, fit_subset, round_up_cents, Bounds, Exclusion};
 use crate::geometry::Similarity;
 use nalgebra::{Point3, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// Fewest positions a calibration is made from.
 pub const MIN_POSITIONS: usize = 4;
@@ -43,6 +44,11 @@ pub struct CalibSettings {
     pub with_scale: bool,
     /// The model of the map: one of [`ModelKind`], or chosen by cross-validation. Default rigid.
     pub model: ModelChoice,
+    /// Whether the face normals and the robot's flange z axes join the rigid fit. Default off.
+    pub orientation: Orientation,
+    /// σ of the angle between a face normal mapped into the base frame and the robot's flange z
+    /// axis (deg): the robot's orientation repeatability and the normal's error. Default 0.05.
+    pub orientation_sigma_deg: f64,
     /// Largest |scale − 1| accepted when a scale is estimated (ppm). Default 20,000 (2 %).
     pub max_scale_ppm: f64,
     /// Bootstrap resamples for the uncertainty. Default 500.
@@ -63,6 +69,8 @@ impl Default for CalibSettings {
             weighted: false,
             with_scale: false,
             model: ModelChoice::Fixed(ModelKind::Rigid),
+            orientation: Orientation::Off,
+            orientation_sigma_deg: 0.05,
             max_scale_ppm: 20_000.0,
             bootstrap: 500,
             seed: 0,
@@ -100,11 +108,57 @@ impl CalibSettings {
         if !(self.consistency_factor.is_finite() && self.consistency_factor >= 1.0) {
             return bad("consistency_factor", self.consistency_factor, "at least 1");
         }
+        if !(self.orientation_sigma_deg.is_finite() && self.orientation_sigma_deg > 0.0) {
+            return bad(
+                "orientation_sigma_deg",
+                self.orientation_sigma_deg,
+                "a positive number of degrees",
+            );
+        }
         if !(self.max_scale_ppm.is_finite() && self.max_scale_ppm > 0.0) {
             return bad("max_scale_ppm", self.max_scale_ppm, "a positive number");
         }
         Ok(())
     }
+}
+
+/// Whether the directions (face normal in `S`, flange z axis in `B`) join the fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Orientation {
+    /// Points only (the published method).
+    Off,
+    /// Points and directions, each weighted by its σ; every position used must have both.
+    On,
+    /// On when every position used has both, the fit is rigid, and the directions agree with
+    /// the points-only fit to 3 σ RMS; off otherwise, with a warning saying why.
+    Auto,
+}
+
+impl std::str::FromStr for Orientation {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Orientation, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "off" => Ok(Orientation::Off),
+            "on" => Ok(Orientation::On),
+            "auto" => Ok(Orientation::Auto),
+            _ => Err(format!("expected on, off or auto, found '{s}'")),
+        }
+    }
+}
+
+/// How the directions fitted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrientationFit {
+    /// Whether they joined the fit.
+    pub used: bool,
+    /// The σ they were weighted with (deg).
+    pub sigma_deg: f64,
+    /// RMS angle between each face normal mapped into `B` and the robot's z axis (deg), under
+    /// the final transform.
+    pub normal_rms_deg: f64,
+    /// The largest such angle (deg).
+    pub normal_max_deg: f64,
 }
 
 /// Which model a calibration uses.
@@ -140,6 +194,9 @@ pub struct PairFit {
     pub residual_mm: Vector3<f64>,
     /// Why robust exclusion left it out, if it did.
     pub excluded: Option<Exclusion>,
+    /// Angle between its face normal mapped into `B` and the robot's flange z axis (deg), when
+    /// it has both.
+    pub normal_residual_deg: Option<f64>,
 }
 
 impl PairFit {
@@ -159,6 +216,8 @@ pub struct Calibration {
     pub mapping: Mapping,
     /// Every model's cross-validated errors on the pairs used, simplest first.
     pub models: Vec<ModelScore>,
+    /// How the directions fitted, when the pairs have them.
+    pub orientation: Option<OrientationFit>,
     /// RMS residual norm of the pairs used under the model (mm).
     pub rmse_mm: f64,
     /// Every pair, in input order.
@@ -232,6 +291,16 @@ pub fn calibrate(
     let used: Vec<usize> = (0..pairs.len())
         .filter(|&i| excluded[i].is_none())
         .collect();
+    let mut warnings = Vec::new();
+    let (transform, orientation) = fit_orientation(
+        pairs,
+        &used,
+        transform,
+        with_scale,
+        &tcp_var,
+        settings,
+        &mut warnings,
+    )?;
     // The models, cross-validated on the pairs used; the one asked for (or chosen) fitted.
     let used_pairs: Vec<Correspondence> = used.iter().map(|&i| pairs[i].clone()).collect();
     let models = compare_models(&used_pairs);
@@ -262,7 +331,6 @@ pub fn calibrate(
     let expected_mm = (sigma * sigma
         + used.iter().map(|&i| tcp_var[i]).sum::<f64>() / (3 * used.len()) as f64)
         .sqrt();
-    let mut warnings = Vec::new();
     if rms_per_axis_mm > settings.consistency_factor * expected_mm {
         let kept: Vec<Correspondence> = used.iter().map(|&i| pairs[i].clone()).collect();
         let err = CalibError::Inconsistent {
@@ -301,16 +369,100 @@ pub fn calibrate(
             name: p.name.clone(),
             residual_mm: residual(i),
             excluded: excluded[i],
+            normal_residual_deg: p.normals.map(|n| normal_angle_deg(&transform, &n)),
         })
         .collect();
     Ok(Calibration {
         transform,
         mapping,
         models,
+        orientation,
         rmse_mm,
         pairs: pair_fits,
         spread_mm: sv,
         uncertainty,
         warnings,
     })
+}
+
+/// The angle (deg) between the face normal `n[0]` mapped by `t` and the robot's z axis `n[1]`.
+fn normal_angle_deg(t: &Similarity, n: &[Vector3<f64>; 2]) -> f64 {
+    (t.rotation * n[0]).angle(&n[1]).to_degrees()
+}
+
+/// With the directions of the positions `used` (as `settings.orientation` says), the rigid fit
+/// of their points and directions together, each weighted by its σ (points: the robot's σ and
+/// the TCP's variance `tcp_var`, per axis; directions: `orientation_sigma_deg`); else
+/// `transform` unchanged. Returns the transform and how the directions fit under it.
+fn fit_orientation(
+    pairs: &[Correspondence],
+    used: &[usize],
+    transform: Similarity,
+    with_scale: bool,
+    tcp_var: &[f64],
+    settings: &CalibSettings,
+    warnings: &mut Vec<String>,
+) -> Result<(Similarity, Option<OrientationFit>), CalibError> {
+    let normals: Option<Vec<[Vector3<f64>; 2]>> = used.iter().map(|&i| pairs[i].normals).collect();
+    let sigma_deg = settings.orientation_sigma_deg;
+    let summary = |t: &Similarity, n: &[[Vector3<f64>; 2]], used_dirs: bool| {
+        let a: Vec<f64> = n.iter().map(|n| normal_angle_deg(t, n)).collect();
+        OrientationFit {
+            used: used_dirs,
+            sigma_deg,
+            normal_rms_deg: (a.iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt(),
+            normal_max_deg: a.iter().copied().fold(0.0, f64::max),
+        }
+    };
+    let Some(normals) = normals else {
+        if settings.orientation == Orientation::On {
+            let missing = used.iter().filter(|&&i| pairs[i].normals.is_none()).count();
+            return Err(CalibError::Setting {
+                name: "orientation",
+                value: format!(
+                    "on, but {missing} of the {} positions used have no robot_z_axis",
+                    used.len()
+                ),
+                expected: "a robot_z_axis for every position (or orientation off or auto)",
+            });
+        }
+        return Ok((transform, None));
+    };
+    let points_only = summary(&transform, &normals, false);
+    let use_dirs = match settings.orientation {
+        Orientation::Off => false,
+        Orientation::On if with_scale => {
+            return Err(CalibError::Setting {
+                name: "orientation",
+                value: "on, with a scale".into(),
+                expected: "a rigid fit (orientation and a scale cannot be fitted together)",
+            })
+        }
+        Orientation::On => true,
+        Orientation::Auto => {
+            let agree = points_only.normal_rms_deg <= 3.0 * sigma_deg;
+            if !agree && !with_scale {
+                warnings.push(format!(
+                    "orientation left out: the robot's flange z axes and the faces' normals disagree by {:.3}° RMS under the points-only fit, more than 3 × the {sigma_deg}° σ",
+                    points_only.normal_rms_deg
+                ));
+            }
+            agree && !with_scale
+        }
+    };
+    if !use_dirs {
+        return Ok((transform, Some(points_only)));
+    }
+    let sigma = settings.robot_repeatability_mm;
+    let s: Vec<Point3<f64>> = used.iter().map(|&i| pairs[i].scanner).collect();
+    let r: Vec<Point3<f64>> = used.iter().map(|&i| pairs[i].robot).collect();
+    let w: Vec<f64> = used
+        .iter()
+        .map(|&i| 1.0 / (sigma * sigma + tcp_var[i] / 3.0))
+        .collect();
+    let (a, b): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) =
+        normals.iter().map(|n| (n[0], n[1])).unzip();
+    let v = vec![1.0 / sigma_deg.to_radians().powi(2); normals.len()];
+    let fitted = crate::geometry::fit_rigid_with_directions(&s, &r, &w, &a, &b, &v)?;
+    Ok((fitted, Some(summary(&fitted, &normals, true))))
 }

@@ -16,6 +16,9 @@ pub struct Correspondence {
     pub robot: Point3<f64>,
     /// Standard error of `scanner` per axis of `S` (mm), when the measurement gave one.
     pub scanner_std_mm: Option<Vector3<f64>>,
+    /// The face normal measured in `S` (unit, towards the scanner) and the flange z axis the
+    /// robot reported in `B` (unit), when the session has it.
+    pub normals: Option<[Vector3<f64>; 2]>,
 }
 
 impl Correspondence {
@@ -26,6 +29,7 @@ impl Correspondence {
             scanner,
             robot,
             scanner_std_mm: None,
+            normals: None,
         }
     }
 }

@@ -12,7 +12,10 @@ pub mod robust;
 pub mod study;
 
 pub use bootstrap::Uncertainty;
-pub use calibrate::{calibrate, CalibSettings, Calibration, ModelChoice, PairFit, MIN_POSITIONS};
+pub use calibrate::{
+    calibrate, CalibSettings, Calibration, ModelChoice, Orientation, OrientationFit, PairFit,
+    MIN_POSITIONS,
+};
 pub use correspondence::{spread_mm, Correspondence, PointSet};
 pub use error::{CalibError, Degeneracy};
 pub use models::{

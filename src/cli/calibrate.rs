@@ -1,7 +1,7 @@
 //! `flangecal calibrate SESSION`: scanner_to_base from every position of a session.
 
 use super::{positive_mm, progress_bar};
-use flangecal::calib::{CalibSettings, ModelChoice};
+use flangecal::calib::{CalibSettings, ModelChoice, Orientation};
 use flangecal::pipeline::{measure_session, write_outputs};
 use flangecal::report::{calibration_section, session_inputs, Report};
 use flangecal::schema::to_json;
@@ -36,6 +36,13 @@ pub struct CalibrateArgs {
     /// cross-validated error). Every model's cross-validated error is reported either way.
     #[arg(long, default_value = "rigid", value_parser = str::parse::<ModelChoice>)]
     pub model: ModelChoice,
+    /// Fit the faces' normals to the robot's flange z axes (robot_z_axis) with the points: off,
+    /// on, or auto (on when every position has one and they agree with the points to 3 σ).
+    #[arg(long, default_value = "off", value_parser = str::parse::<Orientation>)]
+    pub orientation: Orientation,
+    /// σ of a normal's angle to the robot's z axis (deg), the directions' weight.
+    #[arg(long, default_value_t = 0.05, value_parser = positive_mm)]
+    pub orientation_sigma: f64,
     /// Write calibration.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -54,6 +61,8 @@ impl CalibrateArgs {
             weighted: self.weighted,
             with_scale: self.scale,
             model: self.model,
+            orientation: self.orientation,
+            orientation_sigma_deg: self.orientation_sigma,
             seed,
             ..CalibSettings::default()
         }

@@ -61,7 +61,7 @@ pub struct TcpArgs {
     #[arg(long, value_enum)]
     pub clean: Option<CleanArg>,
     /// The scanner's viewpoint in the cloud's frame, "x,y,z" mm (default: the origin).
-    #[arg(long, value_parser = parse_point)]
+    #[arg(long, value_parser = flangecal::geometry::parse_point)]
     pub viewpoint: Option<Point3<f64>>,
     /// Keep only points within this distance (mm) of "x,y,z" (a sphere crop): "x,y,z,r".
     #[arg(long, value_parser = str::parse::<Crop>)]
@@ -93,16 +93,6 @@ pub struct TcpArgs {
     /// Include the stage timings in --json (they differ from run to run).
     #[arg(long)]
     pub timings: bool,
-}
-
-fn parse_point(s: &str) -> Result<Point3<f64>, String> {
-    let v: Vec<f64> = s.split(',').filter_map(|t| t.trim().parse().ok()).collect();
-    match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) && s.split(',').count() == 3 => {
-            Ok(Point3::new(x, y, z))
-        }
-        _ => Err(format!("expected 3 comma-separated numbers, found '{s}'")),
-    }
 }
 
 pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
@@ -140,11 +130,8 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     };
     settings.clean = args.clean.map(|c| match c {
         CleanArg::None => Clean::None,
-        CleanArg::Sor => Clean::Statistical { k: 16, alpha: 2.0 },
-        CleanArg::Radius => Clean::Radius {
-            radius_mm: 0.5,
-            min_neighbours: 4,
-        },
+        CleanArg::Sor => Clean::PAPER_SOR,
+        CleanArg::Radius => Clean::RADIUS,
     });
     settings.limits.radius_tolerance_mm = args.radius_tolerance;
     settings.limits.min_coverage_deg = args.min_coverage;

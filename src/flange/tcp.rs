@@ -74,6 +74,16 @@ pub enum Clean {
     },
 }
 
+impl Clean {
+    /// The paper's statistical outlier removal: k = 16, α = 2.
+    pub const PAPER_SOR: Clean = Clean::Statistical { k: 16, alpha: 2.0 };
+    /// Radius outlier removal: fewer than 4 neighbours within 0.5 mm.
+    pub const RADIUS: Clean = Clean::Radius {
+        radius_mm: 0.5,
+        min_neighbours: 4,
+    };
+}
+
 /// Everything that steers one TCP measurement.
 #[derive(Debug, Clone)]
 pub struct TcpSettings {
@@ -339,7 +349,7 @@ pub fn clean_points<'a>(
     settings: &TcpSettings,
 ) -> std::borrow::Cow<'a, [Point3<f64>]> {
     let filter = settings.clean.unwrap_or(match settings.method {
-        Method::Paper => Clean::Statistical { k: 16, alpha: 2.0 },
+        Method::Paper => Clean::PAPER_SOR,
         Method::Improved | Method::Outer { .. } => Clean::None,
     });
     if settings.crop.is_none() && settings.voxel_mm.is_none() && filter == Clean::None {

@@ -122,6 +122,73 @@ pub fn umeyama(
     Ok((r, t, scale))
 }
 
+/// The rigid transform mapping the points `source` onto `target` and, at once, the unit
+/// directions `source_dirs` onto `target_dirs`: it minimises Σ wᵢ |yᵢ − R xᵢ − t|² +
+/// Σ vⱼ |bⱼ − R aⱼ|² (a direction's residual is its angle in radians, for small angles), so
+/// with wᵢ = 1/σᵢ² (mm⁻²) and vⱼ = 1/σⱼ² (rad⁻²) each term counts by its uncertainty. The
+/// rotation is the SVD solution of H = Σ wᵢ (yᵢ − ȳ)(xᵢ − x̄)ᵀ + Σ vⱼ bⱼ aⱼᵀ (reflection
+/// guarded), t = ȳ − R x̄ with weighted centroids: the directions do not move them.
+pub fn fit_rigid_with_directions(
+    source: &[Point3<f64>],
+    target: &[Point3<f64>],
+    point_weights: &[f64],
+    source_dirs: &[Vector3<f64>],
+    target_dirs: &[Vector3<f64>],
+    dir_weights: &[f64],
+) -> Result<Similarity, RigidError> {
+    let n = source.len();
+    if n < 3
+        || target.len() != n
+        || point_weights.len() != n
+        || source_dirs.len() != target_dirs.len()
+        || dir_weights.len() != source_dirs.len()
+    {
+        return Err(RigidError::Count {
+            source_points: n,
+            target_points: target.len(),
+        });
+    }
+    let all = point_weights.iter().chain(dir_weights);
+    let wsum: f64 = point_weights.iter().sum();
+    if all.clone().any(|v| !v.is_finite() || *v < 0.0) || wsum <= 0.0 {
+        return Err(RigidError::Weights);
+    }
+    let centroid = |p: &[Point3<f64>]| {
+        p.iter()
+            .zip(point_weights)
+            .fold(Vector3::zeros(), |a, (p, w)| a + p.coords * *w)
+            / wsum
+    };
+    let (mx, my) = (centroid(source), centroid(target));
+    let mut h = Matrix3::zeros();
+    for ((x, y), w) in source.iter().zip(target).zip(point_weights) {
+        h += (y.coords - my) * (x.coords - mx).transpose() * *w;
+    }
+    for ((a, b), v) in source_dirs.iter().zip(target_dirs).zip(dir_weights) {
+        h += b * a.transpose() * *v;
+    }
+    let svd = h.svd(true, true);
+    let (u, v_t) = (svd.u.expect("computed"), svd.v_t.expect("computed"));
+    let sv = svd.singular_values;
+    // Rank 2 fixes a rotation (the guard settles the third axis); rank 1 leaves one free.
+    let mut sorted = [sv[0], sv[1], sv[2]];
+    sorted.sort_by(|a, b| b.total_cmp(a));
+    let determined = sorted[1] > 1e-12 * sorted[0];
+    if !determined {
+        return Err(RigidError::Collinear);
+    }
+    let mut s = Matrix3::identity();
+    if u.determinant() * v_t.determinant() < 0.0 {
+        s[(sv.imin(), sv.imin())] = -1.0;
+    }
+    let rotation = Rotation3::from_matrix_unchecked(u * s * v_t);
+    Ok(Similarity {
+        rotation,
+        translation: my - rotation * mx,
+        scale: 1.0,
+    })
+}
+
 /// Fits the 3D transform mapping `source` onto `target` (see the module docs); `weights`
 /// default to 1, `with_scale` estimates c. Centred sums keep points far from the origin
 /// (10⁶ mm) precise.
@@ -150,6 +217,24 @@ pub fn fit_similarity(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn directions_fix_the_rotation_that_collinear_points_leave_free() {
+        let r = Rotation3::from_euler_angles(0.2, -0.5, 1.3);
+        let t = Vector3::new(300.0, -20.0, 900.0);
+        // Three collinear points leave the rotation about their line free; one direction off
+        // that line fixes it.
+        let src: Vec<Point3<f64>> = (0..3)
+            .map(|k| Point3::new(10.0 * k as f64, 0.0, 700.0))
+            .collect();
+        let dst: Vec<Point3<f64>> = src.iter().map(|p| r * p + t).collect();
+        let w = [1.0; 3];
+        assert!(fit_rigid_with_directions(&src, &dst, &w, &[], &[], &[]).is_err());
+        let a = Vector3::new(0.0, 0.3, 1.0).normalize();
+        let fit = fit_rigid_with_directions(&src, &dst, &w, &[a], &[r * a], &[1e4]).unwrap();
+        assert!((fit.rotation.matrix() - r.matrix()).abs().max() < 1e-9);
+        assert!((fit.translation - t).norm() < 1e-7);
+    }
 
     fn pts(v: &[[f64; 3]]) -> Vec<Point3<f64>> {
         v.iter().map(|p| Point3::new(p[0], p[1], p[2])).collect()

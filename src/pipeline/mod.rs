@@ -92,6 +92,8 @@ pub struct MeasuredPosition {
     pub cloud: PathBuf,
     /// The robot's TCP in the base frame (mm).
     pub robot_tcp_mm: Point3<f64>,
+    /// The flange z axis the robot reported in the base frame (unit), when the manifest has it.
+    pub robot_z_axis: Option<Vector3<f64>>,
     /// The TCP measurement, or why there is none.
     pub tcp: Result<TcpEstimate, TcpError>,
 }
@@ -184,6 +186,10 @@ pub fn measure_session(
                 name: p.name.clone(),
                 cloud: p.cloud.clone(),
                 robot_tcp_mm: Point3::from(Vector3::from(p.robot_tcp) * to_mm),
+                robot_z_axis: p
+                    .robot_z_axis
+                    .map(Vector3::from)
+                    .and_then(|z| z.try_normalize(1e-9)),
                 tcp,
             })
         })
@@ -209,6 +215,7 @@ impl MeasuredSession {
                     scanner: t.center,
                     robot: p.robot_tcp_mm,
                     scanner_std_mm: Some(t.center_std_mm),
+                    normals: p.robot_z_axis.map(|z| [t.normal, z]),
                 })
             })
             .collect()
@@ -263,6 +270,7 @@ impl MeasuredSession {
                     tcp_scanner: center.map(|c| c.into()),
                     tcp_robot: p.robot_tcp_mm.into(),
                     residual_mm: center.map(|c| (p.robot_tcp_mm - cal.mapping.apply(&c)).into()),
+                    normal_residual_deg: fit.and_then(|f| f.normal_residual_deg),
                     used: reason.is_none(),
                     reason,
                 }
@@ -286,6 +294,7 @@ pub fn calibration_document(
         model: cal.mapping.name,
         mapping: Some(cal.mapping.clone()),
         models: cal.models.clone(),
+        orientation: cal.orientation.clone(),
         scale: cal.transform.scale,
         scale_ppm: (cal.transform.scale - 1.0) * 1e6,
         rmse_mm: cal.rmse_mm,

@@ -2,7 +2,7 @@
 //! read back.
 
 use super::{Document, SchemaError};
-use crate::calib::{Mapping, ModelKind, ModelScore};
+use crate::calib::{Mapping, ModelKind, ModelScore, OrientationFit};
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -28,6 +28,9 @@ pub struct CalibrationDoc {
     /// Every model's cross-validated errors on the positions used, simplest first.
     #[serde(default)]
     pub models: Vec<ModelScore>,
+    /// How the faces' normals and the robot's flange z axes fit, when the session has them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<OrientationFit>,
     /// Scale (1 unless estimated).
     #[serde(default = "one")]
     pub scale: f64,
@@ -72,6 +75,10 @@ pub struct PositionDoc {
     pub tcp_robot: [f64; 3],
     /// Robot TCP minus the transformed scanner TCP (mm, base frame), if measured.
     pub residual_mm: Option<[f64; 3]>,
+    /// Angle between the face normal mapped into the base frame and the robot's flange z axis
+    /// (deg), when both are known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal_residual_deg: Option<f64>,
     /// Whether it was used in the fit.
     pub used: bool,
     /// Why not, when not.

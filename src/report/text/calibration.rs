@@ -46,6 +46,15 @@ pub fn calibration_text(doc: &CalibrationDoc, scale: bool) -> String {
         "spread       {} mm (singular values of the TCPs used)",
         triple(&doc.spread_mm, " ", 1)
     ));
+    if let Some(o) = &doc.orientation {
+        out.push(format!(
+            "orientation  {}: the faces' normals mapped into the base frame and the robot's z axes differ by {:.4}° RMS, {:.4}° at most (σ {}°)",
+            if o.used { "fitted with the points" } else { "not fitted" },
+            o.normal_rms_deg,
+            o.normal_max_deg,
+            o.sigma_deg
+        ));
+    }
     out.extend(models_lines(doc));
     for p in &doc.positions {
         let res = p
