@@ -255,6 +255,31 @@ fn the_real_session_calibrates_with_an_honest_uncertainty() {
     assert_eq!(html.matches("<figure class=\"thumb").count(), 27);
 }
 
+#[test]
+fn the_quaternions_of_the_robot_export_give_the_sessions_z_axes() {
+    // robot_poses.csv holds the controller's quaternions (x y z w); session.toml its z axes.
+    let Some(manifest) = session() else { return };
+    let dir = manifest.parent().unwrap();
+    let text = std::fs::read_to_string(dir.join("robot_poses.csv")).unwrap();
+    let s = flangecal::io::Session::read(&manifest).unwrap();
+    let mut checked = 0;
+    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let f: Vec<&str> = line.split(',').collect();
+        let q: Vec<f64> = f[5..9].iter().map(|v| v.trim().parse().unwrap()).collect();
+        let pose = flangecal::io::robot_pose::RobotPose::QuaternionXyzw([q[0], q[1], q[2], q[3]]);
+        let z = nalgebra::Vector3::from(pose.z_axis().unwrap());
+        let p = s.positions.iter().find(|p| p.name == f[0]).unwrap();
+        let given = nalgebra::Vector3::from(p.robot_z_axis.unwrap());
+        assert!(
+            z.angle(&given).to_degrees() < 1e-6,
+            "{}: {z} vs {given}",
+            f[0]
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 27);
+}
+
 /// The robot's flange x axis (base frame) at each position, from `robot_poses.csv`
 /// (`name,cloud,x_m,y_m,z_m,qx,qy,qz,qw`).
 fn robot_x_axes(dir: &std::path::Path) -> Vec<(String, nalgebra::Vector3<f64>)> {

@@ -11,6 +11,7 @@ mod las;
 mod pairs;
 mod pcd;
 mod ply;
+pub mod robot_pose;
 pub mod session;
 mod units;
 mod xyz;

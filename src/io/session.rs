@@ -3,6 +3,7 @@
 //! duplicate name or a non-finite number are errors naming the key or line.
 
 use super::Units;
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -16,9 +17,13 @@ pub struct Position {
     pub cloud: PathBuf,
     /// TCP in the robot base frame `B`, as the controller reports it (session units).
     pub robot_tcp: [f64; 3],
-    /// Optional flange normal (unit z axis of `F`) in `B`.
+    /// Optional flange normal (unit z axis of `F`) in `B`; derived from `robot_pose` when only
+    /// that is given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot_z_axis: Option<[f64; 3]>,
+    /// Optional flange orientation in `B`, in a controller's convention.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_pose: Option<super::robot_pose::RobotPose>,
 }
 
 /// A session manifest.
@@ -83,6 +88,9 @@ pub enum SessionError {
     },
 }
 
+/// robot_z_axis and robot_pose's z axis may differ by this much (deg; rounding in exports).
+const MAX_AXIS_DISAGREEMENT_DEG: f64 = 0.01;
+
 impl Session {
     /// Reads a manifest (TOML, or CSV by its `.csv` extension) and checks it: unique names,
     /// finite numbers, a unit normal where given, and every cloud present next to it.
@@ -103,7 +111,7 @@ impl Session {
             .extension()
             .and_then(|e| e.to_str())
             .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-        let session = if is_csv {
+        let mut session = if is_csv {
             Self::parse_csv(path, text)?
         } else {
             toml::from_str(text).map_err(|e| SessionError::Toml {
@@ -112,6 +120,11 @@ impl Session {
             })?
         };
         session.check(path)?;
+        for p in &mut session.positions {
+            if let (None, Some(pose)) = (p.robot_z_axis, p.robot_pose) {
+                p.robot_z_axis = pose.z_axis().ok();
+            }
+        }
         Ok(session)
     }
 
@@ -168,6 +181,7 @@ impl Session {
                 } else {
                     None
                 },
+                robot_pose: None,
             });
         }
         Ok(Session {
@@ -227,6 +241,17 @@ impl Session {
                 let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
                 if !len.is_finite() || (len - 1.0).abs() > 1e-3 {
                     return Err(invalid(format!("position '{}': robot_z_axis must be a finite unit vector, found {n:?} (length {len})", p.name)));
+                }
+            }
+            if let Some(pose) = p.robot_pose {
+                let z = pose
+                    .z_axis()
+                    .map_err(|e| invalid(format!("position '{}': robot_pose: {e}", p.name)))?;
+                if let Some(n) = p.robot_z_axis {
+                    let angle = Vector3::from(n).angle(&Vector3::from(z)).to_degrees();
+                    if angle > MAX_AXIS_DISAGREEMENT_DEG {
+                        return Err(invalid(format!("position '{}': robot_z_axis {n:?} and the z axis of robot_pose {z:?} are {angle:.3}° apart; give one, or both of the same pose", p.name)));
+                    }
                 }
             }
         }
@@ -293,12 +318,14 @@ mod tests {
                     cloud: "a.xyz".into(),
                     robot_tcp: [412.1, -38.2, 265.0],
                     robot_z_axis: Some([0.0, 0.6, 0.8]),
+                    robot_pose: None,
                 },
                 Position {
                     name: "p02".into(),
                     cloud: "b.xyz".into(),
                     robot_tcp: [1.0, 2.0, 3.0],
                     robot_z_axis: None,
+                    robot_pose: None,
                 },
             ],
         };
@@ -317,6 +344,14 @@ mod tests {
     }
 
     #[test]
+    fn a_robot_pose_gives_the_z_axis() {
+        let text = "[[position]]\nname = \"p1\"\ncloud = \"a.xyz\"\nrobot_tcp = [1, 2, 3]\nrobot_pose = { kuka_abc_deg = [0, 90, 0] }\n";
+        let s = Session::parse(Path::new("s.toml"), text).unwrap();
+        let z = s.positions[0].robot_z_axis.unwrap();
+        assert!((Vector3::from(z) - Vector3::x()).norm() < 1e-12, "{z:?}");
+    }
+
+    #[test]
     fn bad_manifests_name_the_key() {
         let d = dir_with_clouds(&["a.xyz"]);
         let cases = [
@@ -326,6 +361,9 @@ mod tests {
             ("[[position]]\nname = \"p1\"\ncloud = \"a.xyz\"\nrobot_tcp = [1, nan, 3]\n", "finite"),
             ("[[position]]\nname = \"p1\"\ncloud = \"a.xyz\"\nrobot_tcp = [1, 2]\n", "robot_tcp"),
             ("units = \"furlong\"\n[[position]]\nname = \"p1\"\ncloud = \"a.xyz\"\nrobot_tcp = [1, 2, 3]\n", "units"),
+            ("[[position]]\nname = \"p1\"\ncloud = \"a.xyz\"\nrobot_tcp = [1, 2, 3]\nrobot_pose = { quaternion_xyzw = [0, 0, 0, 2] }\n", "robot_pose: the quaternion"),
+            ("[[position]]\nname = \"p1\"\ncloud = \"a.xyz\"\nrobot_tcp = [1, 2, 3]\nrobot_pose = { kuka_abc = [0, 0, 0] }\n", "kuka_abc"),
+            ("[[position]]\nname = \"p1\"\ncloud = \"a.xyz\"\nrobot_tcp = [1, 2, 3]\nrobot_z_axis = [0, 0, 1]\nrobot_pose = { fanuc_wpr_deg = [90, 0, 0] }\n", "90.000° apart"),
         ];
         for (text, needle) in cases {
             let p = d.path().join("s.toml");

@@ -535,6 +535,7 @@ pub fn generate(
                     cloud: cloud.clone().into(),
                     robot_tcp: arr(&rep),
                     robot_z_axis: Some((s2b.rotation * normal).into()),
+                    robot_pose: None,
                 });
                 (Some(arr(&tb)), Some(arr(&rep)))
             }
