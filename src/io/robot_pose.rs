@@ -60,7 +60,9 @@ impl RobotPose {
             RobotPose::Matrix(rows) => {
                 let m = Matrix3::from_fn(|i, j| rows[i][j]);
                 let off = (m.transpose() * m - Matrix3::identity()).abs().max();
-                if !finite(m.as_slice()) || !(off <= TOLERANCE) || m.determinant() <= 0.0 {
+                // NaN entries make `off` NaN, which is not within the tolerance either.
+                let rotation = off <= TOLERANCE && m.determinant() > 0.0;
+                if !finite(m.as_slice()) || !rotation {
                     return Err(format!(
                         "the matrix {rows:?} is not a rotation (|MᵀM − I| = {off:.2e}, det {:.6})",
                         m.determinant()
