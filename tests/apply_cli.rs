@@ -63,6 +63,7 @@ fn a_poly2_calibration_reads_back_and_apply_maps_points_with_it() {
         flangecal::schema::parse(Path::new("calibration.json"), &text).unwrap();
     assert_eq!(back.model, ModelKind::Poly2);
     let m = back.mapping.clone().expect("the model is in the document");
+    assert_eq!(m.linear, back.scanner_to_base, "poly2 builds on the calibration's rigid fit");
     for p in POINTS {
         let p = Point3::from(p);
         assert!((m.apply(&p) - cal.mapping.apply(&p)).norm() < 1e-9);

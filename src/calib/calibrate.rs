@@ -10,7 +10,7 @@ use super::checks::{check_geometry, check_values, diagnose};
 use super::correspondence::{spread_mm, Correspondence};
 use super::error::CalibError;
 use super::models::{
-    compare_models, fit_model, one_standard_error, Mapping, ModelKind, ModelScore,
+    compare_models, fit_model, one_standard_error, poly2_on, Mapping, ModelKind, ModelScore,
 };
 use super::robust::{fit_robustly, fit_subset, round_up_cents, Bounds, Exclusion};
 use crate::geometry::Similarity;
@@ -308,17 +308,23 @@ pub fn calibrate(
         ModelChoice::Fixed(k) => k,
         ModelChoice::Auto => one_standard_error(&models).unwrap_or(ModelKind::Rigid),
     };
-    let mapping = if chosen == ModelKind::Rigid || chosen == ModelKind::Similarity {
-        // The robust (and maybe weighted) fit itself.
-        let s_used: Vec<Point3<f64>> = used_pairs.iter().map(|p| p.scanner).collect();
-        let kind = if with_scale {
-            ModelKind::Similarity
-        } else {
-            ModelKind::Rigid
-        };
-        Mapping::linear(kind, transform.to_rows(), &s_used)
-    } else {
-        fit_model(chosen, &used_pairs)?
+    // Rigid, similarity and poly2 build on the robust (maybe weighted, maybe oriented) fit
+    // itself, so that scanner_to_base is their linear part; affine is its own linear map.
+    let s_used: Vec<Point3<f64>> = used_pairs.iter().map(|p| p.scanner).collect();
+    let mapping = match chosen {
+        ModelKind::Rigid | ModelKind::Similarity => {
+            let kind = if with_scale {
+                ModelKind::Similarity
+            } else {
+                ModelKind::Rigid
+            };
+            Mapping::linear(kind, transform.to_rows(), &s_used)
+        }
+        ModelKind::Poly2 => {
+            fit_model(chosen, &used_pairs)?; // refuses too few positions, naming the count
+            poly2_on(&transform, &used_pairs)
+        }
+        ModelKind::Affine => fit_model(chosen, &used_pairs)?,
     };
     let residual = |i: usize| pairs[i].robot - mapping.apply(&pairs[i].scanner);
     let sum_sq: f64 = used.iter().map(|&i| residual(i).norm_squared()).sum();

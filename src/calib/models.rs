@@ -235,17 +235,27 @@ pub fn fit_model(kind: ModelKind, pairs: &[Correspondence]) -> Result<Mapping, M
         ModelKind::Rigid => (rigid(false)?.to_rows(), None),
         ModelKind::Similarity => (rigid(true)?.to_rows(), None),
         ModelKind::Affine => (affine(&s, &r).ok_or_else(undetermined)?, None),
-        ModelKind::Poly2 => {
-            let base = rigid(false)?;
-            let residuals: Vec<Vector3<f64>> =
-                s.iter().zip(&r).map(|(p, q)| q - base.apply(p)).collect();
-            (base.to_rows(), Some(ridge_field(&s, &residuals)))
-        }
+        ModelKind::Poly2 => return Ok(poly2_on(&rigid(false)?, pairs)),
     };
     Ok(Mapping {
         field,
         ..Mapping::linear(kind, linear, &s)
     })
+}
+
+/// poly2 on the rigid (or similarity) fit `base` of `pairs`: the ridge field of its residuals
+/// added to it (for a calibration whose rigid part was fitted robustly, weighted or with the
+/// directions; [`fit_model`] fits its own). Needs [`ModelKind::min_positions`] pairs.
+pub fn poly2_on(base: &crate::geometry::Similarity, pairs: &[Correspondence]) -> Mapping {
+    let s: Vec<Point3<f64>> = pairs.iter().map(|p| p.scanner).collect();
+    let residuals: Vec<Vector3<f64>> = pairs
+        .iter()
+        .map(|p| p.robot - base.apply(&p.scanner))
+        .collect();
+    Mapping {
+        field: Some(ridge_field(&s, &residuals)),
+        ..Mapping::linear(ModelKind::Poly2, base.to_rows(), &s)
+    }
 }
 
 /// The smallest and largest coordinates of `points` (mm).
