@@ -63,12 +63,15 @@ fn a_poly2_calibration_reads_back_and_apply_maps_points_with_it() {
         flangecal::schema::parse(Path::new("calibration.json"), &text).unwrap();
     assert_eq!(back.model, ModelKind::Poly2);
     let m = back.mapping.clone().expect("the model is in the document");
-    assert_eq!(m.linear, back.scanner_to_base, "poly2 builds on the calibration's rigid fit");
+    assert_eq!(
+        m.linear, back.scanner_to_base,
+        "poly2 builds on the calibration's rigid fit"
+    );
     for p in POINTS {
         let p = Point3::from(p);
         assert!((m.apply(&p) - cal.mapping.apply(&p)).norm() < 1e-9);
     }
-    assert_eq!(back.models.len(), 4, "13 positions: every model scored");
+    assert_eq!(back.models.len(), 5, "13 positions: every model scored");
 
     let dir = tempfile::tempdir().unwrap();
     let cal_path = dir.path().join("calibration.json");
@@ -158,5 +161,5 @@ fn apply_maps_a_hand_written_rigid_calibration_and_unknown_models_are_refused() 
     ]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr)
-        .contains("expected rigid, similarity, affine, poly2 or auto"));
+        .contains("expected rigid, similarity, affine, poly2, bspline or auto"));
 }

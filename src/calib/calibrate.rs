@@ -10,7 +10,7 @@ use super::checks::{check_geometry, check_values, diagnose};
 use super::correspondence::{spread_mm, Correspondence};
 use super::error::CalibError;
 use super::models::{
-    compare_models, fit_model, one_standard_error, poly2_on, Mapping, ModelKind, ModelScore,
+    compare_models, field_on, fit_model, one_standard_error, Mapping, ModelKind, ModelScore,
 };
 use super::robust::{fit_robustly, fit_subset, round_up_cents, Bounds, Exclusion};
 use crate::geometry::Similarity;
@@ -181,7 +181,7 @@ impl std::str::FromStr for ModelChoice {
         }
         s.parse()
             .map(ModelChoice::Fixed)
-            .map_err(|e: String| e.replace("affine or poly2", "affine, poly2 or auto"))
+            .map_err(|e: String| e.replace("poly2 or bspline", "poly2, bspline or auto"))
     }
 }
 
@@ -320,9 +320,9 @@ pub fn calibrate(
             };
             Mapping::linear(kind, transform.to_rows(), &s_used)
         }
-        ModelKind::Poly2 => {
+        ModelKind::Poly2 | ModelKind::Bspline => {
             fit_model(chosen, &used_pairs)?; // refuses too few positions, naming the count
-            poly2_on(&transform, &used_pairs)
+            field_on(chosen, &transform, &used_pairs)
         }
         ModelKind::Affine => fit_model(chosen, &used_pairs)?,
     };

@@ -22,15 +22,19 @@ pub enum ModelKind {
     Affine,
     /// Rigid, then a quadratic correction field (ridge).
     Poly2,
+    /// Rigid, then a tensor-product cubic B-spline correction field (ridge; its control grid
+    /// chosen by leave-one-out).
+    Bspline,
 }
 
 impl ModelKind {
     /// Every model, simplest first (the order of the one-standard-error rule).
-    pub const ALL: [ModelKind; 4] = [
+    pub const ALL: [ModelKind; 5] = [
         ModelKind::Rigid,
         ModelKind::Similarity,
         ModelKind::Affine,
         ModelKind::Poly2,
+        ModelKind::Bspline,
     ];
 
     /// Its lower-case name.
@@ -40,6 +44,7 @@ impl ModelKind {
             ModelKind::Similarity => "similarity",
             ModelKind::Affine => "affine",
             ModelKind::Poly2 => "poly2",
+            ModelKind::Bspline => "bspline",
         }
     }
 
@@ -51,6 +56,7 @@ impl ModelKind {
             ModelKind::Similarity => 7,
             ModelKind::Affine => 12,
             ModelKind::Poly2 => 6 + 3 * POLY2_TERMS,
+            ModelKind::Bspline => 6 + 3 * Basis::Bspline { intervals: 2 }.terms(),
         }
     }
 
@@ -60,7 +66,7 @@ impl ModelKind {
         match self {
             ModelKind::Rigid | ModelKind::Similarity => 4,
             ModelKind::Affine => 6,
-            ModelKind::Poly2 => 12,
+            ModelKind::Poly2 | ModelKind::Bspline => 12,
         }
     }
 }
@@ -73,7 +79,7 @@ impl std::str::FromStr for ModelKind {
             .into_iter()
             .find(|k| k.name().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| {
-                format!("unknown model '{s}'; expected rigid, similarity, affine or poly2")
+                format!("unknown model '{s}'; expected rigid, similarity, affine, poly2 or bspline")
             })
     }
 }
@@ -127,36 +133,100 @@ pub struct Mapping {
     pub valid_max_mm: [f64; 3],
 }
 
-/// poly2's correction field: Σ_k c_k φ_k(u), u = (p_S − centre) / half-extent.
+/// The functions of a correction field, of u = (p_S − centre) / half-extent per axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Basis {
+    /// The 10 monomials 1, x, y, z, x², y², z², xy, xz, yz.
+    Poly2,
+    /// Tensor-product uniform cubic B-splines on [−1, 1]³ with `intervals` per axis:
+    /// (intervals + 3)³ functions, index (i · m + j) · m + k for m = intervals + 3; u is clamped
+    /// to the box (constant beyond it).
+    Bspline {
+        /// Knot intervals per axis.
+        intervals: usize,
+    },
+}
+
+impl Basis {
+    /// Its number of functions.
+    pub fn terms(self) -> usize {
+        match self {
+            Basis::Poly2 => POLY2_TERMS,
+            Basis::Bspline { intervals } => (intervals + 3).pow(3),
+        }
+    }
+
+    /// Its functions at `u`.
+    fn values(self, u: &Vector3<f64>) -> Vec<f64> {
+        match self {
+            Basis::Poly2 => monomials(u).to_vec(),
+            Basis::Bspline { intervals } => {
+                let m = intervals + 3;
+                let along: Vec<(usize, [f64; 4])> =
+                    (0..3).map(|k| bspline(u[k], intervals)).collect();
+                let mut out = vec![0.0; m * m * m];
+                for (a, wa) in along[0].1.iter().enumerate() {
+                    for (b, wb) in along[1].1.iter().enumerate() {
+                        for (c, wc) in along[2].1.iter().enumerate() {
+                            let (i, j, k) = (along[0].0 + a, along[1].0 + b, along[2].0 + c);
+                            out[(i * m + j) * m + k] = wa * wb * wc;
+                        }
+                    }
+                }
+                out
+            }
+        }
+    }
+}
+
+/// The four uniform cubic B-splines that are not zero at `u` (clamped to [−1, 1]) on
+/// `intervals` knot intervals: the index of the first, and their values (summing to 1).
+fn bspline(u: f64, intervals: usize) -> (usize, [f64; 4]) {
+    let t = (u.clamp(-1.0, 1.0) + 1.0) / 2.0 * intervals as f64;
+    let i = (t.floor() as usize).min(intervals - 1);
+    let f = t - i as f64;
+    let g = 1.0 - f;
+    (
+        i,
+        [
+            g * g * g / 6.0,
+            (3.0 * f * f * f - 6.0 * f * f + 4.0) / 6.0,
+            (-3.0 * f * f * f + 3.0 * f * f + 3.0 * f + 1.0) / 6.0,
+            f * f * f / 6.0,
+        ],
+    )
+}
+
+/// A correction field Σ_k c_k φ_k(u), u = (p_S − centre) / half-extent per axis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Field {
+    /// Its functions.
+    pub basis: Basis,
     /// Centre of the normalisation (scanner frame, mm).
     pub center_mm: [f64; 3],
-    /// Half-extent of the normalisation (mm).
-    pub half_extent_mm: f64,
+    /// Half-extent of the normalisation per axis (mm).
+    pub half_extent_mm: [f64; 3],
     /// The ridge penalty chosen.
     pub lambda: f64,
     /// Its effective number of terms per axis (the trace of the ridge's hat matrix, at most
-    /// [`POLY2_TERMS`]).
+    /// the basis's functions).
     pub effective_terms: f64,
-    /// Coefficients (mm), one row per monomial (1, x, y, z, x², y², z², xy, xz, yz), one
-    /// column per base axis.
+    /// Coefficients (mm), one row per function of the basis, one column per base axis.
     pub coefficients_mm: Vec<[f64; 3]>,
 }
 
 impl Field {
-    fn monomials(&self, p: &Point3<f64>) -> [f64; POLY2_TERMS] {
-        let c = Vector3::from(self.center_mm);
-        let u = (p.coords - c) / self.half_extent_mm;
-        monomials(&u)
+    fn normalised(&self, p: &Point3<f64>) -> Vector3<f64> {
+        Vector3::from_fn(|k, _| (p[k] - self.center_mm[k]) / self.half_extent_mm[k])
     }
 
     /// The correction at `p` (base frame, mm).
     pub fn at(&self, p: &Point3<f64>) -> Vector3<f64> {
-        let phi = self.monomials(p);
-        (0..POLY2_TERMS).fold(Vector3::zeros(), |acc, k| {
-            acc + Vector3::from(self.coefficients_mm[k]) * phi[k]
-        })
+        let phi = self.basis.values(&self.normalised(p));
+        phi.iter()
+            .zip(&self.coefficients_mm)
+            .fold(Vector3::zeros(), |acc, (v, c)| acc + Vector3::from(*c) * *v)
     }
 }
 
@@ -235,7 +305,7 @@ pub fn fit_model(kind: ModelKind, pairs: &[Correspondence]) -> Result<Mapping, M
         ModelKind::Rigid => (rigid(false)?.to_rows(), None),
         ModelKind::Similarity => (rigid(true)?.to_rows(), None),
         ModelKind::Affine => (affine(&s, &r).ok_or_else(undetermined)?, None),
-        ModelKind::Poly2 => return Ok(poly2_on(&rigid(false)?, pairs)),
+        ModelKind::Poly2 | ModelKind::Bspline => return Ok(field_on(kind, &rigid(false)?, pairs)),
     };
     Ok(Mapping {
         field,
@@ -243,18 +313,30 @@ pub fn fit_model(kind: ModelKind, pairs: &[Correspondence]) -> Result<Mapping, M
     })
 }
 
-/// poly2 on the rigid (or similarity) fit `base` of `pairs`: the ridge field of its residuals
-/// added to it (for a calibration whose rigid part was fitted robustly, weighted or with the
-/// directions; [`fit_model`] fits its own). Needs [`ModelKind::min_positions`] pairs.
-pub fn poly2_on(base: &crate::geometry::Similarity, pairs: &[Correspondence]) -> Mapping {
+/// poly2 or bspline (`kind`) on the rigid fit `base` of `pairs`: the ridge field of its
+/// residuals added to it (for a calibration whose rigid part was fitted robustly, weighted or
+/// with the directions; [`fit_model`] fits its own). Needs [`ModelKind::min_positions`] pairs.
+pub fn field_on(
+    kind: ModelKind,
+    base: &crate::geometry::Similarity,
+    pairs: &[Correspondence],
+) -> Mapping {
     let s: Vec<Point3<f64>> = pairs.iter().map(|p| p.scanner).collect();
     let residuals: Vec<Vector3<f64>> = pairs
         .iter()
         .map(|p| p.robot - base.apply(&p.scanner))
         .collect();
+    let bases: &[Basis] = if kind == ModelKind::Bspline {
+        &[
+            Basis::Bspline { intervals: 1 },
+            Basis::Bspline { intervals: 2 },
+        ]
+    } else {
+        &[Basis::Poly2]
+    };
     Mapping {
-        field: Some(ridge_field(&s, &residuals)),
-        ..Mapping::linear(ModelKind::Poly2, base.to_rows(), &s)
+        field: Some(ridge_field(&s, &residuals, bases)),
+        ..Mapping::linear(kind, base.to_rows(), &s)
     }
 }
 
@@ -296,54 +378,66 @@ fn affine(s: &[Point3<f64>], r: &[Point3<f64>]) -> Option<[[f64; 4]; 4]> {
     ])
 }
 
-/// The ridge field of `residuals` at `s`: for each λ of [`LAMBDAS`], the leave-one-out
-/// residuals in closed form (e_i / (1 − H_ii)); the λ with the smallest mean LOO norm.
-fn ridge_field(s: &[Point3<f64>], residuals: &[Vector3<f64>]) -> Field {
+/// The ridge field of `residuals` at `s`: for each basis of `bases` and each λ of
+/// [`LAMBDAS`], the leave-one-out residuals in closed form (eᵢ / (1 − Hᵢᵢ)); the pair with the
+/// smallest mean LOO norm. poly2 normalises by one half-extent (its largest), a B-spline by
+/// the box of `s` per axis.
+fn ridge_field(s: &[Point3<f64>], residuals: &[Vector3<f64>], bases: &[Basis]) -> Field {
     let n = s.len();
     let c = s.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n as f64;
-    let half = s
-        .iter()
-        .map(|p| (p.coords - c).abs().max())
-        .fold(0.0, f64::max)
-        .max(1e-9);
-    let f = DMatrix::from_fn(n, POLY2_TERMS, |i, k| {
-        monomials(&((s[i].coords - c) / half))[k]
+    let per_axis = Vector3::from_fn(|k, _| {
+        s.iter()
+            .map(|p| (p[k] - c[k]).abs())
+            .fold(0.0, f64::max)
+            .max(1e-9)
     });
     let y = DMatrix::from_fn(n, 3, |i, a| residuals[i][a]);
-    let ftf = f.transpose() * &f;
-    let fty = f.transpose() * &y;
-    let solve = |lambda: f64| {
-        let m = &ftf + DMatrix::identity(POLY2_TERMS, POLY2_TERMS) * lambda;
-        let inv = m.cholesky()?.inverse();
-        let w = &inv * &fty;
-        let fitted = &f * &w;
-        let trace: f64 = (0..n)
-            .map(|i| (f.row(i) * &inv * f.row(i).transpose())[(0, 0)])
-            .sum();
-        let loo: f64 = (0..n)
-            .map(|i| {
-                let h = (f.row(i) * &inv * f.row(i).transpose())[(0, 0)];
-                let e = Vector3::from_fn(|a, _| y[(i, a)] - fitted[(i, a)]);
-                e.norm() / (1.0 - h).max(1e-9)
-            })
-            .sum::<f64>()
-            / n as f64;
-        Some((loo, lambda, w, trace))
-    };
-    let (_, lambda, w, effective_terms) = LAMBDAS
-        .iter()
-        .filter_map(|&l| solve(l))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .expect("a positive ridge penalty makes the system positive definite");
-    Field {
-        center_mm: c.into(),
-        half_extent_mm: half,
-        lambda,
-        effective_terms,
-        coefficients_mm: (0..POLY2_TERMS)
-            .map(|k| [w[(k, 0)], w[(k, 1)], w[(k, 2)]])
-            .collect(),
+    let mut best: Option<(f64, Field)> = None;
+    for &basis in bases {
+        let half = match basis {
+            Basis::Poly2 => Vector3::repeat(per_axis.max()),
+            Basis::Bspline { .. } => per_axis,
+        };
+        let p = basis.terms();
+        let rows: Vec<Vec<f64>> = s
+            .iter()
+            .map(|q| basis.values(&(q.coords - c).component_div(&half)))
+            .collect();
+        let f = DMatrix::from_fn(n, p, |i, k| rows[i][k]);
+        let ftf = f.transpose() * &f;
+        let fty = f.transpose() * &y;
+        for &lambda in &LAMBDAS {
+            let Some(chol) = (&ftf + DMatrix::identity(p, p) * lambda).cholesky() else {
+                continue;
+            };
+            let inv = chol.inverse();
+            let w = &inv * &fty;
+            let fitted = &f * &w;
+            let h: Vec<f64> = (0..n)
+                .map(|i| (f.row(i) * &inv * f.row(i).transpose())[(0, 0)])
+                .collect();
+            let loo = (0..n)
+                .map(|i| {
+                    let e = Vector3::from_fn(|a, _| y[(i, a)] - fitted[(i, a)]);
+                    e.norm() / (1.0 - h[i]).max(1e-9)
+                })
+                .sum::<f64>()
+                / n as f64;
+            if best.as_ref().is_none_or(|(b, _)| loo < *b) {
+                let field = Field {
+                    basis,
+                    center_mm: c.into(),
+                    half_extent_mm: half.into(),
+                    lambda,
+                    effective_terms: h.iter().sum(),
+                    coefficients_mm: (0..p).map(|k| [w[(k, 0)], w[(k, 1)], w[(k, 2)]]).collect(),
+                };
+                best = Some((loo, field));
+            }
+        }
     }
+    best.expect("a positive ridge penalty makes the system positive definite")
+        .1
 }
 
 /// One model's cross-validated errors on a set of pairs.
@@ -466,7 +560,7 @@ mod tests {
         assert!((m.apply(&q) - affine_map(&q)).norm() < 1e-9);
         // The rigid model cannot follow the shear; affine's held-out error is nil.
         let scores = compare_models(&pairs);
-        assert_eq!(scores.len(), 4, "18 pairs: every model");
+        assert_eq!(scores.len(), 5, "18 pairs: every model");
         let get = |k| scores.iter().find(|s| s.name == k).unwrap().cv_mean_mm;
         assert!(get(ModelKind::Affine) < 1e-9 && get(ModelKind::Rigid) > 0.05);
         assert_eq!(one_standard_error(&scores), Some(ModelKind::Affine));
@@ -495,6 +589,39 @@ mod tests {
         let q = Point3::new(55.0, 20.0, 780.0);
         assert!((back.apply(&q) - m.apply(&q)).norm() < 1e-9);
         assert!(m.covers(&q, 0.0) && !m.covers(&Point3::new(500.0, 0.0, 760.0), 10.0));
+    }
+
+    #[test]
+    fn bspline_follows_a_smooth_field_and_reads_back() {
+        // A wave along x that no quadratic follows, on 4 × 4 × 3 positions.
+        let wave = |p: &Point3<f64>| Point3::new(p.x, p.y, p.z + 0.2 * (p.x / 60.0).sin());
+        let mut pairs = Vec::new();
+        for i in 0..4 {
+            for j in 0..4 {
+                for k in 0..3 {
+                    let p = Point3::new(
+                        -120.0 + 80.0 * i as f64 + 3.0 * k as f64,
+                        -90.0 + 60.0 * j as f64,
+                        700.0 + 60.0 * k as f64 + 2.0 * j as f64,
+                    );
+                    pairs.push(Correspondence::new(format!("p{i}{j}{k}"), p, wave(&p)));
+                }
+            }
+        }
+        let scores = compare_models(&pairs);
+        let get = |k| scores.iter().find(|s| s.name == k).unwrap().cv_mean_mm;
+        println!("{scores:?}");
+        assert!(
+            get(ModelKind::Bspline) < 0.5 * get(ModelKind::Poly2),
+            "{scores:?}"
+        );
+        let m = fit_model(ModelKind::Bspline, &pairs).unwrap();
+        let back: Mapping = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        let q = Point3::new(15.0, 20.0, 760.0);
+        assert!((back.apply(&q) - m.apply(&q)).norm() < 1e-9);
+        // The B-splines of a point sum to one.
+        let (_, w) = bspline(0.37, 2);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
     }
 
     #[test]

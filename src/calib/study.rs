@@ -456,6 +456,7 @@ fn model_cost_factor(model: ModelKind) -> f64 {
         ModelKind::Similarity => 10.0,
         ModelKind::Affine => 4.0,
         ModelKind::Poly2 => 100.0,
+        ModelKind::Bspline => 35_000.0,
     }
 }
 

@@ -31,9 +31,9 @@ pub struct CalibrateArgs {
     /// --model similarity.
     #[arg(long)]
     pub scale: bool,
-    /// The model of scanner → base: rigid, similarity, affine, poly2 (rigid and a quadratic
-    /// correction field), or auto (the simplest within one standard error of the best
-    /// cross-validated error). Every model's cross-validated error is reported either way.
+    /// The model of scanner → base: rigid, similarity, affine, poly2 or bspline (rigid and a
+    /// quadratic or B-spline correction field), or auto (the simplest within one standard error
+    /// of the best cross-validated error). Every model's cross-validated error is reported.
     #[arg(long, default_value = "rigid", value_parser = str::parse::<ModelChoice>)]
     pub model: ModelChoice,
     /// Fit the faces' normals to the robot's flange z axes (robot_z_axis) with the points: off,

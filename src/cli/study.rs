@@ -30,7 +30,7 @@ pub struct StudyArgs {
     /// Nominal flange when running a session (default: the manifest's).
     #[arg(long)]
     pub flange: Option<String>,
-    /// The model each subset is calibrated with: rigid, similarity, affine or poly2.
+    /// The model each subset is calibrated with: rigid, similarity, affine, poly2 or bspline.
     #[arg(long, default_value = "rigid", value_parser = str::parse::<ModelKind>)]
     pub model: ModelKind,
     /// Run even when the study is estimated to take more than a minute or 4 GB of memory; with
