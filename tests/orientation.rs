@@ -99,6 +99,33 @@ fn the_directions_cut_the_rotation_error_of_few_positions_and_do_not_hurt_many()
 }
 
 #[test]
+fn the_bootstrap_refits_with_the_directions_and_stays_honest() {
+    // With the directions the rotation's standard error shrinks with the rotation's error: over
+    // 20 seeds of 13 positions (0.01° axis noise) the mean error against the truth stays within
+    // 0.5–2 × the mean norm of the bootstrap's per-axis standard errors.
+    let settings = CalibSettings {
+        orientation: Orientation::On,
+        orientation_sigma_deg: 0.01,
+        bootstrap: 200,
+        ..CalibSettings::default()
+    };
+    let (mut err, mut std) = (0.0, 0.0);
+    for seed in 0..20 {
+        let cal = calibrate(&pairs(13, seed, 0.01), &settings).unwrap();
+        err += (cal.transform.rotation.inverse() * truth().rotation.to_rotation_matrix())
+            .angle()
+            .to_degrees()
+            / 20.0;
+        std += cal.uncertainty.rotation_deg.unwrap().norm() / 20.0;
+    }
+    println!("rotation error {err:.5}°, bootstrap σ {std:.5}°");
+    assert!(
+        err <= 2.0 * std && err >= 0.5 * std,
+        "{err:.5}° against σ {std:.5}°"
+    );
+}
+
+#[test]
 fn on_without_robot_axes_is_refused_and_auto_falls_back_with_a_warning() {
     let mut p = pairs(6, 1, 0.02);
     p[2].normals = None;

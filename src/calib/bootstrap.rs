@@ -42,13 +42,33 @@ fn std_dev(v: &[Vector3<f64>]) -> Vector3<f64> {
     var.map(f64::sqrt)
 }
 
-/// Bootstrap standard errors of `base`, fitted to `scanner` → `robot` (the positions used) with
-/// `weights` (or none) and optionally a scale; `resamples` draws seeded by `seed`.
+/// How each resample is refitted, as the calibration was.
+#[derive(Debug, Clone, Copy)]
+pub enum Refit<'a> {
+    /// The points, with `weights` (or none) and optionally a scale.
+    Points {
+        /// Per-position weights.
+        weights: Option<&'a [f64]>,
+        /// Estimate a scale.
+        with_scale: bool,
+    },
+    /// The points and the directions together ([`crate::geometry::fit_rigid_with_directions`]).
+    WithDirections {
+        /// Per-position point weights (mm⁻²).
+        point_weights: &'a [f64],
+        /// Per position: face normal in `S`, robot z axis in `B`.
+        normals: &'a [[Vector3<f64>; 2]],
+        /// The directions' weight (rad⁻²).
+        dir_weight: f64,
+    },
+}
+
+/// Bootstrap standard errors of `base`, fitted to `scanner` → `robot` (the positions used) as
+/// `refit` says; `resamples` draws of whole positions, seeded by `seed`.
 pub fn bootstrap(
     scanner: &[Point3<f64>],
     robot: &[Point3<f64>],
-    weights: Option<&[f64]>,
-    with_scale: bool,
+    refit: &Refit,
     base: &Similarity,
     resamples: usize,
     seed: u64,
@@ -75,24 +95,34 @@ pub fn bootstrap(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut t, mut r, mut p) = (Vec::new(), Vec::new(), Vec::new());
     let base_point = base.apply(&centre);
-    let (mut s_pick, mut r_pick, mut w_pick) = (Vec::new(), Vec::new(), Vec::new());
+    let mut picks = Vec::with_capacity(n);
     for _ in 0..resamples {
-        s_pick.clear();
-        r_pick.clear();
-        w_pick.clear();
-        for _ in 0..n {
-            let i = rng.random_range(0..n);
-            s_pick.push(scanner[i]);
-            r_pick.push(robot[i]);
-            w_pick.push(weights.map_or(1.0, |w| w[i]));
-        }
+        picks.clear();
+        picks.extend((0..n).map(|_| rng.random_range(0..n)));
+        let s_pick: Vec<Point3<f64>> = picks.iter().map(|&i| scanner[i]).collect();
+        let r_pick: Vec<Point3<f64>> = picks.iter().map(|&i| robot[i]).collect();
+        let fitted = match refit {
+            Refit::Points {
+                weights,
+                with_scale,
+            } => {
+                let w: Option<Vec<f64>> = weights.map(|w| picks.iter().map(|&i| w[i]).collect());
+                fit_similarity(&s_pick, &r_pick, w.as_deref(), *with_scale)
+            }
+            Refit::WithDirections {
+                point_weights,
+                normals,
+                dir_weight,
+            } => {
+                let w: Vec<f64> = picks.iter().map(|&i| point_weights[i]).collect();
+                let a: Vec<Vector3<f64>> = picks.iter().map(|&i| normals[i][0]).collect();
+                let b: Vec<Vector3<f64>> = picks.iter().map(|&i| normals[i][1]).collect();
+                let v = vec![*dir_weight; n];
+                crate::geometry::fit_rigid_with_directions(&s_pick, &r_pick, &w, &a, &b, &v)
+            }
+        };
         // A resample that repeats too few distinct positions is degenerate: skip it.
-        let Ok(fit) = fit_similarity(
-            &s_pick,
-            &r_pick,
-            weights.is_some().then_some(w_pick.as_slice()),
-            with_scale,
-        ) else {
+        let Ok(fit) = fitted else {
             continue;
         };
         t.push(fit.translation);
@@ -128,11 +158,14 @@ mod tests {
         let s: Vec<Point3<f64>> = (0..4)
             .map(|i| Point3::new(i as f64, (i * i) as f64, (i * i * i) as f64))
             .collect();
+        let points = Refit::Points {
+            weights: None,
+            with_scale: false,
+        };
         let u = bootstrap(
             &s,
             &s,
-            None,
-            false,
+            &points,
             &fit_similarity(&s, &s, None, false).unwrap(),
             100,
             1,

@@ -5,7 +5,7 @@
 //!
 //! Works on data only: [`crate::pipeline`] turns a session of scans into the pairs.
 
-use super::bootstrap::{bootstrap, Uncertainty};
+use super::bootstrap::{bootstrap, Refit, Uncertainty};
 use super::checks::{check_geometry, check_values, diagnose};
 use super::correspondence::{spread_mm, Correspondence};
 use super::error::CalibError;
@@ -359,11 +359,30 @@ pub fn calibrate(
         warnings.push(format!("the positions are nearly coplanar (spread {:.1}, {:.1}, {:.1} mm): the transform is poorly determined across that plane; add positions above and below it", sv[0], sv[1], sv[2]));
     }
     let w_used: Vec<f64> = used.iter().map(|&i| weights[i]).collect();
+    // The resamples are refitted as the calibration was: with the directions when they joined.
+    let oriented: Option<Vec<[Vector3<f64>; 2]>> = orientation
+        .as_ref()
+        .filter(|o| o.used)
+        .and_then(|_| used.iter().map(|&i| pairs[i].normals).collect());
+    let point_weights: Vec<f64> = used
+        .iter()
+        .map(|&i| point_weight(sigma, tcp_var[i]))
+        .collect();
+    let refit = match &oriented {
+        Some(normals) => Refit::WithDirections {
+            point_weights: &point_weights,
+            normals,
+            dir_weight: 1.0 / settings.orientation_sigma_deg.to_radians().powi(2),
+        },
+        None => Refit::Points {
+            weights: settings.weighted.then_some(w_used.as_slice()),
+            with_scale,
+        },
+    };
     let uncertainty = bootstrap(
         &s_used,
         &r_used,
-        settings.weighted.then_some(w_used.as_slice()),
-        with_scale,
+        &refit,
         &transform,
         settings.bootstrap,
         crate::seed::derive_path(settings.seed, &[crate::seed::Stream::Bootstrap as u64]),
@@ -389,6 +408,12 @@ pub fn calibrate(
         uncertainty,
         warnings,
     })
+}
+
+/// The weight (mm⁻²) of a point pair beside directions: 1 / its σ² per axis, from the robot's
+/// σ and the TCP's variance `tcp_var` (mm², over its three axes).
+fn point_weight(sigma_mm: f64, tcp_var: f64) -> f64 {
+    1.0 / (sigma_mm * sigma_mm + tcp_var / 3.0)
 }
 
 /// The angle (deg) between the face normal `n[0]` mapped by `t` and the robot's z axis `n[1]`.
@@ -464,7 +489,7 @@ fn fit_orientation(
     let r: Vec<Point3<f64>> = used.iter().map(|&i| pairs[i].robot).collect();
     let w: Vec<f64> = used
         .iter()
-        .map(|&i| 1.0 / (sigma * sigma + tcp_var[i] / 3.0))
+        .map(|&i| point_weight(sigma, tcp_var[i]))
         .collect();
     let (a, b): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) =
         normals.iter().map(|n| (n[0], n[1])).unzip();
