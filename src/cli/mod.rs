@@ -82,12 +82,12 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// scanner_to_base from every position of a session, with residuals and uncertainty.
     #[command(
-        after_help = "Examples:\n  flangecal calibrate clouds/flange_session/session.toml\n  flangecal calibrate session.toml --out reports/cal --json\n  flangecal calibrate ../shared/real/photoneo-aubo/session.toml --robot-repeatability 0.2\n  flangecal calibrate session.csv --flange 50 --robot-repeatability 0.03 --scale\n\nExit codes: 0 ok; 1 fewer than 4 positions pass their quality gates (each reason listed), or the fit is inconsistent with the robot repeatability (too many outliers, residuals far beyond it; the message says what the data suggest); 2 bad input (manifest, clouds, too few or coincident or collinear positions, non-finite or out-of-range coordinates, a unit mix-up)."
+        after_help = "Examples:\n  flangecal calibrate clouds/flange_session/session.toml\n  flangecal calibrate session.toml --out reports/cal --json\n  flangecal calibrate ../shared/real/photoneo-aubo/session.toml --robot-repeatability 0.2 --model auto --orientation auto\n  flangecal calibrate session.csv --flange 50 --robot-repeatability 0.03 --scale\n\nExit codes: 0 ok; 1 fewer than 4 positions pass their quality gates (each reason listed), or the fit is inconsistent with the robot repeatability (too many outliers, residuals far beyond it; the message says what the data suggest); 2 bad input (manifest, clouds, too few or coincident or collinear positions, non-finite or out-of-range coordinates, a unit mix-up)."
     )]
     Calibrate(calibrate::CalibrateArgs),
     /// Leave-k-out over subsets of positions: how many positions, and which, for a given accuracy.
     #[command(
-        after_help = "Examples:\n  flangecal study clouds/flange_session/session.toml --k 4..10\n  flangecal study reports/cal/calibration.json --thresholds 0.05,0.1\n  flangecal study pairs.csv --k 4,6,8 --json   # CSV: name,sx,sy,sz,rx,ry,rz\n\nA study estimated to take more than a minute (or 4 GB) is refused with the estimate unless --force."
+        after_help = "Examples:\n  flangecal study clouds/flange_session/session.toml --k 4..10\n  flangecal study reports/cal/calibration.json --thresholds 0.05,0.1\n  flangecal study pairs.csv --k 4,6,8 --json   # CSV: name,sx,sy,sz,rx,ry,rz\n  flangecal study calibration.json --k 12 --model affine\n\nA study estimated to take more than a minute (or 4 GB) is refused with the estimate unless --force."
     )]
     Study(study::StudyArgs),
     /// The TCP of one flange scan: centre of the centring-hole edge, normal, radius, quality.
