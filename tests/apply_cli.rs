@@ -153,6 +153,24 @@ fn apply_maps_a_hand_written_rigid_calibration_and_unknown_models_are_refused() 
         "{}",
         q[0]
     );
+    // Five of the shipped positions: too few for poly2, which says how many it needs (exit 2).
+    let mut five = flangecal::io::Session::read(&session()).unwrap();
+    five.positions.truncate(5);
+    for p in &mut five.positions {
+        p.cloud = session().parent().unwrap().join(&p.cloud);
+    }
+    let manifest = dir.path().join("five.toml");
+    std::fs::write(&manifest, toml::to_string(&five).unwrap()).unwrap();
+    let out = flangecal(&["calibrate", manifest.to_str().unwrap(), "--model", "poly2"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("needs at least 12 positions, 5 are usable")
+    );
     let bad = flangecal(&[
         "calibrate",
         session().to_str().unwrap(),
