@@ -145,3 +145,26 @@ fn auto_follows_a_systematic_robot_error_that_rigid_cannot() {
         );
     }
 }
+
+#[test]
+fn a_similarity_that_auto_chooses_is_fitted_as_one() {
+    // A scanner scale error of 500 ppm and no noise: auto takes similarity (the simplest model
+    // that follows it), and the calibration maps with the scale, not with the rigid fit.
+    let t = truth();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let pairs: Vec<Correspondence> = volume_points(&mut rng, 13)
+        .into_iter()
+        .enumerate()
+        .map(|(k, s)| {
+            Correspondence::new(format!("p{k:02}"), s, t * Point3::from(s.coords * 1.0005))
+        })
+        .collect();
+    let cal = calibrate(&pairs, &settings(ModelChoice::Auto)).unwrap();
+    assert_eq!(cal.mapping.name, ModelKind::Similarity);
+    let worst = cal
+        .pairs
+        .iter()
+        .map(|p| p.residual_mm.norm())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-6, "{worst} mm");
+}

@@ -10,7 +10,8 @@ use super::checks::{check_geometry, check_values, diagnose};
 use super::correspondence::{spread_mm, Correspondence};
 use super::error::CalibError;
 use super::models::{
-    compare_models, field_on, fit_model, one_standard_error, Mapping, ModelKind, ModelScore,
+    check_determined, compare_models, field_on, fit_model, one_standard_error, Mapping, ModelKind,
+    ModelScore,
 };
 use super::robust::{fit_robustly, fit_subset, round_up_cents, Bounds, Exclusion};
 use crate::geometry::Similarity;
@@ -308,23 +309,24 @@ pub fn calibrate(
         ModelChoice::Fixed(k) => k,
         ModelChoice::Auto => one_standard_error(&models).unwrap_or(ModelKind::Rigid),
     };
-    // Rigid, similarity and poly2 build on the robust (maybe weighted, maybe oriented) fit
-    // itself, so that scanner_to_base is their linear part; affine is its own linear map.
+    // Rigid, the similarity asked for and the fields build on the robust (maybe weighted, maybe
+    // oriented) fit itself, so that scanner_to_base is their linear part; affine, and a
+    // similarity that auto chose over a rigid robust fit, are fitted to the pairs used.
     let s_used: Vec<Point3<f64>> = used_pairs.iter().map(|p| p.scanner).collect();
+    let r_used: Vec<Point3<f64>> = used_pairs.iter().map(|p| p.robot).collect();
     let mapping = match chosen {
-        ModelKind::Rigid | ModelKind::Similarity => {
-            let kind = if with_scale {
-                ModelKind::Similarity
-            } else {
-                ModelKind::Rigid
-            };
-            Mapping::linear(kind, transform.to_rows(), &s_used)
+        ModelKind::Rigid if with_scale => {
+            Mapping::linear(ModelKind::Similarity, transform.to_rows(), &s_used)
+        }
+        ModelKind::Rigid => Mapping::linear(ModelKind::Rigid, transform.to_rows(), &s_used),
+        ModelKind::Similarity if with_scale => {
+            Mapping::linear(ModelKind::Similarity, transform.to_rows(), &s_used)
         }
         ModelKind::Poly2 | ModelKind::Bspline => {
-            fit_model(chosen, &used_pairs)?; // refuses too few positions, naming the count
+            check_determined(chosen, &used_pairs)?;
             field_on(chosen, &transform, &used_pairs)
         }
-        ModelKind::Affine => fit_model(chosen, &used_pairs)?,
+        ModelKind::Similarity | ModelKind::Affine => fit_model(chosen, &used_pairs)?,
     };
     let residual = |i: usize| pairs[i].robot - mapping.apply(&pairs[i].scanner);
     let sum_sq: f64 = used.iter().map(|&i| residual(i).norm_squared()).sum();
@@ -338,22 +340,19 @@ pub fn calibrate(
         + used.iter().map(|&i| tcp_var[i]).sum::<f64>() / (3 * used.len()) as f64)
         .sqrt();
     if rms_per_axis_mm > settings.consistency_factor * expected_mm {
-        let kept: Vec<Correspondence> = used.iter().map(|&i| pairs[i].clone()).collect();
         let err = CalibError::Inconsistent {
             used: used.len(),
             rms_per_axis_mm,
             expected_mm,
             factor: settings.consistency_factor,
             suggest_mm: round_up_cents(rms_per_axis_mm),
-            hint: diagnose(&kept, sigma),
+            hint: diagnose(&used_pairs, sigma),
         };
         if !settings.accept_inconsistent {
             return Err(err);
         }
         warnings.push(format!("accepted although inconsistent: {err}"));
     }
-    let s_used: Vec<Point3<f64>> = used.iter().map(|&i| pairs[i].scanner).collect();
-    let r_used: Vec<Point3<f64>> = used.iter().map(|&i| pairs[i].robot).collect();
     let sv = spread_mm(&s_used);
     if sv[2] < 0.1 * sv[1] {
         warnings.push(format!("the positions are nearly coplanar (spread {:.1}, {:.1}, {:.1} mm): the transform is poorly determined across that plane; add positions above and below it", sv[0], sv[1], sv[2]));

@@ -19,8 +19,8 @@ pub use calibrate::{
 pub use correspondence::{spread_mm, Correspondence, PointSet};
 pub use error::{CalibError, Degeneracy};
 pub use models::{
-    compare_models, cross_validate, fit_model, one_standard_error, Mapping, ModelError, ModelKind,
-    ModelScore,
+    check_determined, compare_models, cross_validate, fit_model, one_standard_error, Mapping,
+    ModelError, ModelKind, ModelScore,
 };
 pub use robust::Exclusion;
 pub use study::{

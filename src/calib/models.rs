@@ -279,32 +279,15 @@ impl Mapping {
 
 /// Fits `kind` to `pairs` (all of them, equally weighted).
 pub fn fit_model(kind: ModelKind, pairs: &[Correspondence]) -> Result<Mapping, ModelError> {
-    let n = pairs.len();
-    if n < kind.min_positions() {
-        return Err(ModelError::TooFew {
-            model: kind.name(),
-            needed: kind.min_positions(),
-            found: n,
-        });
-    }
+    check_determined(kind, pairs)?;
     let s: Vec<Point3<f64>> = pairs.iter().map(|p| p.scanner).collect();
     let r: Vec<Point3<f64>> = pairs.iter().map(|p| p.robot).collect();
-    let spread = spread_mm(&s);
-    let undetermined = || ModelError::Undetermined {
-        model: kind.name(),
-        spread_mm: spread[0],
-        smallest_mm: spread[2],
-    };
-    // A linear map or a field needs the positions to span all three directions.
-    let spans = spread[2] > 1e-3 * spread[0]; // false for NaN too
-    if kind >= ModelKind::Affine && !spans {
-        return Err(undetermined());
-    }
-    let rigid = |scale: bool| fit_similarity(&s, &r, None, scale).map_err(|_| undetermined());
+    let refuse = || undetermined(kind, &s);
+    let rigid = |scale: bool| fit_similarity(&s, &r, None, scale).map_err(|_| refuse());
     let (linear, field) = match kind {
         ModelKind::Rigid => (rigid(false)?.to_rows(), None),
         ModelKind::Similarity => (rigid(true)?.to_rows(), None),
-        ModelKind::Affine => (affine(&s, &r).ok_or_else(undetermined)?, None),
+        ModelKind::Affine => (affine(&s, &r).ok_or_else(refuse)?, None),
         ModelKind::Poly2 | ModelKind::Bspline => return Ok(field_on(kind, &rigid(false)?, pairs)),
     };
     Ok(Mapping {
@@ -337,6 +320,36 @@ pub fn field_on(
     Mapping {
         field: Some(ridge_field(&s, &residuals, bases)),
         ..Mapping::linear(kind, base.to_rows(), &s)
+    }
+}
+
+/// Refuses what `kind` cannot be fitted to: fewer pairs than [`ModelKind::min_positions`], or
+/// (for a linear map or a field) positions that do not span all three directions.
+pub fn check_determined(kind: ModelKind, pairs: &[Correspondence]) -> Result<(), ModelError> {
+    let n = pairs.len();
+    if n < kind.min_positions() {
+        return Err(ModelError::TooFew {
+            model: kind.name(),
+            needed: kind.min_positions(),
+            found: n,
+        });
+    }
+    let s: Vec<Point3<f64>> = pairs.iter().map(|p| p.scanner).collect();
+    let spread = spread_mm(&s);
+    let spans = spread[2] > 1e-3 * spread[0]; // false for NaN too
+    if kind >= ModelKind::Affine && !spans {
+        return Err(undetermined(kind, &s));
+    }
+    Ok(())
+}
+
+/// The error of `kind` on positions `s` that do not determine it, with their spread.
+fn undetermined(kind: ModelKind, s: &[Point3<f64>]) -> ModelError {
+    let spread = spread_mm(s);
+    ModelError::Undetermined {
+        model: kind.name(),
+        spread_mm: spread[0],
+        smallest_mm: spread[2],
     }
 }
 

@@ -277,7 +277,15 @@ impl Prepared {
         let p: Vec<Vector3<f64>> = pairs.iter().map(|x| x.scanner.coords - cs).collect();
         let q: Vec<Vector3<f64>> = pairs.iter().map(|x| x.robot.coords - cr).collect();
         let qp = p.iter().zip(&q).map(|(p, q)| q * p.transpose()).collect();
-        let general = (model != ModelKind::Rigid).then(|| (pairs.to_vec(), model));
+        // Without their names (empty strings clone without allocating): each subset clones
+        // its pairs for the fit.
+        let general = (model != ModelKind::Rigid).then(|| {
+            let unnamed = pairs.iter().map(|p| Correspondence {
+                name: String::new(),
+                ..p.clone()
+            });
+            (unnamed.collect(), model)
+        });
         Prepared { p, q, qp, general }
     }
 
