@@ -27,10 +27,7 @@ pub fn write_outputs(
             .into());
         }
     }
-    std::fs::create_dir_all(dir).map_err(|cause| WriteError::Io {
-        path: dir.to_path_buf(),
-        cause,
-    })?;
+    create_dir(dir)?;
     for (name, text) in &documents {
         write_file(&dir.join(name), text.as_bytes(), true)?;
     }
@@ -122,6 +119,14 @@ pub fn apply_calibration(
     })
 }
 
+/// Creates the folder `dir` and its parents; a failure names it.
+fn create_dir(dir: &Path) -> Result<(), WriteError> {
+    std::fs::create_dir_all(dir).map_err(|cause| WriteError::Io {
+        path: dir.to_path_buf(),
+        cause,
+    })
+}
+
 /// Points drawn along a debug circle.
 const CIRCLE_POINTS: usize = 720;
 
@@ -129,10 +134,7 @@ const CIRCLE_POINTS: usize = 720;
 /// centre) of a TCP measurement as `face_inliers.ply`, `ring_points.ply` and `circle.ply` into
 /// `dir` (scanner frame, mm), creating it; existing files are replaced only when `overwrite`.
 pub fn save_debug(dir: &Path, debug: &TcpDebug, overwrite: bool) -> Result<(), PipelineError> {
-    std::fs::create_dir_all(dir).map_err(|cause| WriteError::Io {
-        path: dir.to_path_buf(),
-        cause,
-    })?;
+    create_dir(dir)?;
     let opts = WriteOptions { overwrite };
     let write = |name: &str, points: Vec<Point3<f64>>| {
         write_cloud(&dir.join(name), &PointCloud::from_points(points), &opts)
