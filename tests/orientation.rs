@@ -159,4 +159,19 @@ fn on_without_robot_axes_is_refused_and_auto_falls_back_with_a_warning() {
         "{:?}",
         cal.warnings
     );
+    // With a scale, auto leaves the directions out and says why.
+    let scaled = CalibSettings {
+        orientation: Orientation::Auto,
+        with_scale: true,
+        ..CalibSettings::default()
+    };
+    let cal = calibrate(&pairs(6, 1, 0.02), &scaled).unwrap();
+    assert!(!cal.orientation.unwrap().used);
+    assert!(
+        cal.warnings
+            .iter()
+            .any(|w| w.contains("a scale was fitted")),
+        "{:?}",
+        cal.warnings
+    );
 }

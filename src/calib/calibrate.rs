@@ -471,7 +471,9 @@ fn fit_orientation(
         Orientation::On => true,
         Orientation::Auto => {
             let agree = points_only.normal_rms_deg <= 3.0 * sigma_deg;
-            if !agree && !with_scale {
+            if with_scale {
+                warnings.push("orientation left out: a scale was fitted, and the directions join a rigid fit only".into());
+            } else if !agree {
                 warnings.push(format!(
                     "orientation left out: the robot's flange z axes and the faces' normals disagree by {:.3}° RMS under the points-only fit, more than 3 × the {sigma_deg}° σ",
                     points_only.normal_rms_deg
