@@ -58,23 +58,30 @@ fn pairs(n: usize, seed: u64, dir_sigma_deg: f64) -> Vec<Correspondence> {
         .collect()
 }
 
-/// Mean rotation error (deg) against the truth over 20 seeds.
-fn rotation_error_deg(n: usize, dir_sigma_deg: f64, orientation: Orientation) -> f64 {
+/// Mean rotation error (deg) against the truth over 20 seeds with directions of noise
+/// `dir_sigma_deg`, weighted by `given` σ (deg) or by the estimated one; and the mean σ used.
+fn rotation_error_deg(
+    n: usize,
+    dir_sigma_deg: f64,
+    given: Option<f64>,
+    orientation: Orientation,
+) -> (f64, f64) {
     let settings = CalibSettings {
         orientation,
-        orientation_sigma_deg: dir_sigma_deg,
+        orientation_sigma_deg: given,
         bootstrap: 20,
         ..CalibSettings::default()
     };
-    (0..20)
-        .map(|seed| {
-            let cal = calibrate(&pairs(n, seed, dir_sigma_deg), &settings).unwrap();
-            (cal.transform.rotation.inverse() * truth().rotation.to_rotation_matrix())
-                .angle()
-                .to_degrees()
-        })
-        .sum::<f64>()
-        / 20.0
+    let (mut err, mut sigma) = (0.0, 0.0);
+    for seed in 0..20 {
+        let cal = calibrate(&pairs(n, seed, dir_sigma_deg), &settings).unwrap();
+        err += (cal.transform.rotation.inverse() * truth().rotation.to_rotation_matrix())
+            .angle()
+            .to_degrees()
+            / 20.0;
+        sigma += cal.orientation.unwrap().sigma_deg / 20.0;
+    }
+    (err, sigma)
 }
 
 #[test]
@@ -88,9 +95,34 @@ fn the_directions_cut_the_rotation_error_of_few_positions_and_do_not_hurt_many()
         (4, 0.02, 0.75),
         (13, 0.02, 1.0),
     ] {
-        let with = rotation_error_deg(n, sigma, Orientation::On);
-        let without = rotation_error_deg(n, sigma, Orientation::Off);
+        let (with, _) = rotation_error_deg(n, sigma, Some(sigma), Orientation::On);
+        let (without, _) = rotation_error_deg(n, sigma, Some(sigma), Orientation::Off);
         println!("{n} positions, {sigma}°: rotation error {with:.5}° with the directions, {without:.5}° without");
+        assert!(
+            with <= limit * without,
+            "{n}, {sigma}°: {with:.5}° against {without:.5}°"
+        );
+    }
+}
+
+#[test]
+fn the_directions_sigma_estimated_from_their_residuals_gains_as_much() {
+    // No σ given (the default): variance component estimation finds the directions' noise
+    // from their residuals, and auto fits with them. The estimate's mean over 20 seeds is
+    // within 0.7–1.3 × the truth, and the rotation error gains as with the true σ given.
+    for (n, sigma, limit) in [
+        (4, 0.01, 0.6),
+        (13, 0.01, 1.0),
+        (4, 0.02, 0.75),
+        (13, 0.02, 1.0),
+    ] {
+        let (with, estimated) = rotation_error_deg(n, sigma, None, Orientation::Auto);
+        let (without, _) = rotation_error_deg(n, sigma, None, Orientation::Off);
+        println!("{n} positions, {sigma}°: σ estimated {estimated:.4}°; rotation error {with:.5}° with the directions, {without:.5}° without");
+        assert!(
+            (0.7 * sigma..=1.3 * sigma).contains(&estimated),
+            "{n}, {sigma}°: σ estimated {estimated:.4}°"
+        );
         assert!(
             with <= limit * without,
             "{n}, {sigma}°: {with:.5}° against {without:.5}°"
@@ -105,7 +137,7 @@ fn the_bootstrap_refits_with_the_directions_and_stays_honest() {
     // 0.5–2 × the mean norm of the bootstrap's per-axis standard errors.
     let settings = CalibSettings {
         orientation: Orientation::On,
-        orientation_sigma_deg: 0.01,
+        orientation_sigma_deg: Some(0.01),
         bootstrap: 200,
         ..CalibSettings::default()
     };

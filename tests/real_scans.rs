@@ -178,14 +178,19 @@ fn the_real_session_calibrates_with_an_honest_uncertainty() {
         u.rotation_deg.unwrap()
     );
     // The faces' normals against the robot's flange z axes: about 0.1° apart (0.141° RMS under
-    // the points-only fit), so auto fits them with the points at the default σ 0.05°.
+    // the points-only fit); their σ, estimated from their residuals, is 0.067° per component,
+    // and auto fits them with the points.
     let o = cal
         .orientation
         .clone()
         .expect("the session has robot_z_axis");
     println!("normals vs robot z axes: {o:?}");
     assert!(
-        !o.used && o.normal_rms_deg < 0.2 && o.normal_max_deg < 0.5,
+        !o.used
+            && o.normal_rms_deg < 0.2
+            && o.normal_max_deg < 0.5
+            && o.sigma_estimated
+            && (0.03..0.1).contains(&o.sigma_deg),
         "{o:?}"
     );
     let with = m

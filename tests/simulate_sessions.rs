@@ -261,3 +261,58 @@ fn robot_error_from_a_file() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("robot_error.toml"));
 }
+
+/// The rotation (deg) between two 4 × 4 transforms' rotation parts.
+fn rotation_between_deg(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
+    let r = a.fixed_view::<3, 3>(0, 0).transpose() * b.fixed_view::<3, 3>(0, 0);
+    ((r.trace() - 1.0) / 2.0)
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+#[test]
+fn the_robot_axes_cut_the_rotation_error_of_four_positions() {
+    // Whole pipeline: 4 simulated positions whose reported flange z axes carry 0.01° of noise
+    // per axis; calibrate --orientation auto estimates that σ from the normals' residuals and
+    // fits the directions with the points. Over 10 seeds the rotation error against the truth
+    // is at most 0.6 × that of the points alone (measured 0.55 ×), and the mean σ estimated is
+    // within 0.7–1.4 × the 0.01° simulated (measured 0.0105°).
+    let dir = tempfile::tempdir().unwrap();
+    let (mut with, mut without, mut sigma) = (0.0, 0.0, 0.0);
+    for seed in 0..10 {
+        let out = dir.path().join(format!("s{seed}"));
+        let seed = seed.to_string();
+        let args = [
+            "--positions",
+            "4",
+            "--seed",
+            &seed,
+            "--robot-axis-noise",
+            "0.01",
+        ];
+        let o = simulate(&out, &args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let truth = matrix(&truth(&out).scanner_to_base.unwrap());
+        for (orientation, sum) in [("off", &mut without), ("auto", &mut with)] {
+            let o = Command::new(env!("CARGO_BIN_EXE_flangecal"))
+                .args(["calibrate", "--json", "--orientation", orientation])
+                .arg(out.join("session.toml"))
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            let m: [[f64; 4]; 4] = serde_json::from_value(doc["scanner_to_base"].clone()).unwrap();
+            *sum += rotation_between_deg(&matrix(&m), &truth) / 10.0;
+            if orientation == "auto" {
+                assert_eq!(doc["orientation"]["used"], true, "{}", doc["orientation"]);
+                sigma += doc["orientation"]["sigma_deg"].as_f64().unwrap() / 10.0;
+            }
+        }
+    }
+    println!(
+        "rotation error {with:.5}° with the axes, {without:.5}° without; σ estimated {sigma:.4}°"
+    );
+    assert!(with <= 0.6 * without, "{with:.5}° against {without:.5}°");
+    assert!((0.007..=0.014).contains(&sigma), "σ estimated {sigma:.4}°");
+}

@@ -51,6 +51,7 @@ fn measure(case: &Case) -> Vec<(f64, bool, &'static str)> {
         scanner: case.scanner.clone(),
         tilt_deg: 20.0,
         robot_noise_mm: 0.02,
+        robot_axis_noise_deg: 0.0,
         robot_error: RobotError::None,
         background: false,
         format: Format::Ply,

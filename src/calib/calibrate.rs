@@ -13,10 +13,12 @@ use super::models::{
     check_determined, compare_models, field_on, fit_model, one_standard_error, Mapping, ModelKind,
     ModelScore,
 };
+use super::orientation::{
+    fit_orientation, normal_angle_deg, point_weight, Orientation, OrientationFit,
+};
 use super::robust::{fit_robustly, fit_subset, round_up_cents, Bounds, Exclusion};
 use crate::geometry::Similarity;
 use nalgebra::{Point3, Vector3};
-use serde::{Deserialize, Serialize};
 
 /// Fewest positions a calibration is made from.
 pub const MIN_POSITIONS: usize = 4;
@@ -47,9 +49,11 @@ pub struct CalibSettings {
     pub model: ModelChoice,
     /// Whether the face normals and the robot's flange z axes join the rigid fit. Default off.
     pub orientation: Orientation,
-    /// σ of the angle between a face normal mapped into the base frame and the robot's flange z
-    /// axis (deg): the robot's orientation repeatability and the normal's error. Default 0.05.
-    pub orientation_sigma_deg: f64,
+    /// σ per component of the angle between a face normal mapped into the base frame and the
+    /// robot's flange z axis (deg): the robot's orientation repeatability and the normal's
+    /// error. Default `None`: estimated from the directions' residuals
+    /// ([`super::orientation`]).
+    pub orientation_sigma_deg: Option<f64>,
     /// Largest |scale − 1| accepted when a scale is estimated (ppm). Default 20,000 (2 %).
     pub max_scale_ppm: f64,
     /// Bootstrap resamples for the uncertainty. Default 500.
@@ -71,7 +75,7 @@ impl Default for CalibSettings {
             with_scale: false,
             model: ModelChoice::Fixed(ModelKind::Rigid),
             orientation: Orientation::Off,
-            orientation_sigma_deg: 0.05,
+            orientation_sigma_deg: None,
             max_scale_ppm: 20_000.0,
             bootstrap: 500,
             seed: 0,
@@ -109,57 +113,16 @@ impl CalibSettings {
         if !(self.consistency_factor.is_finite() && self.consistency_factor >= 1.0) {
             return bad("consistency_factor", self.consistency_factor, "at least 1");
         }
-        if !(self.orientation_sigma_deg.is_finite() && self.orientation_sigma_deg > 0.0) {
-            return bad(
-                "orientation_sigma_deg",
-                self.orientation_sigma_deg,
-                "a positive number of degrees",
-            );
+        if let Some(s) = self.orientation_sigma_deg {
+            if !(s.is_finite() && s > 0.0) {
+                return bad("orientation_sigma_deg", s, "a positive number of degrees");
+            }
         }
         if !(self.max_scale_ppm.is_finite() && self.max_scale_ppm > 0.0) {
             return bad("max_scale_ppm", self.max_scale_ppm, "a positive number");
         }
         Ok(())
     }
-}
-
-/// Whether the directions (face normal in `S`, flange z axis in `B`) join the fit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Orientation {
-    /// Points only (the published method).
-    Off,
-    /// Points and directions, each weighted by its σ; every position used must have both.
-    On,
-    /// On when every position used has both, the fit is rigid, and the directions agree with
-    /// the points-only fit to 3 σ RMS; off otherwise, with a warning saying why.
-    Auto,
-}
-
-impl std::str::FromStr for Orientation {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Orientation, String> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "off" => Ok(Orientation::Off),
-            "on" => Ok(Orientation::On),
-            "auto" => Ok(Orientation::Auto),
-            _ => Err(format!("expected on, off or auto, found '{s}'")),
-        }
-    }
-}
-
-/// How the directions fitted.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct OrientationFit {
-    /// Whether they joined the fit.
-    pub used: bool,
-    /// The σ they were weighted with (deg).
-    pub sigma_deg: f64,
-    /// RMS angle between each face normal mapped into `B` and the robot's z axis (deg), under
-    /// the final transform.
-    pub normal_rms_deg: f64,
-    /// The largest such angle (deg).
-    pub normal_max_deg: f64,
 }
 
 /// Which model a calibration uses.
@@ -359,19 +322,20 @@ pub fn calibrate(
     }
     let w_used: Vec<f64> = used.iter().map(|&i| weights[i]).collect();
     // The resamples are refitted as the calibration was: with the directions when they joined.
-    let oriented: Option<Vec<[Vector3<f64>; 2]>> = orientation
-        .as_ref()
-        .filter(|o| o.used)
-        .and_then(|_| used.iter().map(|&i| pairs[i].normals).collect());
+    let oriented: Option<(Vec<[Vector3<f64>; 2]>, f64)> =
+        orientation.as_ref().filter(|o| o.used).and_then(|o| {
+            let n: Option<Vec<_>> = used.iter().map(|&i| pairs[i].normals).collect();
+            n.map(|n| (n, o.sigma_deg))
+        });
     let point_weights: Vec<f64> = used
         .iter()
         .map(|&i| point_weight(sigma, tcp_var[i]))
         .collect();
     let refit = match &oriented {
-        Some(normals) => Refit::WithDirections {
+        Some((normals, sigma_deg)) => Refit::WithDirections {
             point_weights: &point_weights,
             normals,
-            dir_weight: 1.0 / settings.orientation_sigma_deg.to_radians().powi(2),
+            dir_weight: 1.0 / sigma_deg.to_radians().powi(2),
         },
         None => Refit::Points {
             weights: settings.weighted.then_some(w_used.as_slice()),
@@ -407,94 +371,4 @@ pub fn calibrate(
         uncertainty,
         warnings,
     })
-}
-
-/// The weight (mm⁻²) of a point pair beside directions: 1 / its σ² per axis, from the robot's
-/// σ and the TCP's variance `tcp_var` (mm², over its three axes).
-fn point_weight(sigma_mm: f64, tcp_var: f64) -> f64 {
-    1.0 / (sigma_mm * sigma_mm + tcp_var / 3.0)
-}
-
-/// The angle (deg) between the face normal `n[0]` mapped by `t` and the robot's z axis `n[1]`.
-fn normal_angle_deg(t: &Similarity, n: &[Vector3<f64>; 2]) -> f64 {
-    (t.rotation * n[0]).angle(&n[1]).to_degrees()
-}
-
-/// With the directions of the positions `used` (as `settings.orientation` says), the rigid fit
-/// of their points and directions together, each weighted by its σ (points: the robot's σ and
-/// the TCP's variance `tcp_var`, per axis; directions: `orientation_sigma_deg`); else
-/// `transform` unchanged. Returns the transform and how the directions fit under it.
-fn fit_orientation(
-    pairs: &[Correspondence],
-    used: &[usize],
-    transform: Similarity,
-    with_scale: bool,
-    tcp_var: &[f64],
-    settings: &CalibSettings,
-    warnings: &mut Vec<String>,
-) -> Result<(Similarity, Option<OrientationFit>), CalibError> {
-    let normals: Option<Vec<[Vector3<f64>; 2]>> = used.iter().map(|&i| pairs[i].normals).collect();
-    let sigma_deg = settings.orientation_sigma_deg;
-    let summary = |t: &Similarity, n: &[[Vector3<f64>; 2]], used_dirs: bool| {
-        let a: Vec<f64> = n.iter().map(|n| normal_angle_deg(t, n)).collect();
-        OrientationFit {
-            used: used_dirs,
-            sigma_deg,
-            normal_rms_deg: (a.iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt(),
-            normal_max_deg: a.iter().copied().fold(0.0, f64::max),
-        }
-    };
-    let Some(normals) = normals else {
-        if settings.orientation == Orientation::On {
-            let missing = used.iter().filter(|&&i| pairs[i].normals.is_none()).count();
-            return Err(CalibError::Setting {
-                name: "orientation",
-                value: format!(
-                    "on, but {missing} of the {} positions used have no robot_z_axis",
-                    used.len()
-                ),
-                expected: "a robot_z_axis for every position (or orientation off or auto)",
-            });
-        }
-        return Ok((transform, None));
-    };
-    let points_only = summary(&transform, &normals, false);
-    let use_dirs = match settings.orientation {
-        Orientation::Off => false,
-        Orientation::On if with_scale => {
-            return Err(CalibError::Setting {
-                name: "orientation",
-                value: "on, with a scale".into(),
-                expected: "a rigid fit (orientation and a scale cannot be fitted together)",
-            })
-        }
-        Orientation::On => true,
-        Orientation::Auto => {
-            let agree = points_only.normal_rms_deg <= 3.0 * sigma_deg;
-            if with_scale {
-                warnings.push("orientation left out: a scale was fitted, and the directions join a rigid fit only".into());
-            } else if !agree {
-                warnings.push(format!(
-                    "orientation left out: the robot's flange z axes and the faces' normals disagree by {:.3}° RMS under the points-only fit, more than 3 × the {sigma_deg}° σ",
-                    points_only.normal_rms_deg
-                ));
-            }
-            agree && !with_scale
-        }
-    };
-    if !use_dirs {
-        return Ok((transform, Some(points_only)));
-    }
-    let sigma = settings.robot_repeatability_mm;
-    let s: Vec<Point3<f64>> = used.iter().map(|&i| pairs[i].scanner).collect();
-    let r: Vec<Point3<f64>> = used.iter().map(|&i| pairs[i].robot).collect();
-    let w: Vec<f64> = used
-        .iter()
-        .map(|&i| point_weight(sigma, tcp_var[i]))
-        .collect();
-    let (a, b): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) =
-        normals.iter().map(|n| (n[0], n[1])).unzip();
-    let v = vec![1.0 / sigma_deg.to_radians().powi(2); normals.len()];
-    let fitted = crate::geometry::fit_rigid_with_directions(&s, &r, &w, &a, &b, &v)?;
-    Ok((fitted, Some(summary(&fitted, &normals, true))))
 }

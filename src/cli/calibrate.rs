@@ -40,9 +40,10 @@ pub struct CalibrateArgs {
     /// on, or auto (on when every position has one and they agree with the points to 3 σ).
     #[arg(long, default_value = "off", value_parser = str::parse::<Orientation>)]
     pub orientation: Orientation,
-    /// σ of a normal's angle to the robot's z axis (deg), the directions' weight.
-    #[arg(long, default_value_t = 0.05, value_parser = positive_mm)]
-    pub orientation_sigma: f64,
+    /// σ of a normal's angle to the robot's z axis per component (deg), the directions'
+    /// weight [default: estimated from the directions' residuals].
+    #[arg(long, value_parser = positive_mm)]
+    pub orientation_sigma: Option<f64>,
     /// Write calibration.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -54,6 +54,10 @@ pub struct SimulateArgs {
     /// Robot repeatability: σ of the reported TCP per axis (mm).
     #[arg(long, default_value_t = 0.02, value_parser = super::non_negative)]
     pub robot_noise: f64,
+    /// Robot orientation repeatability: σ per axis of a random rotation of the reported flange
+    /// z axis (deg).
+    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative)]
+    pub robot_axis_noise: f64,
     /// Systematic robot error: none, sag (0.1 mm at 1 m reach) or sag:<mm at 1 m>.
     #[arg(long, default_value = "none", value_parser = RobotError::parse)]
     pub robot_error: RobotError,
@@ -146,6 +150,7 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         },
         tilt_deg: args.tilt,
         robot_noise_mm: args.robot_noise,
+        robot_axis_noise_deg: args.robot_axis_noise,
         robot_error: args.robot_error,
         background: args.background,
         format: args.format,

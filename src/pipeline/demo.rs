@@ -128,6 +128,7 @@ fn spec(part: Part, positions: usize, spacing_mm: f64, seed: u64) -> SessionSpec
         },
         tilt_deg: 20.0,
         robot_noise_mm: 0.02,
+        robot_axis_noise_deg: 0.0,
         robot_error: RobotError::None,
         background: false,
         format: crate::io::Format::Laz,

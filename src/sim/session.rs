@@ -117,6 +117,9 @@ pub struct SessionSpec {
     pub tilt_deg: f64,
     /// Robot repeatability: σ of the reported TCP per axis (mm).
     pub robot_noise_mm: f64,
+    /// σ per axis of a small random rotation of the reported flange z axis (deg): the robot's
+    /// orientation repeatability. 0: the exact axis.
+    pub robot_axis_noise_deg: f64,
     /// Systematic robot error.
     pub robot_error: RobotError,
     /// A background plane (table or wall) behind the flange, larger than the face.
@@ -244,6 +247,9 @@ pub struct TruthSettings {
     pub tilt_deg: f64,
     /// σ of the reported robot TCP per axis (mm).
     pub robot_noise_mm: f64,
+    /// σ per axis of the reported flange z axis's rotation (deg); left out when 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub robot_axis_noise_deg: f64,
     /// The robot's systematic error.
     pub robot_error: RobotError,
     /// A background plane behind the part.
@@ -424,6 +430,7 @@ fn truth_settings(spec: &SessionSpec) -> TruthSettings {
         scanner: spec.scanner.clone(),
         tilt_deg: spec.tilt_deg,
         robot_noise_mm: spec.robot_noise_mm,
+        robot_axis_noise_deg: spec.robot_axis_noise_deg,
         robot_error: spec.robot_error,
         background: spec.background,
         format: spec.format.name().into(),
@@ -530,11 +537,19 @@ pub fn generate(
                     rng.sample::<f64, _>(StandardNormal) * spec.robot_noise_mm
                 });
                 let rep = tb + noise + spec.robot_error.at(&tb);
+                let mut z_axis = s2b.rotation * normal;
+                if spec.robot_axis_noise_deg > 0.0 {
+                    let turn = Vector3::from_fn(|_, _| {
+                        rng.sample::<f64, _>(StandardNormal)
+                            * spec.robot_axis_noise_deg.to_radians()
+                    });
+                    z_axis = nalgebra::Rotation3::new(turn) * z_axis;
+                }
                 manifest.push(Position {
                     name: name.clone(),
                     cloud: cloud.clone().into(),
                     robot_tcp: arr(&rep),
-                    robot_z_axis: Some((s2b.rotation * normal).into()),
+                    robot_z_axis: Some(z_axis.into()),
                     robot_pose: None,
                 });
                 (Some(arr(&tb)), Some(arr(&rep)))
@@ -583,4 +598,9 @@ pub fn generate(
     let text = serde_json::to_string_pretty(&truth).expect("truth serialises") + "\n";
     crate::io::write_file(&path, text.as_bytes(), true)?;
     Ok(truth)
+}
+
+/// Whether `v` is 0 (a setting left out of `truth.json` when it is).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }

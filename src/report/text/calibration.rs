@@ -1,6 +1,6 @@
 //! The text of `flangecal calibrate`.
 
-use super::{join, triple};
+use super::{join, matrix_lines, triple};
 use crate::schema::CalibrationDoc;
 
 /// The calibration `doc`: scanner_to_base (mm), the scale when it was estimated (`scale`), the
@@ -10,12 +10,7 @@ pub fn calibration_text(doc: &CalibrationDoc, scale: bool) -> String {
     let or_none =
         |v: &Option<[f64; 3]>, d| v.map_or("not estimated".into(), |v| triple(&v, " ", d));
     let mut out = vec!["scanner_to_base (4 × 4, mm):".to_string()];
-    out.extend(doc.scanner_to_base.iter().map(|row| {
-        format!(
-            "  {:12.6} {:12.6} {:12.6} {:12.4}",
-            row[0], row[1], row[2], row[3]
-        )
-    }));
+    out.extend(matrix_lines(&doc.scanner_to_base));
     if scale {
         out.push(format!(
             "scale        {:.9} ({:+.1} ppm)",
@@ -48,11 +43,12 @@ pub fn calibration_text(doc: &CalibrationDoc, scale: bool) -> String {
     ));
     if let Some(o) = &doc.orientation {
         out.push(format!(
-            "orientation  {}: the faces' normals mapped into the base frame and the robot's z axes differ by {:.4}° RMS, {:.4}° at most (σ {}°)",
+            "orientation  {}: the faces' normals mapped into the base frame and the robot's z axes differ by {:.4}° RMS, {:.4}° at most (σ {:.4}°{})",
             if o.used { "fitted with the points" } else { "not fitted" },
             o.normal_rms_deg,
             o.normal_max_deg,
-            o.sigma_deg
+            o.sigma_deg,
+            if o.sigma_estimated { ", estimated from them" } else { ", given" }
         ));
     }
     out.extend(models_lines(doc));

@@ -35,3 +35,15 @@ fn triple(v: &[f64; 3], sep: &str, digits: usize) -> String {
 fn join(lines: Vec<String>) -> String {
     lines.into_iter().map(|l| l + "\n").collect()
 }
+
+/// The rows of a 4 × 4 transform (rotation 6 decimals, translation in mm 4), indented.
+fn matrix_lines(m: &[[f64; 4]; 4]) -> Vec<String> {
+    m.iter()
+        .map(|row| {
+            format!(
+                "  {:12.6} {:12.6} {:12.6} {:12.4}",
+                row[0], row[1], row[2], row[3]
+            )
+        })
+        .collect()
+}
