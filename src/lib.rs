@@ -31,6 +31,7 @@ pub mod consensus;
 pub mod filter;
 pub mod flange;
 pub mod geometry;
+pub mod handeye;
 pub mod io;
 pub mod pipeline;
 pub mod report;

@@ -37,6 +37,8 @@ pub enum Stream {
     SimExport = 0x7c9_000c,
     /// The demo's ring session, beside its flange session: `[SimRing]`.
     SimRing = 0x7c9_000d,
+    /// The hand-eye bootstrap of method k: `[HandEye, k]`.
+    HandEye = 0x7c9_000e,
 }
 
 /// SplitMix64 of `seed` and `stream`: a well-mixed seed for the work item `stream`.

@@ -32,7 +32,7 @@ pub struct Uncertainty {
 }
 
 /// Sample standard deviation per component (at least two values).
-fn std_dev(v: &[Vector3<f64>]) -> Vector3<f64> {
+pub(crate) fn std_dev(v: &[Vector3<f64>]) -> Vector3<f64> {
     let n = v.len() as f64;
     let m = v.iter().fold(Vector3::zeros(), |a, x| a + x) / n;
     let var = v

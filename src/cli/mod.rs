@@ -15,6 +15,7 @@ mod calibrate;
 mod convert;
 mod demo;
 mod export;
+mod handeye;
 mod info;
 mod ring;
 mod simulate;
@@ -110,6 +111,12 @@ pub enum Command {
         after_help = "Examples:\n  flangecal apply reports/cal/calibration.json part_scan.ply part_in_base.ply\n  flangecal apply calibration.json points.csv points_base.csv --force\n\nA warning counts the points outside the box of the positions the model was fitted to."
     )]
     Apply(apply::ApplyArgs),
+    /// Pose-based hand-eye calibration (AX = XB, AX = ZB) from a CSV of robot and sensor poses.
+    #[command(
+        name = "handeye",
+        after_help = "Examples:\n  flangecal handeye poses.csv\n  flangecal handeye poses.csv --method park --setup eye-in-hand --json\n  flangecal handeye poses.csv --method tsai,daniilidis,shah --bootstrap 500\n\nHeader: name,robot_x_mm,robot_y_mm,robot_z_mm,robot_qx,robot_qy,robot_qz,robot_qw,sensor_x_mm,sensor_y_mm,sensor_z_mm,sensor_qx,sensor_qy,sensor_qz,sensor_qw (robot: flange pose in the base; sensor: target pose in the sensor; quaternions x y z w; or robot_rx_rad,robot_ry_rad,robot_rz_rad and the same for sensor_ for rotation vectors).\n\nExit codes: 0 solved; 2 bad input (a malformed row, a non-unit quaternion, fewer than 3 samples, rotations all about one axis)."
+    )]
+    HandEye(handeye::HandEyeArgs),
     /// Setting-ring check: bore diameter and centre, mean ± std over repeats, against the nominal.
     #[command(
         after_help = "Examples:\n  flangecal ring clouds/ring/p01.laz --nominal 39.996\n  flangecal ring p1.ply p2.ply p3.ply p4.ply p5.ply --nominal 39.996 --repeat 100 --tolerance 0.010 --out reports/ring\n  flangecal ring scan*.ply --nominal 39.996 --same-position   # scan-to-scan repeatability\n  flangecal ring p1.ply --nominal 39.996 --method paper\n\nA check estimated (from one timed repeat) to take more than a minute is refused unless --force.\n\nExit codes: 0 every cloud within tolerance; 1 a cloud outside tolerance, failing its quality gate or giving no measurement (the table is still printed); 2 bad input."
@@ -134,6 +141,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Ring(args) => ring::run(&args, cli.json, cli.seed),
         Command::Export(args) => export::run(&args, cli.json),
         Command::Apply(args) => apply::run(&args, cli.json),
+        Command::HandEye(args) => handeye::run(&args, cli.json, cli.seed),
         Command::Demo(args) => demo::run(&args, cli.json, cli.seed),
     }
 }

@@ -11,8 +11,10 @@ mod las;
 mod pairs;
 mod pcd;
 mod ply;
+mod poses_csv;
 pub mod robot_pose;
 pub mod session;
+mod table;
 mod units;
 mod xyz;
 
@@ -21,7 +23,9 @@ pub use detect::{detect_format, format_from_extension};
 pub use error::{CloudError, Location};
 pub use las::in_guarded_decoder;
 pub use pairs::{looks_like_pairs, parse_pairs, read_pairs, PairRow, PairsError, PAIRS_HEADER};
+pub use poses_csv::{parse_poses, read_poses, PosesError, POSES_HEADER, QUATERNION_TOLERANCE};
 pub use session::{Position, Session, SessionError};
+pub use table::TableError;
 pub use units::Units;
 
 use crate::cloud::PointCloud;

@@ -3,7 +3,7 @@
 //! comments. Every error names the file and the line.
 
 use nalgebra::Point3;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The header, as written.
 pub const PAIRS_HEADER: [&str; 7] = ["name", "sx", "sy", "sz", "rx", "ry", "rz"];
@@ -20,28 +20,7 @@ pub struct PairRow {
 }
 
 /// Why a pairs file could not be read.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum PairsError {
-    /// The file could not be read.
-    #[error("{path}: cannot read: {cause}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What the operating system said.
-        cause: std::io::Error,
-    },
-    /// A line is malformed.
-    #[error("{path}: line {line}: {message}")]
-    Line {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// What is wrong.
-        message: String,
-    },
-}
+pub type PairsError = super::table::TableError;
 
 /// True when `text` starts (after comments and blank lines) with the pairs header.
 pub fn looks_like_pairs(text: &str) -> bool {
@@ -58,37 +37,15 @@ fn header_matches<'a>(fields: impl Iterator<Item = &'a str>) -> bool {
 
 /// Reads the pairs file at `path`.
 pub fn read_pairs(path: &Path) -> Result<Vec<PairRow>, PairsError> {
-    let text = std::fs::read_to_string(path).map_err(|cause| PairsError::Io {
-        path: path.to_path_buf(),
-        cause,
-    })?;
-    parse_pairs(path, &text)
+    parse_pairs(path, &super::table::read_text(path)?)
 }
 
 /// Parses `text`, the content of the pairs file `path`.
 pub fn parse_pairs(path: &Path, text: &str) -> Result<Vec<PairRow>, PairsError> {
-    let err = |line: u64, message: String| PairsError::Line {
-        path: path.to_path_buf(),
-        line,
-        message,
-    };
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+    let err = |line: u64, message: String| super::table::line_error(path, line, message);
     let mut header_seen = false;
     let mut out = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| {
-            let line = e.position().map_or(0, |p| p.line());
-            err(line, e.to_string())
-        })?;
-        let line = record.position().map_or(0, |p| p.line());
-        if record.iter().all(str::is_empty) {
-            continue;
-        }
+    for (line, record) in super::table::records(path, text)? {
         if !header_seen {
             if !header_matches(record.iter()) {
                 return Err(err(
@@ -119,20 +76,7 @@ pub fn parse_pairs(path: &Path, text: &str) -> Result<Vec<PairRow>, PairsError> 
         }
         let mut v = [0.0; 6];
         for (k, x) in v.iter_mut().enumerate() {
-            let field = &record[k + 1];
-            *x = field
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    err(
-                        line,
-                        format!(
-                            "expected a finite number for '{}', found '{field}'",
-                            PAIRS_HEADER[k + 1]
-                        ),
-                    )
-                })?;
+            *x = super::table::number(path, line, PAIRS_HEADER[k + 1], &record[k + 1])?;
         }
         out.push(PairRow {
             name: name.to_string(),

@@ -13,8 +13,10 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 pub mod demo;
+pub mod handeye;
 mod outputs;
 
+pub use handeye::{run_handeye, HandEyeRunError};
 pub use outputs::{apply_calibration, save_debug, write_outputs, write_picture};
 
 /// Why a session could not be measured or calibrated.

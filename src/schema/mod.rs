@@ -5,10 +5,14 @@
 
 mod calibration;
 mod commands;
+mod handeye;
 mod results;
 
 pub use calibration::{CalibrationDoc, PositionDoc, UncertaintyDoc};
 pub use commands::{ApplyDoc, ConvertDoc, DemoDoc, ExportDoc, Headline, InfoDoc};
+pub use handeye::{
+    HandEyeDoc, HandEyeResidualDoc, HandEyeResultDoc, HandEyeUncertaintyDoc, RotationSpreadDoc,
+};
 pub use results::{RingDoc, StudyDoc, TcpDoc};
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};

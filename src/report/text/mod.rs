@@ -3,6 +3,7 @@
 
 mod calibration;
 mod demo;
+mod handeye;
 mod info;
 mod ring;
 mod study;
@@ -10,6 +11,7 @@ mod tcp;
 
 pub use calibration::calibration_text;
 pub use demo::demo_text;
+pub use handeye::handeye_text;
 pub use info::info_text;
 pub use ring::{ring_text, ring_verdict};
 pub use study::study_text;

@@ -1,0 +1,61 @@
+//! `flangecal handeye POSES.csv`: the pose-based solvers on anyone's robot and sensor poses.
+
+use super::print_warnings;
+use flangecal::handeye::{HandEyeSettings, Method, Setup};
+use std::path::PathBuf;
+
+/// The methods asked for.
+#[derive(Debug, Clone)]
+pub struct Methods(Vec<Method>);
+
+/// `all`, one method or a comma list.
+fn parse_methods(s: &str) -> Result<Methods, String> {
+    if s.trim().eq_ignore_ascii_case("all") {
+        return Ok(Methods(Method::ALL.to_vec()));
+    }
+    s.split(',')
+        .map(|m| {
+            m.parse::<Method>()
+                .map_err(|e| e.replace(" or li,", ", li or all,"))
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(Methods)
+}
+
+#[derive(Debug, clap::Args)]
+pub struct HandEyeArgs {
+    /// One row per sample: name, the robot's flange pose in its base and the target's pose in
+    /// the sensor (mm; quaternions x y z w, or rotation vectors in rad).
+    pub poses: PathBuf,
+    /// tsai, park, horaud, andreff, daniilidis (AX = XB), shah, li (AX = ZB), a comma list, or
+    /// all.
+    #[arg(long, default_value = "all", value_parser = parse_methods)]
+    pub method: Methods,
+    /// eye-to-hand (sensor fixed, target on the flange: solves sensor_to_base) or eye-in-hand
+    /// (sensor on the flange, target fixed: solves sensor_to_flange).
+    #[arg(long, default_value = "eye-to-hand", value_parser = str::parse::<Setup>)]
+    pub setup: Setup,
+    /// Bootstrap resamples for the standard errors.
+    #[arg(long, default_value_t = 200)]
+    pub bootstrap: usize,
+    /// Keep every sample (no robust exclusion).
+    #[arg(long)]
+    pub no_robust: bool,
+}
+
+pub fn run(args: &HandEyeArgs, json: bool, seed: u64) -> anyhow::Result<()> {
+    let settings = HandEyeSettings {
+        robust: !args.no_robust,
+        bootstrap: args.bootstrap,
+        seed,
+        ..HandEyeSettings::default()
+    };
+    let doc = flangecal::pipeline::run_handeye(&args.poses, args.setup, &args.method.0, &settings)?;
+    print_warnings(&doc.warnings);
+    if json {
+        outln!("{}", flangecal::schema::to_json(&doc).trim_end());
+    } else {
+        outln!("{}", flangecal::report::text::handeye_text(&doc).trim_end());
+    }
+    Ok(())
+}

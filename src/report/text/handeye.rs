@@ -1,0 +1,128 @@
+//! The text of `flangecal handeye`.
+
+use super::{join, matrix_lines, triple};
+use crate::geometry::rotation::rotation_vector;
+use crate::schema::{HandEyeDoc, HandEyeResultDoc};
+use nalgebra::Matrix3;
+
+/// The sensor transform of `r` (whichever the setup solved).
+fn sensor(r: &HandEyeResultDoc) -> Option<&[[f64; 4]; 4]> {
+    r.sensor_to_base.as_ref().or(r.sensor_to_flange.as_ref())
+}
+
+/// The target transform of `r`.
+fn target(r: &HandEyeResultDoc) -> Option<&[[f64; 4]; 4]> {
+    r.target_to_flange.as_ref().or(r.target_to_base.as_ref())
+}
+
+/// Translation (mm) and rotation vector (deg) of a 4 × 4 row-major transform.
+fn parts(m: &[[f64; 4]; 4]) -> ([f64; 3], [f64; 3]) {
+    let r = Matrix3::from_fn(|i, j| m[i][j]);
+    (
+        [m[0][3], m[1][3], m[2][3]],
+        rotation_vector(&r).map(f64::to_degrees),
+    )
+}
+
+/// The hand-eye `doc`: the samples and their rotations, a summary line per method (translation,
+/// rotation vector, RMS residuals, standard errors), each method's transforms, and every
+/// sample's residual under each method (translation mm / rotation °, `x` where it was left out).
+pub fn handeye_text(doc: &HandEyeDoc) -> String {
+    let (sensor_key, target_key) = if doc.setup == "eye-to-hand" {
+        ("sensor_to_base", "target_to_flange")
+    } else {
+        ("sensor_to_flange", "target_to_base")
+    };
+    let mut out = vec![
+        format!(
+            "{}: {} samples, {}; the robot's relative rotations reach {:.1}°, their axes spread over {:.1}°",
+            doc.input.display(),
+            doc.samples,
+            doc.setup,
+            doc.rotations.largest_motion_deg,
+            doc.rotations.axes_spread_deg
+        ),
+        format!(
+            "{:10}  {:>32}  {:>29}  {:>8} {:>7}  {:>8} {:>7}",
+            "method",
+            format!("{sensor_key} x y z (mm)"),
+            "rotation vector (deg)",
+            "rms mm",
+            "rms °",
+            "σ t mm",
+            "σ r °"
+        ),
+    ];
+    for r in &doc.results {
+        let Some(m) = sensor(r) else {
+            out.push(format!(
+                "{:10}  no result: {}",
+                r.method,
+                r.error.as_deref().unwrap_or("")
+            ));
+            continue;
+        };
+        let (t, v) = parts(m);
+        let norm = |v: Option<[f64; 3]>| {
+            v.map_or("-".to_string(), |v| {
+                format!("{:.4}", (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+            })
+        };
+        let u = r.uncertainty.as_ref();
+        out.push(format!(
+            "{:10}  {:>32}  {:>29}  {:>8.4} {:>7.4}  {:>8} {:>7}",
+            r.method,
+            triple(&t, " ", 3),
+            triple(&v, " ", 4),
+            r.rms_translation_mm.unwrap_or(f64::NAN),
+            r.rms_rotation_deg.unwrap_or(f64::NAN),
+            norm(u.and_then(|u| u.translation_mm)),
+            norm(u.and_then(|u| u.rotation_deg)),
+        ));
+    }
+    if let Some(note) = doc
+        .results
+        .iter()
+        .find_map(|r| r.uncertainty.as_ref().and_then(|u| u.note.clone()))
+    {
+        out.push(format!("σ: {note}"));
+    }
+    for r in &doc.results {
+        let Some(m) = sensor(r) else { continue };
+        out.push(format!("{} {sensor_key} (4 × 4, mm):", r.method));
+        out.extend(matrix_lines(m));
+        if let Some(t) = target(r) {
+            let how = if r.method == "shah" || r.method == "li" {
+                "estimated with it"
+            } else {
+                "mean over the samples used"
+            };
+            let (tt, tv) = parts(t);
+            out.push(format!(
+                "  {target_key} ({how}): {} mm, rotation vector {} deg",
+                triple(&tt, " ", 3),
+                triple(&tv, " ", 4)
+            ));
+        }
+    }
+    let solved: Vec<&HandEyeResultDoc> =
+        doc.results.iter().filter(|r| sensor(r).is_some()).collect();
+    if let Some(first) = solved.first() {
+        out.push("residuals (translation mm / rotation °; x = left out):".into());
+        let mut head = format!("  {:10}", "sample");
+        for r in &solved {
+            head += &format!(" {:>17}", r.method);
+        }
+        out.push(head);
+        for (k, s) in first.residuals.iter().enumerate() {
+            let mut line = format!("  {:10}", s.name);
+            for r in &solved {
+                let x = &r.residuals[k];
+                let mark = if x.used { ' ' } else { 'x' };
+                line += &format!(" {:>8.4}/{:<7.4}{mark}", x.translation_mm, x.rotation_deg);
+            }
+            out.push(line);
+        }
+    }
+    join(out)
+}

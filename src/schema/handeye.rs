@@ -1,0 +1,98 @@
+//! `flangecal.handeye/1`: the pose-based solvers' results on a poses CSV.
+
+use super::Document;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// How much the robot's orientations vary over the samples used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RotationSpreadDoc {
+    /// The largest relative rotation between two samples (deg).
+    pub largest_motion_deg: f64,
+    /// The largest angle between the rotation axes of two relative motions (deg).
+    pub axes_spread_deg: f64,
+}
+
+/// One sample's residual under one method.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandEyeResidualDoc {
+    /// The sample's name.
+    pub name: String,
+    /// Distance between where the sample and the solution put the target (mm).
+    pub translation_mm: f64,
+    /// Angle between those two orientations (deg).
+    pub rotation_deg: f64,
+    /// Whether the sample was used.
+    pub used: bool,
+    /// Why robust exclusion left it out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+}
+
+/// Bootstrap standard errors of the sensor transform, per axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandEyeUncertaintyDoc {
+    /// Of its translation (mm); null when not estimated.
+    pub translation_mm: Option<[f64; 3]>,
+    /// Of its rotation, a small rotation vector (deg); null when not estimated.
+    pub rotation_deg: Option<[f64; 3]>,
+    /// Resamples solved.
+    pub resamples: usize,
+    /// Why something was not estimated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// One method's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandEyeResultDoc {
+    /// `tsai`, `park`, `horaud`, `andreff`, `daniilidis`, `shah` or `li`.
+    pub method: String,
+    /// Eye-to-hand: sensor → base, 4 × 4 row-major, mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_to_base: Option<[[f64; 4]; 4]>,
+    /// Eye-in-hand: sensor → flange, 4 × 4 row-major, mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_to_flange: Option<[[f64; 4]; 4]>,
+    /// Eye-to-hand: target → flange, 4 × 4 row-major, mm (shah, li: their estimate; the other
+    /// methods: the mean over the samples used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_to_flange: Option<[[f64; 4]; 4]>,
+    /// Eye-in-hand: target → base, as `target_to_flange`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_to_base: Option<[[f64; 4]; 4]>,
+    /// RMS translation residual of the samples used (mm).
+    pub rms_translation_mm: Option<f64>,
+    /// RMS rotation residual of the samples used (deg).
+    pub rms_rotation_deg: Option<f64>,
+    /// Every sample, in input order.
+    pub residuals: Vec<HandEyeResidualDoc>,
+    /// Standard errors.
+    pub uncertainty: Option<HandEyeUncertaintyDoc>,
+    /// Why the method gave no result.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+/// `flangecal.handeye/1`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandEyeDoc {
+    /// `flangecal.handeye/1`.
+    pub schema: String,
+    /// The poses CSV read.
+    pub input: PathBuf,
+    /// `eye-to-hand` or `eye-in-hand`.
+    pub setup: String,
+    /// Samples read.
+    pub samples: usize,
+    /// The robot's rotations over them.
+    pub rotations: RotationSpreadDoc,
+    /// One per method asked for.
+    pub results: Vec<HandEyeResultDoc>,
+    /// Things a person should know (rotations that barely determine the result).
+    pub warnings: Vec<String>,
+}
+
+impl Document for HandEyeDoc {
+    const KIND: &'static str = "handeye";
+}
