@@ -285,19 +285,24 @@ fn the_quaternions_of_the_robot_export_give_the_sessions_z_axes() {
     assert_eq!(checked, 27);
 }
 
-/// The robot's flange x axis (base frame) at each position, from `robot_poses.csv`
+/// The robot's flange pose (flange_to_base, mm) at each position, from `robot_poses.csv`
 /// (`name,cloud,x_m,y_m,z_m,qx,qy,qz,qw`).
-fn robot_x_axes(dir: &std::path::Path) -> Vec<(String, nalgebra::Vector3<f64>)> {
+fn robot_poses(dir: &std::path::Path) -> Vec<(String, nalgebra::Isometry3<f64>)> {
     let text = std::fs::read_to_string(dir.join("robot_poses.csv")).unwrap();
     text.lines()
         .skip(1)
         .map(|line| {
-            let f: Vec<&str> = line.split(',').collect();
-            let q: Vec<f64> = f[5..9].iter().map(|v| v.parse().unwrap()).collect();
+            let f: Vec<f64> = line
+                .split(',')
+                .skip(2)
+                .map(|v| v.parse().unwrap())
+                .collect();
             let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                q[3], q[0], q[1], q[2],
+                f[6], f[3], f[4], f[5],
             ));
-            (f[0].to_string(), r * nalgebra::Vector3::x())
+            let t = nalgebra::Translation3::new(1e3 * f[0], 1e3 * f[1], 1e3 * f[2]);
+            let name = line.split(',').next().unwrap().to_string();
+            (name, nalgebra::Isometry3::from_parts(t, r))
         })
         .collect()
 }
@@ -314,37 +319,29 @@ fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
     let s: Vec<Point3<f64>> = pairs.iter().map(|p| p.scanner).collect();
     let r: Vec<Point3<f64>> = pairs.iter().map(|p| p.robot).collect();
     let cal = fit_similarity(&s, &r, None, false).unwrap();
-    let robot = robot_x_axes(manifest.parent().unwrap());
-    // The angle about the flange normal from the robot's x axis to the measured one, in base.
-    let mut turns = Vec::new();
+    let robot = robot_poses(manifest.parent().unwrap());
+    // Each scan's full flange pose; the 90° ambiguity of the four holes settled by the robot's
+    // flange x axis mapped into the scanner by the point calibration.
+    let mut poses = Vec::new();
+    let mut references = Vec::new();
     let mut sigmas = Vec::new();
-    for (p, (name, x_robot)) in m.positions.iter().zip(&robot) {
+    for (p, (name, pose)) in m.positions.iter().zip(&robot) {
         assert_eq!(&p.name, name);
         let t = p.tcp.as_ref().unwrap();
         let b = t.bolt_holes.expect("bolt holes judged");
         assert_eq!((b.found, b.judged), (4, 4), "{}: {b:?}", p.name);
         assert!(b.fitted >= 3, "{}: {b:?}", p.name);
-        let x = cal.rotation * b.x_axis;
-        let n = cal.rotation * t.normal;
-        turns.push(x_robot.cross(&x).dot(&n).atan2(x_robot.dot(&x)));
+        poses.push(flangecal::flange::flange_pose(t, &b));
+        references.push(cal.rotation.inverse() * (pose.rotation * nalgebra::Vector3::x()));
         sigmas.push(b.roll_std_deg.expect("three or more holes fitted"));
     }
-    // Modulo the pattern's 90°: the circular mean of 4 × angle, then each one's deviation.
-    let (sx, sy) = turns.iter().fold((0.0, 0.0), |(a, b), t| {
-        (a + (4.0 * t).cos(), b + (4.0 * t).sin())
-    });
-    let mean = sy.atan2(sx) / 4.0;
-    let dev: Vec<f64> = turns
-        .iter()
-        .map(|t| ((t - mean).to_degrees() + 45.0).rem_euclid(90.0) - 45.0)
-        .collect();
+    let (offset, dev) = flangecal::flange::resolve_rolls(&mut poses, &references);
     let worst = dev.iter().fold(0.0f64, |a, d| a.max(d.abs()));
     println!(
-        "bolt-hole roll against the robot's: offset {:.2}° (mod 90°), scatter {:.3}° RMS, worst {worst:.3}°",
-        mean.to_degrees(),
+        "bolt-hole roll against the robot's: offset {offset:.2}° (mod 90°), scatter {:.3}° RMS, worst {worst:.3}°",
         rms(&dev)
     );
-    // Measured: scatter 0.084° RMS, worst 0.19°, against standard errors of 0.06–0.26°
+    // Measured: scatter 0.077° RMS, worst 0.17°, against standard errors of 0.06–0.26°
     // (|deviation| / σ: RMS 0.6, worst 1.6), though the deviation also holds the robot's own
     // orientation error. Every position within 3 of its standard error.
     for ((p, d), sigma) in m.positions.iter().zip(&dev).zip(&sigmas) {
@@ -355,4 +352,20 @@ fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
         );
     }
     assert!(rms(&dev) < 0.15, "{dev:?}");
+    // The full poses as hand-eye samples: the robot held the flange's orientation within 0.2°
+    // over the session, so the pose-based solvers (AX = XB, AX = ZB) cannot determine it and
+    // are refused, while the point fit above needs no rotation at all.
+    let samples: Vec<flangecal::handeye::Sample> = poses
+        .iter()
+        .zip(&robot)
+        .map(|(p, (name, pose))| flangecal::handeye::Sample {
+            name: name.clone(),
+            robot: *pose,
+            sensor: p.pose,
+        })
+        .collect();
+    let e = flangecal::handeye::check_rotations(&samples, flangecal::handeye::Setup::EyeToHand)
+        .unwrap_err();
+    println!("hand-eye on the real session: {e}");
+    assert!(e.to_string().contains("differ by 0.20"), "{e}");
 }

@@ -316,3 +316,45 @@ fn the_robot_axes_cut_the_rotation_error_of_four_positions() {
     assert!(with <= 0.6 * without, "{with:.5}° against {without:.5}°");
     assert!((0.007..=0.014).contains(&sigma), "σ estimated {sigma:.4}°");
 }
+
+#[test]
+fn the_flange_pose_from_one_scan_has_its_roll_and_normal() {
+    // 8 simulated positions at 0.12 mm spacing (15 µm noise, tilt up to 20°), measured with the
+    // flange's bolt-hole pattern: the roll about the normal from the holes, its 90° ambiguity
+    // settled by the true x axis (as a session settles it by the robot's), against the truth:
+    // the offset is one constant, the mean roll error at most 0.05°, the mean normal error at
+    // most 0.01°.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let o = simulate(
+        &out,
+        &["--positions", "8", "--spacing", "0.12", "--seed", "3"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let settings = flangecal::flange::TcpSettings {
+        flange: Some(flangecal::flange::FlangeSpec::from_designation("50").unwrap()),
+        ..Default::default()
+    };
+    let m = flangecal::pipeline::measure_session(&out.join("session.toml"), &settings, &|_, _| {})
+        .unwrap();
+    let truth = truth(&out);
+    let (mut poses, mut refs, mut normal_err) = (Vec::new(), Vec::new(), Vec::new());
+    for (p, t) in m.positions.iter().zip(&truth.positions) {
+        let tcp = p.tcp.as_ref().unwrap();
+        let holes = tcp.bolt_holes.expect("bolt holes judged");
+        poses.push(flangecal::flange::flange_pose(tcp, &holes));
+        refs.push(vec3(&t.x_axis_scanner.unwrap()));
+        normal_err.push(tcp.normal.angle(&vec3(&t.normal_scanner)).to_degrees());
+    }
+    let (offset, roll) = flangecal::flange::resolve_rolls(&mut poses, &refs);
+    let mean = |v: &[f64]| v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64;
+    println!(
+        "offset {offset:.3}°, roll error mean {:.4}° worst {:.4}°; normal error mean {:.4}° worst {:.4}°",
+        mean(&roll),
+        roll.iter().fold(0.0f64, |a, x| a.max(x.abs())),
+        mean(&normal_err),
+        normal_err.iter().fold(0.0f64, |a, x| a.max(*x))
+    );
+    assert!(mean(&roll) <= 0.05, "{roll:?}");
+    assert!(mean(&normal_err) <= 0.01, "{normal_err:?}");
+}

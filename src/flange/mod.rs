@@ -8,6 +8,7 @@ pub mod face;
 pub mod hole;
 pub mod iso9409;
 pub mod pattern;
+pub mod pose;
 pub mod quality;
 pub mod scan;
 pub mod settings;
@@ -15,6 +16,7 @@ pub mod tcp;
 
 pub use error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 pub use iso9409::{FlangeSpec, UnknownFlange};
+pub use pose::{flange_pose, resolve_rolls, FlangePose};
 pub use tcp::{
     clean_points, measure_cleaned, measure_tcp, EdgeChoice, Method, TcpEstimate, TcpSettings,
 };

@@ -204,6 +204,10 @@ pub struct TruthPosition {
     pub tcp_robot_reported: Option<[f64; 3]>,
     /// Face normal (towards the scanner side, out of the face) in the scanner frame.
     pub normal_scanner: [f64; 3],
+    /// The part's own x axis in the scanner frame (flange sessions: the direction the bolt-hole
+    /// pattern is laid out from).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x_axis_scanner: Option<[f64; 3]>,
     /// Tilt of the face from facing the scanner straight on (deg).
     pub tilt_deg: f64,
     /// Points in the cloud.
@@ -563,6 +567,8 @@ pub fn generate(
             tcp_base,
             tcp_robot_reported: reported,
             normal_scanner: normal.into(),
+            x_axis_scanner: matches!(spec.part, Part::Flange(_))
+                .then(|| (pose.rotation * Vector3::x()).into()),
             tilt_deg: *tilt,
             points: s.cloud.len(),
             stats: s.stats,
