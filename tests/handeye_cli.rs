@@ -155,3 +155,81 @@ fn bad_input_exits_2_with_a_located_message() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("li or all"));
 }
+
+#[test]
+fn calibrate_solver_puts_the_pose_based_methods_beside_the_point_fit() {
+    // A simulated session of 13 positions (0.12 mm spacing, robot orientation noise 0.01°): every
+    // pose-based method's rotation agrees with the point fit's within 3 × their combined
+    // standard errors, and with the truth within 3 × its own.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let sim = Command::new(env!("CARGO_BIN_EXE_flangecal"))
+        .args([
+            "simulate",
+            "--positions",
+            "13",
+            "--spacing",
+            "0.12",
+            "--seed",
+            "4",
+        ])
+        .args(["--robot-axis-noise", "0.01", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_flangecal"))
+        .args(["calibrate", "--solver", "all", "--json"])
+        .arg(out.join("session.toml"))
+        .output()
+        .unwrap();
+    let doc = json(&o);
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap()).unwrap();
+    let rot = |m: &serde_json::Value| nalgebra::Matrix3::from_fn(|i, j| m[i][j].as_f64().unwrap());
+    let t = rot(&truth["scanner_to_base"]);
+    let p = &doc["pose_based"];
+    assert_eq!(p["samples"], 13);
+    let results = p["results"].as_array().unwrap();
+    assert_eq!(results.len(), 7);
+    for r in results {
+        assert_eq!(r["agrees_with_points"], true, "{}", r["method"]);
+        let m = rot(&r["sensor_to_base"]);
+        let err = nalgebra::Rotation3::from_matrix_unchecked(m.transpose() * t)
+            .angle()
+            .to_degrees();
+        let sigma: f64 = r["uncertainty"]["rotation_deg"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap().powi(2))
+            .sum::<f64>()
+            .sqrt();
+        println!(
+            "{}: {err:.4}° from the truth, σ {sigma:.4}°, held out {} mm",
+            r["method"], r["loo_mean_mm"]
+        );
+        assert!(
+            err <= 3.0 * sigma,
+            "{}: {err}° against σ {sigma}°",
+            r["method"]
+        );
+        assert!(r["loo_mean_mm"].as_f64().unwrap() < 1.0, "{r}");
+    }
+    // The shipped session has no robot_pose: refused, exit 2, saying what is missing.
+    let o = Command::new(env!("CARGO_BIN_EXE_flangecal"))
+        .args(["calibrate", "--solver", "park"])
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("clouds/flange_session/session.toml"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("need a robot_pose") && err.contains("lacks"),
+        "{err}"
+    );
+}

@@ -37,13 +37,18 @@ pub struct CalibrateArgs {
     #[arg(long, default_value = "rigid", value_parser = str::parse::<ModelChoice>)]
     pub model: ModelChoice,
     /// Fit the faces' normals to the robot's flange z axes (robot_z_axis) with the points: off,
-    /// on, or auto (on when every position has one and they agree with the points to 3 σ).
+    /// on, or auto (on when every position has one and their σ is at most 0.5°).
     #[arg(long, default_value = "off", value_parser = str::parse::<Orientation>)]
     pub orientation: Orientation,
     /// σ of a normal's angle to the robot's z axis per component (deg), the directions'
     /// weight [default: estimated from the directions' residuals].
     #[arg(long, value_parser = positive_mm)]
     pub orientation_sigma: Option<f64>,
+    /// Also solve the pose-based hand-eye methods (tsai, park, horaud, andreff, daniilidis,
+    /// shah, li, a comma list or all) from each scan's full flange pose and the robot_pose of
+    /// each position, and compare them with the point fit (needs --flange's bolt holes).
+    #[arg(long, value_parser = super::handeye::parse_methods)]
+    pub solver: Option<super::handeye::Methods>,
     /// Write calibration.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -75,7 +80,16 @@ pub fn run(args: &CalibrateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let tcp = flangecal::flange::TcpSettings::for_session(args.flange.as_deref(), seed)?;
     let measured = measure_session(&args.session, &tcp, &progress_bar("measuring TCPs", json))?;
     let cal = measured.calibrate(&settings)?;
-    let doc = measured.document(&cal, &settings);
+    let mut doc = measured.document(&cal, &settings);
+    if let Some(methods) = &args.solver {
+        let he = flangecal::handeye::HandEyeSettings {
+            seed,
+            ..Default::default()
+        };
+        doc.pose_based = Some(flangecal::pipeline::pose_based(
+            &measured, &cal, &methods.0, &he,
+        )?);
+    }
     let text = to_json(&doc);
     if let Some(dir) = &args.out {
         let described = format!(

@@ -6,20 +6,11 @@ use std::path::PathBuf;
 
 /// The methods asked for.
 #[derive(Debug, Clone)]
-pub struct Methods(Vec<Method>);
+pub struct Methods(pub Vec<Method>);
 
 /// `all`, one method or a comma list.
-fn parse_methods(s: &str) -> Result<Methods, String> {
-    if s.trim().eq_ignore_ascii_case("all") {
-        return Ok(Methods(Method::ALL.to_vec()));
-    }
-    s.split(',')
-        .map(|m| {
-            m.parse::<Method>()
-                .map_err(|e| e.replace(" or li,", ", li or all,"))
-        })
-        .collect::<Result<Vec<_>, _>>()
-        .map(Methods)
+pub fn parse_methods(s: &str) -> Result<Methods, String> {
+    Method::parse_list(s).map(Methods)
 }
 
 #[derive(Debug, clap::Args)]

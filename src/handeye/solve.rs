@@ -112,6 +112,19 @@ impl Method {
         }
     }
 
+    /// `all`, one method's name or a comma list of them.
+    pub fn parse_list(s: &str) -> Result<Vec<Method>, String> {
+        if s.trim().eq_ignore_ascii_case("all") {
+            return Ok(Method::ALL.to_vec());
+        }
+        s.split(',')
+            .map(|m| {
+                m.parse::<Method>()
+                    .map_err(|e| e.replace(" or li,", ", li or all,"))
+            })
+            .collect()
+    }
+
     /// Whether it solves AX = ZB (and so estimates the target's transform itself).
     pub fn robot_world(self) -> bool {
         matches!(self, Method::Shah | Method::Li)

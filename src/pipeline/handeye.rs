@@ -171,3 +171,205 @@ fn setup_check(
         )
     })
 }
+
+/// Why the pose-based solvers could not run on a session (bad input: exit 2).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PoseBasedError {
+    /// Too few positions carry a full pose on both sides.
+    #[error("{path}: the pose-based solvers need a robot_pose and the flange's bolt holes (--flange) at 3 or more usable positions; {usable} have both{why}")]
+    TooFewPoses {
+        /// The manifest.
+        path: std::path::PathBuf,
+        /// Positions with both.
+        usable: usize,
+        /// What the others lack.
+        why: String,
+    },
+    /// The samples cannot determine a result.
+    #[error("{path}: {cause} (the point fit, without --solver, needs no rotation)")]
+    Samples {
+        /// The manifest.
+        path: std::path::PathBuf,
+        /// Why.
+        cause: HandEyeError,
+    },
+}
+
+/// A session's positions as hand-eye samples.
+struct SessionSamples {
+    samples: Vec<crate::handeye::Sample>,
+    /// Each one's scanner TCP (mm).
+    tcps: Vec<nalgebra::Point3<f64>>,
+    /// The pattern's offset from the robot's x axis (deg).
+    roll_offset_deg: f64,
+    /// Each one's roll about that offset (deg).
+    roll_scatter_deg: Vec<f64>,
+}
+
+/// The session's usable positions with a full pose on both sides as hand-eye samples: the
+/// robot's flange pose, and the scan's flange pose ([`crate::flange::flange_pose`]) with its
+/// 360°/n ambiguity settled by the robot's x axis mapped into the scanner by `point`'s rotation.
+fn session_samples(
+    m: &super::MeasuredSession,
+    point: &crate::geometry::Similarity,
+) -> Result<SessionSamples, PoseBasedError> {
+    let mut poses = Vec::new();
+    let mut refs = Vec::new();
+    let mut robot = Vec::new();
+    let mut lacking = Vec::new();
+    for p in m.positions.iter().filter(|p| p.unusable_reason().is_none()) {
+        let Ok(t) = &p.tcp else { continue };
+        match (t.bolt_holes, p.robot_rotation) {
+            (Some(b), Some(r)) => {
+                poses.push(crate::flange::flange_pose(t, &b));
+                refs.push(point.rotation.inverse() * (r * nalgebra::Vector3::x()));
+                let r = nalgebra::Rotation3::from_matrix_unchecked(r);
+                robot.push((
+                    p.name.clone(),
+                    nalgebra::Isometry3::from_parts(
+                        nalgebra::Translation3::from(p.robot_tcp_mm.coords),
+                        nalgebra::UnitQuaternion::from_rotation_matrix(&r),
+                    ),
+                ));
+            }
+            (b, r) => lacking.push(format!(
+                "{} lacks {}",
+                p.name,
+                match (b, r) {
+                    (None, None) => "bolt holes and a robot_pose",
+                    (None, _) => "bolt holes",
+                    _ => "a robot_pose",
+                }
+            )),
+        }
+    }
+    if poses.len() < crate::handeye::MIN_SAMPLES {
+        return Err(PoseBasedError::TooFewPoses {
+            path: m.manifest.clone(),
+            usable: poses.len(),
+            why: if lacking.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", lacking.join(", "))
+            },
+        });
+    }
+    let (offset, scatter) = crate::flange::resolve_rolls(&mut poses, &refs);
+    let tcps = poses
+        .iter()
+        .map(|p| p.pose.translation.vector.into())
+        .collect();
+    let samples = poses
+        .into_iter()
+        .zip(robot)
+        .map(|(p, (name, r))| crate::handeye::Sample {
+            name,
+            robot: r,
+            sensor: p.pose,
+        })
+        .collect();
+    Ok(SessionSamples {
+        samples,
+        tcps,
+        roll_offset_deg: offset,
+        roll_scatter_deg: scatter,
+    })
+}
+
+/// The pose-based `methods` on the measured session `m` beside its point calibration `cal`
+/// (eye-to-hand: the scanner is the sensor, the flange the target): each method's result, its
+/// held-out TCP error, and how its rotation and its placement of the TCPs' centroid compare
+/// with the point fit's.
+pub fn pose_based(
+    m: &super::MeasuredSession,
+    cal: &crate::calib::Calibration,
+    methods: &[Method],
+    settings: &HandEyeSettings,
+) -> Result<crate::schema::PoseBasedDoc, PoseBasedError> {
+    let point = &cal.transform;
+    let SessionSamples {
+        samples,
+        tcps,
+        roll_offset_deg: offset,
+        roll_scatter_deg: scatter,
+    } = session_samples(m, point)?;
+    let samples_err = |cause| PoseBasedError::Samples {
+        path: m.manifest.clone(),
+        cause,
+    };
+    let spread = check_rotations(&samples, Setup::EyeToHand).map_err(samples_err)?;
+    let mut warnings = Vec::new();
+    if spread.axes_spread_deg < WEAK_SPREAD_DEG {
+        warnings.push(format!(
+            "the rotation axes of the robot's motions lie within {:.2}° of each other: the pose-based rotation is poorly determined",
+            spread.axes_spread_deg
+        ));
+    }
+    let centroid = tcps
+        .iter()
+        .fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords)
+        / tcps.len() as f64;
+    let point_sigma = cal.uncertainty.rotation_deg.map(|v| v.norm());
+    let quick = HandEyeSettings {
+        bootstrap: 0,
+        robust: false,
+        ..settings.clone()
+    };
+    let mut results = Vec::new();
+    for &method in methods {
+        let r = match solve_hand_eye(&samples, Setup::EyeToHand, method, settings) {
+            Ok(r) => r,
+            Err(e) => return Err(samples_err(e)),
+        };
+        // Held out: each sample's TCP against the solution of the others (the samples the
+        // robust exclusion kept).
+        let kept: Vec<usize> = (0..samples.len())
+            .filter(|&i| r.residuals[i].excluded.is_none())
+            .collect();
+        let errors: Vec<f64> = kept
+            .iter()
+            .filter_map(|&i| {
+                let others: Vec<crate::handeye::Sample> = kept
+                    .iter()
+                    .filter(|&&j| j != i)
+                    .map(|&j| samples[j].clone())
+                    .collect();
+                let x = solve_hand_eye(&others, Setup::EyeToHand, method, &quick).ok()?;
+                Some(
+                    (x.sensor * tcps[i] - samples[i].robot.translation.vector)
+                        .coords
+                        .norm(),
+                )
+            })
+            .collect();
+        let rotation = (r.sensor.rotation.to_rotation_matrix().inverse() * point.rotation)
+            .angle()
+            .to_degrees();
+        let here = r.sensor * nalgebra::Point3::from(centroid);
+        let offset_mm = (here - point.apply(&nalgebra::Point3::from(centroid))).norm();
+        let agrees = point_sigma
+            .zip(r.uncertainty.rotation_deg.map(|v| v.norm()))
+            .map(|(a, b)| rotation <= 3.0 * (a * a + b * b).sqrt());
+        results.push(crate::schema::PoseMethodDoc {
+            result: result_doc(&r, Setup::EyeToHand),
+            loo_mean_mm: (!errors.is_empty())
+                .then(|| errors.iter().sum::<f64>() / errors.len() as f64),
+            rotation_vs_points_deg: Some(rotation),
+            offset_vs_points_mm: Some(offset_mm),
+            agrees_with_points: agrees,
+        });
+    }
+    Ok(crate::schema::PoseBasedDoc {
+        samples: samples.len(),
+        rotations: RotationSpreadDoc {
+            largest_motion_deg: spread.largest_motion_deg,
+            axes_spread_deg: spread.axes_spread_deg,
+        },
+        roll_offset_deg: offset,
+        roll_scatter_rms_deg: (scatter.iter().map(|x| x * x).sum::<f64>() / scatter.len() as f64)
+            .sqrt(),
+        results,
+        warnings,
+    })
+}

@@ -16,7 +16,7 @@ pub mod demo;
 pub mod handeye;
 mod outputs;
 
-pub use handeye::{run_handeye, HandEyeRunError};
+pub use handeye::{pose_based, run_handeye, HandEyeRunError, PoseBasedError};
 pub use outputs::{apply_calibration, save_debug, write_outputs, write_picture};
 
 /// Why a session could not be measured or calibrated.
@@ -96,6 +96,9 @@ pub struct MeasuredPosition {
     pub robot_tcp_mm: Point3<f64>,
     /// The flange z axis the robot reported in the base frame (unit), when the manifest has it.
     pub robot_z_axis: Option<Vector3<f64>>,
+    /// The flange's orientation the robot reported (flange → base), when the manifest has a
+    /// `robot_pose`.
+    pub robot_rotation: Option<nalgebra::Matrix3<f64>>,
     /// The TCP measurement, or why there is none.
     pub tcp: Result<TcpEstimate, TcpError>,
 }
@@ -192,6 +195,7 @@ pub fn measure_session(
                     .robot_z_axis
                     .map(Vector3::from)
                     .and_then(|z| z.try_normalize(1e-9)),
+                robot_rotation: p.robot_pose.and_then(|r| r.rotation().ok()),
                 tcp,
             })
         })
@@ -311,6 +315,7 @@ pub fn calibration_document(
             note: u.note.clone(),
         },
         warnings: cal.warnings.clone(),
+        pose_based: None,
     }
 }
 

@@ -52,6 +52,9 @@ pub struct CalibrationDoc {
     /// Things a person should know.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// The pose-based solvers beside the point fit (`calibrate --solver`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose_based: Option<super::PoseBasedDoc>,
 }
 
 fn one() -> f64 {

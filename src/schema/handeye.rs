@@ -96,3 +96,40 @@ pub struct HandEyeDoc {
 impl Document for HandEyeDoc {
     const KIND: &'static str = "handeye";
 }
+
+/// One method's pose-based result on a session, beside the point fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseMethodDoc {
+    /// The method's result (eye-to-hand: `sensor_to_base` is scanner_to_base).
+    #[serde(flatten)]
+    pub result: HandEyeResultDoc,
+    /// Mean distance (mm) between each position's robot TCP and its scanner TCP mapped by the
+    /// method's solution without that position: the same held-out measure as the models'
+    /// `cv_mean_mm`.
+    pub loo_mean_mm: Option<f64>,
+    /// Angle (deg) between its rotation and the point fit's.
+    pub rotation_vs_points_deg: Option<f64>,
+    /// Distance (mm) between where it and the point fit put the TCPs' centroid.
+    pub offset_vs_points_mm: Option<f64>,
+    /// Whether the rotations agree within 3 × their combined standard errors (null when either
+    /// has none).
+    pub agrees_with_points: Option<bool>,
+}
+
+/// The pose-based solvers on a session whose positions carry full robot poses: each scan's
+/// flange pose (TCP, normal, bolt-hole roll) against the robot's flange pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseBasedDoc {
+    /// Positions with a full pose on both sides.
+    pub samples: usize,
+    /// The robot's rotations over them.
+    pub rotations: RotationSpreadDoc,
+    /// The bolt-hole pattern's offset from the robot's flange x axis (deg, modulo 360°/n).
+    pub roll_offset_deg: f64,
+    /// RMS scatter of the rolls about that offset (deg).
+    pub roll_scatter_rms_deg: f64,
+    /// One per method asked for.
+    pub results: Vec<PoseMethodDoc>,
+    /// Things a person should know.
+    pub warnings: Vec<String>,
+}

@@ -541,20 +541,25 @@ pub fn generate(
                     rng.sample::<f64, _>(StandardNormal) * spec.robot_noise_mm
                 });
                 let rep = tb + noise + spec.robot_error.at(&tb);
-                let mut z_axis = s2b.rotation * normal;
+                // The flange frame in the base: z the face normal, x the part's (the bolt-hole
+                // pattern's) x axis; turned by the orientation noise when there is any.
+                let mut flange = s2b.rotation * pose.rotation;
                 if spec.robot_axis_noise_deg > 0.0 {
                     let turn = Vector3::from_fn(|_, _| {
                         rng.sample::<f64, _>(StandardNormal)
                             * spec.robot_axis_noise_deg.to_radians()
                     });
-                    z_axis = nalgebra::Rotation3::new(turn) * z_axis;
+                    flange = UnitQuaternion::from_scaled_axis(turn) * flange;
                 }
+                let q = flange.quaternion();
                 manifest.push(Position {
                     name: name.clone(),
                     cloud: cloud.clone().into(),
                     robot_tcp: arr(&rep),
-                    robot_z_axis: Some(z_axis.into()),
-                    robot_pose: None,
+                    robot_z_axis: Some((flange * Vector3::z()).into()),
+                    robot_pose: Some(crate::io::robot_pose::RobotPose::QuaternionXyzw([
+                        q.i, q.j, q.k, q.w,
+                    ])),
                 });
                 (Some(arr(&tb)), Some(arr(&rep)))
             }
