@@ -4,7 +4,8 @@
 //! OpenCV's own results on the same noisy poses.
 
 use flangecal::handeye::{
-    check_rotations, solve_hand_eye, HandEyeError, HandEyeSettings, Method, Sample, Setup,
+    check_rotations, convergence, solve_hand_eye, ConvergenceSettings, HandEyeError,
+    HandEyeSettings, Method, Sample, Setup,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -279,4 +280,36 @@ fn degenerate_rotations_and_too_few_samples_are_refused() {
         .collect();
     let e = check_rotations(&still, setup).unwrap_err();
     assert!(e.to_string().contains("differ by 0.000° at most"), "{e}");
+}
+
+#[test]
+fn the_held_out_error_falls_as_samples_are_added() {
+    // 20 samples with 0.2 mm and 0.05° of noise, 30 orderings, 5 held out: every method's mean
+    // held-out error with all 15 others is under half its error with 3; the same seed gives the
+    // same curves; fewer than 5 samples give none.
+    let setup = Setup::EyeToHand;
+    let s = samples(setup, 20, 11, 60.0, (0.2, 0.05));
+    let settings = ConvergenceSettings {
+        orderings: 30,
+        ..ConvergenceSettings::default()
+    };
+    let curves = convergence(&s, setup, &Method::ALL, &settings).unwrap();
+    for c in &curves {
+        let (first, last) = (c.points.first().unwrap(), c.points.last().unwrap());
+        println!(
+            "{}: n {} {:.3} mm → n {} {:.3} mm",
+            c.method.name(),
+            first.n,
+            first.mean_mm,
+            last.n,
+            last.mean_mm
+        );
+        assert_eq!((first.n, last.n, last.solved), (3, 15, 30));
+        assert!(last.mean_mm < 0.5 * first.mean_mm, "{}", c.method.name());
+    }
+    assert_eq!(
+        curves,
+        convergence(&s, setup, &Method::ALL, &settings).unwrap()
+    );
+    assert!(convergence(&s[..4], setup, &Method::ALL, &settings).is_none());
 }

@@ -92,6 +92,28 @@ fn every_method_for_both_setups_in_json_and_text() {
     ] {
         assert!(text.contains(want), "{want}: {text}");
     }
+    // --convergence: one curve per method in the JSON, and --out writes the report with its chart.
+    let out = tempfile::tempdir().unwrap();
+    let o = handeye(&[
+        csv.to_str().unwrap(),
+        "--convergence",
+        "10",
+        "--json",
+        "--out",
+        out.path().join("r").to_str().unwrap(),
+    ]);
+    let doc = json(&o);
+    let curves = doc["convergence"].as_array().unwrap();
+    assert_eq!(curves.len(), 7);
+    assert_eq!(curves[0]["points"][0]["n"], 3);
+    for f in [
+        "handeye.json",
+        "report.md",
+        "report.html",
+        "convergence.svg",
+    ] {
+        assert!(out.path().join("r").join(f).is_file(), "{f}");
+    }
     // The wrong setup is noticed.
     let o = handeye(&[
         data("eye-in-hand.csv").to_str().unwrap(),

@@ -1,7 +1,7 @@
 //! `flangecal handeye POSES.csv`: the pose-based solvers on anyone's robot and sensor poses.
 
 use super::print_warnings;
-use flangecal::handeye::{HandEyeSettings, Method, Setup};
+use flangecal::handeye::{ConvergenceSettings, HandEyeSettings, Method, Setup};
 use std::path::PathBuf;
 
 /// The methods asked for.
@@ -32,6 +32,16 @@ pub struct HandEyeArgs {
     /// Keep every sample (no robust exclusion).
     #[arg(long)]
     pub no_robust: bool,
+    /// Also study each method's held-out error as samples are added, over this many random
+    /// orderings (a quarter of the samples validates).
+    #[arg(long)]
+    pub convergence: Option<usize>,
+    /// Write handeye.json, report.md, report.html and the charts (SVG) into this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite the files in --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run(args: &HandEyeArgs, json: bool, seed: u64) -> anyhow::Result<()> {
@@ -41,10 +51,32 @@ pub fn run(args: &HandEyeArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         seed,
         ..HandEyeSettings::default()
     };
-    let doc = flangecal::pipeline::run_handeye(&args.poses, args.setup, &args.method.0, &settings)?;
+    let convergence = args.convergence.map(|orderings| ConvergenceSettings {
+        orderings,
+        seed,
+        ..ConvergenceSettings::default()
+    });
+    let doc = flangecal::pipeline::run_handeye(
+        &args.poses,
+        args.setup,
+        &args.method.0,
+        &settings,
+        convergence.as_ref(),
+    )?;
     print_warnings(&doc.warnings);
+    let text = flangecal::schema::to_json(&doc);
+    if let Some(dir) = &args.out {
+        let report = flangecal::report::Report::new(
+            "flangecal hand-eye calibration",
+            vec![flangecal::report::file_entry("poses", &args.poses)],
+            vec![flangecal::report::handeye_section(&doc)],
+            seed,
+        );
+        let documents = vec![("handeye.json".to_string(), text.clone())];
+        flangecal::pipeline::write_outputs(dir, documents, &report, args.force)?;
+    }
     if json {
-        outln!("{}", flangecal::schema::to_json(&doc).trim_end());
+        outln!("{}", text.trim_end());
     } else {
         outln!("{}", flangecal::report::text::handeye_text(&doc).trim_end());
     }

@@ -114,7 +114,7 @@ pub enum Command {
     /// Pose-based hand-eye calibration (AX = XB, AX = ZB) from a CSV of robot and sensor poses.
     #[command(
         name = "handeye",
-        after_help = "Examples:\n  flangecal handeye poses.csv\n  flangecal handeye poses.csv --method park --setup eye-in-hand --json\n  flangecal handeye poses.csv --method tsai,daniilidis,shah --bootstrap 500\n\nHeader: name,robot_x_mm,robot_y_mm,robot_z_mm,robot_qx,robot_qy,robot_qz,robot_qw,sensor_x_mm,sensor_y_mm,sensor_z_mm,sensor_qx,sensor_qy,sensor_qz,sensor_qw (robot: flange pose in the base; sensor: target pose in the sensor; quaternions x y z w; or robot_rx_rad,robot_ry_rad,robot_rz_rad and the same for sensor_ for rotation vectors).\n\nExit codes: 0 solved; 2 bad input (a malformed row, a non-unit quaternion, fewer than 3 samples, rotations all about one axis)."
+        after_help = "Examples:\n  flangecal handeye poses.csv\n  flangecal handeye poses.csv --convergence 50 --out reports/handeye\n  flangecal handeye poses.csv --method park --setup eye-in-hand --json\n  flangecal handeye poses.csv --method tsai,daniilidis,shah --bootstrap 500\n\nHeader: name,robot_x_mm,robot_y_mm,robot_z_mm,robot_qx,robot_qy,robot_qz,robot_qw,sensor_x_mm,sensor_y_mm,sensor_z_mm,sensor_qx,sensor_qy,sensor_qz,sensor_qw (robot: flange pose in the base; sensor: target pose in the sensor; quaternions x y z w; or robot_rx_rad,robot_ry_rad,robot_rz_rad and the same for sensor_ for rotation vectors).\n\nExit codes: 0 solved; 2 bad input (a malformed row, a non-unit quaternion, fewer than 3 samples, rotations all about one axis)."
     )]
     HandEye(handeye::HandEyeArgs),
     /// Setting-ring check: bore diameter and centre, mean ± std over repeats, against the nominal.

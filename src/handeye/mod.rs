@@ -12,6 +12,7 @@
 
 pub mod algebra;
 pub mod andreff;
+pub mod convergence;
 pub mod daniilidis;
 pub mod horaud;
 pub mod li;
@@ -20,6 +21,7 @@ pub mod shah;
 pub mod solve;
 pub mod tsai;
 
+pub use convergence::{convergence, ConvergencePoint, ConvergenceSettings, MethodConvergence};
 pub use solve::{
     check_rotations, find_outliers, solve_hand_eye, HandEyeError, HandEyeResult, HandEyeSettings,
     HandEyeUncertainty, Method, RotationSpread, Sample, SampleResidual, Setup, MIN_SAMPLES,

@@ -308,7 +308,7 @@ fn mean_pose(poses: &[Isometry3<f64>]) -> Option<Isometry3<f64>> {
 }
 
 /// `method` on `samples` without exclusion: (sensor, target).
-fn solve_once(
+pub(super) fn solve_once(
     samples: &[&Sample],
     setup: Setup,
     method: Method,
@@ -346,7 +346,7 @@ fn solve_once(
 }
 
 /// (translation mm, rotation deg) of sample `s` against the solution.
-fn residual_of(
+pub(super) fn residual_of(
     s: &Sample,
     sensor: &Isometry3<f64>,
     target: &Isometry3<f64>,

@@ -75,6 +75,7 @@ pub fn run_handeye(
     setup: Setup,
     methods: &[Method],
     settings: &HandEyeSettings,
+    convergence: Option<&crate::handeye::ConvergenceSettings>,
 ) -> Result<HandEyeDoc, HandEyeRunError> {
     let samples = read_poses(path)?;
     let samples_err = |cause| HandEyeRunError::Samples {
@@ -137,8 +138,52 @@ pub fn run_handeye(
             axes_spread_deg: spread.axes_spread_deg,
         },
         results,
+        convergence: convergence
+            .and_then(|c| convergence_docs(&samples, setup, methods, c, &mut warnings))
+            .unwrap_or_default(),
         warnings,
     })
+}
+
+/// The convergence curves as documents; `None`, with a warning, when there are too few samples.
+fn convergence_docs(
+    samples: &[crate::handeye::Sample],
+    setup: Setup,
+    methods: &[Method],
+    c: &crate::handeye::ConvergenceSettings,
+    warnings: &mut Vec<String>,
+) -> Option<Vec<crate::schema::ConvergenceDoc>> {
+    let Some(curves) = crate::handeye::convergence(samples, setup, methods, c) else {
+        warnings.push(format!(
+            "convergence not studied: {} samples, it needs 5 (3 to solve on, 2 to validate)",
+            samples.len()
+        ));
+        return None;
+    };
+    let validation =
+        crate::handeye::convergence::validation_count(samples.len(), c.validation_fraction)?;
+    let finite = |v: f64| v.is_finite().then_some(v);
+    Some(
+        curves
+            .into_iter()
+            .map(|m| crate::schema::ConvergenceDoc {
+                method: m.method.name().into(),
+                validation,
+                orderings: c.orderings,
+                points: m
+                    .points
+                    .iter()
+                    .map(|p| crate::schema::ConvergencePointDoc {
+                        n: p.n,
+                        mean_mm: finite(p.mean_mm).filter(|_| p.solved > 0),
+                        p95_mm: finite(p.p95_mm),
+                        mean_deg: finite(p.mean_deg).filter(|_| p.solved > 0),
+                        solved: p.solved,
+                    })
+                    .collect(),
+            })
+            .collect(),
+    )
 }
 
 /// A warning when the samples fit the other setup far better (Park–Martin, RMS translation

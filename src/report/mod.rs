@@ -5,6 +5,7 @@
 pub mod document;
 pub mod export;
 pub mod face_plot;
+pub mod handeye;
 pub mod inputs;
 pub mod pictures;
 #[cfg(feature = "png")]
@@ -15,6 +16,7 @@ pub mod text;
 
 pub use document::{utc_timestamp, Figure, Report, Section, Table};
 pub use export::{export, split, ExportFormat};
+pub use handeye::handeye_section;
 pub use inputs::{cloud_inputs, file_entry, file_sha256, generated_now, session_inputs};
 pub use pictures::{pictures_section, ring_pictures, Pictured};
 pub use sections::{calibration_section, ring_section, study_section, EdgeProfile};

@@ -51,8 +51,8 @@ pub struct Chart {
     pub equal_aspect: bool,
 }
 
-const PALETTE: [&str; 6] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+const PALETTE: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf",
 ];
 const W: f64 = 640.0;
 const H: f64 = 360.0;

@@ -91,6 +91,37 @@ pub struct HandEyeDoc {
     pub results: Vec<HandEyeResultDoc>,
     /// Things a person should know (rotations that barely determine the result).
     pub warnings: Vec<String>,
+    /// With `--convergence`: each method's held-out error as samples are added.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub convergence: Vec<ConvergenceDoc>,
+}
+
+/// One method's error at one number of samples, over the random orderings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConvergencePointDoc {
+    /// Samples solved on.
+    pub n: usize,
+    /// Mean of the held-out samples' mean translation error (mm); null when no ordering solved.
+    pub mean_mm: Option<f64>,
+    /// Its 95th percentile over the orderings (mm).
+    pub p95_mm: Option<f64>,
+    /// Mean of their mean rotation error (deg).
+    pub mean_deg: Option<f64>,
+    /// Orderings solved.
+    pub solved: usize,
+}
+
+/// One method's convergence curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConvergenceDoc {
+    /// The method.
+    pub method: String,
+    /// Samples held out to validate in each ordering.
+    pub validation: usize,
+    /// Random orderings.
+    pub orderings: usize,
+    /// One per n, from 3 up.
+    pub points: Vec<ConvergencePointDoc>,
 }
 
 impl Document for HandEyeDoc {

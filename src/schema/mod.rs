@@ -11,8 +11,8 @@ mod results;
 pub use calibration::{CalibrationDoc, PositionDoc, UncertaintyDoc};
 pub use commands::{ApplyDoc, ConvertDoc, DemoDoc, ExportDoc, Headline, InfoDoc};
 pub use handeye::{
-    HandEyeDoc, HandEyeResidualDoc, HandEyeResultDoc, HandEyeUncertaintyDoc, PoseBasedDoc,
-    PoseMethodDoc, RotationSpreadDoc,
+    ConvergenceDoc, ConvergencePointDoc, HandEyeDoc, HandEyeResidualDoc, HandEyeResultDoc,
+    HandEyeUncertaintyDoc, PoseBasedDoc, PoseMethodDoc, RotationSpreadDoc,
 };
 pub use results::{RingDoc, StudyDoc, TcpDoc};
 

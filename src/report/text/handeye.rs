@@ -124,5 +124,33 @@ pub fn handeye_text(doc: &HandEyeDoc) -> String {
             out.push(line);
         }
     }
+    out.extend(convergence_lines(doc));
     join(out)
+}
+
+/// The convergence table: per number of samples, each method's mean held-out translation error.
+fn convergence_lines(doc: &HandEyeDoc) -> Vec<String> {
+    let Some(first) = doc.convergence.first() else {
+        return Vec::new();
+    };
+    let mut out = vec![format!(
+        "convergence: mean held-out error (mm) over {} random orderings, {} samples held out each",
+        first.orderings, first.validation
+    )];
+    let mut head = format!("  {:>4}", "n");
+    for c in &doc.convergence {
+        head += &format!(" {:>11}", c.method);
+    }
+    out.push(head);
+    for (k, p) in first.points.iter().enumerate() {
+        let mut line = format!("  {:>4}", p.n);
+        for c in &doc.convergence {
+            line += &match c.points[k].mean_mm {
+                Some(v) => format!(" {v:>11.4}"),
+                None => format!(" {:>11}", "-"),
+            };
+        }
+        out.push(line);
+    }
+    out
 }
