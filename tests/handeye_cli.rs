@@ -255,3 +255,27 @@ fn calibrate_solver_puts_the_pose_based_methods_beside_the_point_fit() {
         "{err}"
     );
 }
+
+#[test]
+fn study_solvers_runs_the_convergence_on_a_poses_file() {
+    let o = Command::new(env!("CARGO_BIN_EXE_flangecal"))
+        .args([
+            "study",
+            "--solvers",
+            "park,daniilidis",
+            "--orderings",
+            "8",
+            "--json",
+        ])
+        .arg(data("eye-to-hand.csv"))
+        .output()
+        .unwrap();
+    let doc = json(&o);
+    assert_eq!(doc["schema"], "flangecal.handeye/1");
+    let curves = doc["convergence"].as_array().unwrap();
+    assert_eq!(curves.len(), 2);
+    assert_eq!(curves[1]["method"], "daniilidis");
+    assert_eq!(curves[1]["orderings"], 8);
+    // 12 samples, 3 held out: n from 3 to 9.
+    assert_eq!(curves[0]["points"].as_array().unwrap().len(), 7);
+}

@@ -63,22 +63,41 @@ pub fn run(args: &HandEyeArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         &settings,
         convergence.as_ref(),
     )?;
+    finish(
+        &doc,
+        &args.poses,
+        args.out.as_deref(),
+        args.force,
+        json,
+        seed,
+    )
+}
+
+/// Prints the hand-eye document `doc` (of `input`) and, with `out`, writes it and its report.
+pub fn finish(
+    doc: &flangecal::schema::HandEyeDoc,
+    input: &std::path::Path,
+    out: Option<&std::path::Path>,
+    force: bool,
+    json: bool,
+    seed: u64,
+) -> anyhow::Result<()> {
     print_warnings(&doc.warnings);
-    let text = flangecal::schema::to_json(&doc);
-    if let Some(dir) = &args.out {
+    let text = flangecal::schema::to_json(doc);
+    if let Some(dir) = out {
         let report = flangecal::report::Report::new(
             "flangecal hand-eye calibration",
-            vec![flangecal::report::file_entry("poses", &args.poses)],
-            vec![flangecal::report::handeye_section(&doc)],
+            vec![flangecal::report::file_entry("poses", input)],
+            vec![flangecal::report::handeye_section(doc)],
             seed,
         );
         let documents = vec![("handeye.json".to_string(), text.clone())];
-        flangecal::pipeline::write_outputs(dir, documents, &report, args.force)?;
+        flangecal::pipeline::write_outputs(dir, documents, &report, force)?;
     }
     if json {
         outln!("{}", text.trim_end());
     } else {
-        outln!("{}", flangecal::report::text::handeye_text(&doc).trim_end());
+        outln!("{}", flangecal::report::text::handeye_text(doc).trim_end());
     }
     Ok(())
 }

@@ -88,7 +88,7 @@ pub enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Leave-k-out over subsets of positions: how many positions, and which, for a given accuracy.
     #[command(
-        after_help = "Examples:\n  flangecal study clouds/flange_session/session.toml --k 4..10\n  flangecal study reports/cal/calibration.json --thresholds 0.05,0.1\n  flangecal study pairs.csv --k 4,6,8 --json   # CSV: name,sx,sy,sz,rx,ry,rz\n  flangecal study calibration.json --k 12 --model affine\n\nA study estimated to take more than a minute (or 4 GB) is refused with the estimate unless --force."
+        after_help = "Examples:\n  flangecal study clouds/flange_session/session.toml --k 4..10\n  flangecal study reports/cal/calibration.json --thresholds 0.05,0.1\n  flangecal study pairs.csv --k 4,6,8 --json   # CSV: name,sx,sy,sz,rx,ry,rz\n  flangecal study calibration.json --k 12 --model affine\n  flangecal study session.toml --solvers all --orderings 50 --out reports/convergence\n\nA study estimated to take more than a minute (or 4 GB) is refused with the estimate unless --force."
     )]
     Study(study::StudyArgs),
     /// The TCP of one flange scan: centre of the centring-hole edge, normal, radius, quality.
@@ -161,7 +161,11 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         || e.downcast_ref::<flangecal::calib::CalibError>()
             .is_some_and(|e| e.is_measurement_failure())
         || e.downcast_ref::<flangecal::pipeline::demo::DemoError>()
-            .is_some_and(|e| e.is_measurement_failure());
+            .is_some_and(|e| e.is_measurement_failure())
+        || matches!(
+            e.downcast_ref::<flangecal::pipeline::HandEyeRunError>(),
+            Some(flangecal::pipeline::HandEyeRunError::Session(p)) if p.is_measurement_failure()
+        );
     if measurement {
         1
     } else {

@@ -37,6 +37,18 @@ pub struct StudyArgs {
     /// --out, overwrite the files there.
     #[arg(long)]
     pub force: bool,
+    /// Instead of leave-k-out over point pairs: how these pose-based solvers (tsai, park,
+    /// horaud, andreff, daniilidis, shah, li, a comma list or all) converge as samples are
+    /// added, on a poses CSV or a session whose positions carry a robot_pose (as `handeye
+    /// --convergence`; writes handeye.json with --out).
+    #[arg(long, value_parser = super::handeye::parse_methods)]
+    pub solvers: Option<super::handeye::Methods>,
+    /// Random orderings of the samples for --solvers.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..))]
+    pub orderings: u64,
+    /// eye-to-hand or eye-in-hand, for a poses CSV with --solvers (a session is eye-to-hand).
+    #[arg(long, default_value = "eye-to-hand", value_parser = str::parse::<flangecal::handeye::Setup>)]
+    pub setup: flangecal::handeye::Setup,
     /// Write study.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -49,6 +61,9 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         ..CalibSettings::default()
     };
     let tcp = flangecal::flange::TcpSettings::for_session(args.flange.as_deref(), seed)?;
+    if let Some(methods) = &args.solvers {
+        return solvers(args, &methods.0, &tcp, &cal, json, seed);
+    }
     let pairs = study_pairs(
         &args.input,
         &tcp,
@@ -104,4 +119,42 @@ pub fn run(args: &StudyArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let text = flangecal::report::text::study_text(&study, n, &args.thresholds);
     outln!("{}", text.trim_end());
     Ok(())
+}
+
+/// `study --solvers`: the convergence of the pose-based solvers, as `handeye --convergence`.
+fn solvers(
+    args: &StudyArgs,
+    methods: &[flangecal::handeye::Method],
+    tcp: &flangecal::flange::TcpSettings,
+    cal: &CalibSettings,
+    json: bool,
+    seed: u64,
+) -> anyhow::Result<()> {
+    let progress = super::progress_bar("measuring TCPs", json);
+    let samples = flangecal::pipeline::study_samples(&args.input, tcp, cal, &progress)?;
+    let settings = flangecal::handeye::HandEyeSettings {
+        seed,
+        ..Default::default()
+    };
+    let convergence = flangecal::handeye::ConvergenceSettings {
+        orderings: args.orderings as usize,
+        seed,
+        ..Default::default()
+    };
+    let doc = flangecal::pipeline::handeye_document(
+        &args.input,
+        samples,
+        args.setup,
+        methods,
+        &settings,
+        Some(&convergence),
+    )?;
+    super::handeye::finish(
+        &doc,
+        &args.input,
+        args.out.as_deref(),
+        args.force,
+        json,
+        seed,
+    )
 }

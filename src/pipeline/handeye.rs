@@ -17,7 +17,13 @@ use std::path::Path;
 pub enum HandEyeRunError {
     /// The poses file.
     #[error(transparent)]
-    Poses(#[from] PosesError),
+    File(#[from] PosesError),
+    /// The session could not be measured or calibrated.
+    #[error(transparent)]
+    Session(#[from] Box<super::PipelineError>),
+    /// The session's positions lack full poses.
+    #[error(transparent)]
+    Poses(#[from] PoseBasedError),
     /// The samples cannot determine a result.
     #[error("{path}: {cause}")]
     Samples {
@@ -78,6 +84,18 @@ pub fn run_handeye(
     convergence: Option<&crate::handeye::ConvergenceSettings>,
 ) -> Result<HandEyeDoc, HandEyeRunError> {
     let samples = read_poses(path)?;
+    handeye_document(path, samples, setup, methods, settings, convergence)
+}
+
+/// `samples`, read from `path`, solved for `setup` with each of `methods` (as [`run_handeye`]).
+pub fn handeye_document(
+    path: &Path,
+    samples: Vec<crate::handeye::Sample>,
+    setup: Setup,
+    methods: &[Method],
+    settings: &HandEyeSettings,
+    convergence: Option<&crate::handeye::ConvergenceSettings>,
+) -> Result<HandEyeDoc, HandEyeRunError> {
     let samples_err = |cause| HandEyeRunError::Samples {
         path: path.to_path_buf(),
         cause,
@@ -417,4 +435,33 @@ pub fn pose_based(
         results,
         warnings,
     })
+}
+
+/// True when `text` starts (after comments and blank lines) with a poses header (robot_ and
+/// sensor_ columns).
+fn looks_like_poses(text: &str) -> bool {
+    text.lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .is_some_and(|l| {
+            let l = l.to_ascii_lowercase();
+            l.contains("robot_x_mm") && l.contains("sensor_x_mm")
+        })
+}
+
+/// Hand-eye samples from `path`: a poses CSV as it is, or a session (measured with `tcp`,
+/// calibrated by points with `cal` to settle each scan's roll) as its full flange poses.
+pub fn study_samples(
+    path: &Path,
+    tcp: &crate::flange::TcpSettings,
+    cal: &crate::calib::CalibSettings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<crate::handeye::Sample>, HandEyeRunError> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    if looks_like_poses(&text) {
+        return Ok(read_poses(path)?);
+    }
+    let m = super::measure_session(path, tcp, progress).map_err(Box::new)?;
+    let calibration = m.calibrate(cal).map_err(Box::new)?;
+    Ok(session_samples(&m, &calibration.transform)?.samples)
 }

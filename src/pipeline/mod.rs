@@ -16,7 +16,9 @@ pub mod demo;
 pub mod handeye;
 mod outputs;
 
-pub use handeye::{pose_based, run_handeye, HandEyeRunError, PoseBasedError};
+pub use handeye::{
+    handeye_document, pose_based, run_handeye, study_samples, HandEyeRunError, PoseBasedError,
+};
 pub use outputs::{apply_calibration, save_debug, write_outputs, write_picture};
 
 /// Why a session could not be measured or calibrated.
