@@ -408,8 +408,8 @@ pub fn check_rotations(samples: &[Sample], setup: Setup) -> Result<RotationSprea
 }
 
 /// Solves `samples` with `method` for `setup`: robust exclusion ([`find_outliers`], as
-/// `settings` says), every sample's residual, bootstrap standard errors. Call [`check_rotations`] first for the input
-/// checks; this refuses too few samples too.
+/// `settings` says), every sample's residual, bootstrap standard errors. Call
+/// [`check_rotations`] first for the input checks; this refuses too few samples too.
 pub fn solve_hand_eye(
     samples: &[Sample],
     setup: Setup,
