@@ -204,12 +204,19 @@ fn calibrate_solver_puts_the_pose_based_methods_beside_the_point_fit() {
         "{}",
         String::from_utf8_lossy(&sim.stderr)
     );
+    let report = dir.path().join("report");
     let o = Command::new(env!("CARGO_BIN_EXE_flangecal"))
-        .args(["calibrate", "--solver", "all", "--json"])
+        .args(["calibrate", "--solver", "all", "--json", "--out"])
+        .arg(&report)
         .arg(out.join("session.toml"))
         .output()
         .unwrap();
     let doc = json(&o);
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(
+        md.contains("| pose-based method |") && md.contains("| daniilidis |"),
+        "{md}"
+    );
     let truth: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap()).unwrap();
     let rot = |m: &serde_json::Value| nalgebra::Matrix3::from_fn(|i, j| m[i][j].as_f64().unwrap());

@@ -323,7 +323,10 @@ pub fn calibration_section(cal: &CalibrationDoc, edges: &[EdgeProfile]) -> Secti
     let mut section = Section {
         heading: "Calibration".into(),
         paragraphs,
-        tables: vec![uncertainty, matrix, models, positions],
+        tables: std::iter::once(uncertainty)
+            .chain([matrix, models, positions])
+            .chain(pose_based_table(cal))
+            .collect(),
         charts: vec![
             ("calibration-residuals".into(), residuals),
             ("calibration-edges".into(), edge_chart),
@@ -678,4 +681,53 @@ pub fn ring_section(c: &RingCheck) -> Section {
         charts: vec![("ring-diameters".into(), diameters)],
         figures: Vec::new(),
     }
+}
+
+/// The pose-based solvers beside the point fit (`calibrate --solver`), when they ran: the point
+/// fit's row, then one per method (held-out TCP error, rotation and centroid against the point
+/// fit, rotation σ, agreement).
+pub(crate) fn pose_based_table(cal: &CalibrationDoc) -> Option<Table> {
+    let p = cal.pose_based.as_ref()?;
+    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    let point_cv = cal
+        .models
+        .iter()
+        .find(|m| m.name == crate::calib::ModelKind::Rigid)
+        .map(|m| m.cv_mean_mm);
+    let norm = |v: Option<[f64; 3]>| v.map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
+    let mut rows = vec![vec![
+        "points (rigid)".to_string(),
+        f(point_cv),
+        "-".into(),
+        "-".into(),
+        f(norm(cal.uncertainty.rotation_deg)),
+        "-".into(),
+    ]];
+    rows.extend(p.results.iter().map(|m| {
+        vec![
+            m.result.method.clone(),
+            f(m.loo_mean_mm),
+            f(m.rotation_vs_points_deg),
+            f(m.offset_vs_points_mm),
+            f(norm(
+                m.result.uncertainty.as_ref().and_then(|u| u.rotation_deg),
+            )),
+            m.agrees_with_points
+                .map_or("-", |a| if a { "yes" } else { "no" })
+                .to_string(),
+        ]
+    }));
+    Some(Table {
+        header: [
+            "pose-based method",
+            "held-out TCP error (mm)",
+            "rotation vs points (°)",
+            "centroid vs points (mm)",
+            "rotation σ (°)",
+            "agrees",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows,
+    })
 }

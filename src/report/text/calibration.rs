@@ -97,53 +97,41 @@ fn models_lines(doc: &CalibrationDoc) -> Vec<String> {
 
 /// The pose-based solvers beside the point fit, when `calibrate --solver` ran them.
 fn pose_based_lines(doc: &CalibrationDoc) -> Vec<String> {
-    let Some(p) = &doc.pose_based else {
+    let (Some(p), Some(table)) = (
+        &doc.pose_based,
+        crate::report::sections::pose_based_table(doc),
+    ) else {
         return Vec::new();
     };
-    let opt = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
-    let norm = |v: Option<[f64; 3]>| v.map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
-    let rigid_cv = doc
-        .models
-        .iter()
-        .find(|m| m.name == crate::calib::ModelKind::Rigid)
-        .map(|m| m.cv_mean_mm);
-    let mut out = vec![
-        format!(
-            "pose-based   {} positions with full poses; the robot's relative rotations reach {:.1}°, their axes spread over {:.1}°; bolt-hole roll {:.2}° from the robot's x axis (mod 360°/n), scatter {:.3}° RMS",
-            p.samples,
-            p.rotations.largest_motion_deg,
-            p.rotations.axes_spread_deg,
-            p.roll_offset_deg,
-            p.roll_scatter_rms_deg
-        ),
-        format!(
-            "  {:12} {:>12} {:>12} {:>12} {:>8} {:>7}",
-            "method", "held-out mm", "rotation Δ°", "centroid Δmm", "σ r °", "agrees"
-        ),
-        format!(
-            "  {:12} {:>12} {:>12} {:>12} {:>8} {:>7}",
-            "points",
-            opt(rigid_cv, 4),
-            "-",
-            "-",
-            opt(norm(doc.uncertainty.rotation_deg), 4),
-            "-"
-        ),
+    let mut out = vec![format!(
+        "pose-based   {} positions with full poses; the robot's relative rotations reach {:.1}°, their axes spread over {:.1}°; bolt-hole roll {:.2}° from the robot's x axis (mod 360°/n), scatter {:.3}° RMS",
+        p.samples,
+        p.rotations.largest_motion_deg,
+        p.rotations.axes_spread_deg,
+        p.roll_offset_deg,
+        p.roll_scatter_rms_deg
+    )];
+    let header = [
+        "method",
+        "held-out mm",
+        "rotation Δ°",
+        "centroid Δmm",
+        "σ r °",
+        "agrees",
     ];
-    for m in &p.results {
-        out.push(format!(
-            "  {:12} {:>12} {:>12} {:>12} {:>8} {:>7}",
-            m.result.method,
-            opt(m.loo_mean_mm, 4),
-            opt(m.rotation_vs_points_deg, 4),
-            opt(m.offset_vs_points_mm, 4),
-            opt(
-                norm(m.result.uncertainty.as_ref().and_then(|u| u.rotation_deg)),
-                4
-            ),
-            m.agrees_with_points
-                .map_or("-", |a| if a { "yes" } else { "NO" })
-        ));
+    for row in std::iter::once(header.map(String::from).to_vec()).chain(table.rows) {
+        let cells: Vec<String> = row
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                if k == 0 {
+                    format!("{c:14}")
+                } else {
+                    format!("{c:>12}")
+                }
+            })
+            .collect();
+        out.push(format!("  {}", cells.join(" ")));
     }
     out.extend(p.warnings.iter().map(|w| format!("  warning: {w}")));
     out
