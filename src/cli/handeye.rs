@@ -34,8 +34,8 @@ pub struct HandEyeArgs {
     pub no_robust: bool,
     /// Also study each method's held-out error as samples are added, over this many random
     /// orderings (a quarter of the samples validates).
-    #[arg(long)]
-    pub convergence: Option<usize>,
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub convergence: Option<u64>,
     /// Write handeye.json, report.md, report.html and the charts (SVG) into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -52,7 +52,7 @@ pub fn run(args: &HandEyeArgs, json: bool, seed: u64) -> anyhow::Result<()> {
         ..HandEyeSettings::default()
     };
     let convergence = args.convergence.map(|orderings| ConvergenceSettings {
-        orderings,
+        orderings: orderings as usize,
         seed,
         ..ConvergenceSettings::default()
     });
