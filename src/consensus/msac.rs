@@ -94,16 +94,24 @@ impl<M: Model> Msac<M> {
             }
             _ => (0..points.len()).collect(),
         };
-        let cost_of = |m: &M, idx: &[usize]| -> (f64, usize) {
-            idx.iter().fold((0.0, 0), |(c, k), &i| {
+        // The truncated cost and support of `m`; `None` as soon as the cost reaches `bound`
+        // (the terms are never negative, so it can no longer beat the best).
+        let cost_of = |m: &M, idx: &[usize], bound: f64| -> Option<(f64, usize)> {
+            let (mut c, mut k) = (0.0, 0);
+            for &i in idx {
                 let e = m.distance(&points[i]);
                 let e2 = e * e;
                 if e2 < t2 {
-                    (c + e2, k + 1)
+                    c += e2;
+                    k += 1;
                 } else {
-                    (c + t2, k)
+                    c += t2;
                 }
-            })
+                if c >= bound {
+                    return None;
+                }
+            }
+            Some((c, k))
         };
         let mut best: Option<(M, f64, usize)> = None;
         let mut needed = self.max_iterations;
@@ -126,8 +134,8 @@ impl<M: Model> Msac<M> {
                 continue;
             };
             iterations += 1;
-            let (cost, support) = cost_of(&m, &scoring);
-            if best.as_ref().is_none_or(|b| cost < b.1) {
+            let bound = best.as_ref().map_or(f64::INFINITY, |b| b.1);
+            if let Some((cost, support)) = cost_of(&m, &scoring, bound) {
                 let w = support as f64 / scoring.len() as f64;
                 let p_good = w.powi(s as i32);
                 needed = if p_good >= 1.0 - 1e-12 {

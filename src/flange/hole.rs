@@ -245,6 +245,55 @@ impl Occupancy {
         }
         hit as f64 / (radii.len() * directions.len()) as f64
     }
+
+    /// Whether [`Occupancy::fill`] is at most `max`, stopping at the first position that
+    /// decides it (the same answer, fewer lookups for a circle over the face).
+    pub fn fill_at_most(
+        &self,
+        center: &Point2<f64>,
+        radii: &[f64],
+        directions: &[nalgebra::Vector2<f64>],
+        max: f64,
+    ) -> bool {
+        let total = (radii.len() * directions.len()) as f64;
+        let mut hit = 0;
+        for &r in radii {
+            for d in directions {
+                hit += usize::from(self.occupied_at(&(center + d * r)));
+                if hit as f64 / total > max {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Whether [`Occupancy::fill`] is at least `min`, stopping as soon as that is certain
+    /// either way.
+    pub fn fill_at_least(
+        &self,
+        center: &Point2<f64>,
+        radii: &[f64],
+        directions: &[nalgebra::Vector2<f64>],
+        min: f64,
+    ) -> bool {
+        let n = radii.len() * directions.len();
+        let total = n as f64;
+        let (mut hit, mut seen) = (0, 0);
+        for &r in radii {
+            for d in directions {
+                hit += usize::from(self.occupied_at(&(center + d * r)));
+                seen += 1;
+                if hit as f64 / total >= min {
+                    return true;
+                }
+                if ((hit + n - seen) as f64 / total) < min {
+                    return false;
+                }
+            }
+        }
+        hit as f64 / total >= min
+    }
 }
 
 /// A hole found in a face, in its plane coordinates.
@@ -280,12 +329,13 @@ pub fn find_hole(grid: &Occupancy, radius_range_mm: (f64, f64), seed: u64) -> Op
         if !(radius_range_mm.0..=radius_range_mm.1).contains(&r) {
             return false;
         }
-        let empty = grid.fill(
+        let empty = grid.fill_at_most(
             &m.center,
             &[0.0001, 0.3 * r, 0.6 * r, (r - 2.5 * cell).max(0.8 * r)],
             &d24,
-        ) <= 0.1;
-        empty && grid.fill(&m.center, &[r + 2.0 * cell, r + 4.0 * cell], &d48) >= 0.5
+            0.1,
+        );
+        empty && grid.fill_at_least(&m.center, &[r + 2.0 * cell, r + 4.0 * cell], &d48, 0.5)
     };
     let fit = Msac::<Circle2Model>::new(1.5 * cell)
         .seed(seed)
@@ -328,6 +378,32 @@ mod tests {
             }
         }
         pts
+    }
+
+    #[test]
+    fn the_early_exit_fills_decide_as_the_full_count() {
+        let pts = annulus_with_bolt_holes(0.2);
+        let grid = Occupancy::new(&pts, 0.3);
+        let dirs: Vec<nalgebra::Vector2<f64>> = (0..24)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 24.0;
+                nalgebra::Vector2::new(a.cos(), a.sin())
+            })
+            .collect();
+        let mut checked = 0;
+        for i in -20..=20 {
+            for j in -20..=20 {
+                let c = Point2::new(1.7 * i as f64, 1.7 * j as f64);
+                let radii = [0.0001, 3.0, 9.0, 14.0];
+                let f = grid.fill(&c, &radii, &dirs);
+                for t in [0.0, 0.1, 0.5, 0.9, 1.0] {
+                    assert_eq!(grid.fill_at_most(&c, &radii, &dirs, t), f <= t, "{c} {t}");
+                    assert_eq!(grid.fill_at_least(&c, &radii, &dirs, t), f >= t, "{c} {t}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 41 * 41 * 5);
     }
 
     #[test]
