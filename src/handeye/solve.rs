@@ -307,8 +307,27 @@ fn mean_pose(poses: &[Isometry3<f64>]) -> Option<Isometry3<f64>> {
     Some(super::algebra::isometry(&r, &t))
 }
 
-/// `method` on `samples` without exclusion: (sensor, target).
+/// Whether every number of `x` is finite.
+fn finite(x: &Isometry3<f64>) -> bool {
+    x.translation
+        .vector
+        .iter()
+        .chain(x.rotation.coords.iter())
+        .all(|v| v.is_finite())
+}
+
+/// `method` on `samples` without exclusion: (sensor, target); `None` when it has no solution or
+/// its solution is not finite.
 pub(super) fn solve_once(
+    samples: &[&Sample],
+    setup: Setup,
+    method: Method,
+) -> Option<(Isometry3<f64>, Isometry3<f64>)> {
+    solve_raw(samples, setup, method).filter(|(s, t)| finite(s) && finite(t))
+}
+
+/// `method` on `samples`, as its equations give it.
+fn solve_raw(
     samples: &[&Sample],
     setup: Setup,
     method: Method,

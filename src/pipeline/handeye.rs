@@ -11,7 +11,8 @@ use crate::schema::{
 };
 use std::path::Path;
 
-/// Why `handeye` could not run (all bad input: exit 2).
+/// Why `handeye` or `study --solvers` could not run: bad input (exit 2), or a session whose
+/// measurement failed (exit 1, as `calibrate`).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum HandEyeRunError {
