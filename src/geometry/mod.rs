@@ -13,7 +13,7 @@ pub use circle::{fit_circle_algebraic, fit_circle_geometric, Circle3, CircleFit}
 pub use cylinder::{cylinder_from_normals, fit_cylinder, Cylinder, CylinderFit};
 pub use normals::estimate_normals;
 pub use plane::{fit_plane, fit_plane_refs, Plane, PlaneFit};
-pub use rigid::{fit_rigid_with_directions, fit_similarity, RigidError, Similarity};
+pub use rigid::{fit_rigid_with_directions, fit_similarity, isometry_rows, RigidError, Similarity};
 
 /// A point from its text form "x,y,z" (mm; three finite numbers).
 pub fn parse_point(s: &str) -> Result<nalgebra::Point3<f64>, String> {

@@ -214,6 +214,12 @@ pub fn fit_similarity(
     })
 }
 
+/// An isometry as the 4 × 4 row-major array of the JSON documents (mm).
+pub fn isometry_rows(t: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
+    let m = t.to_homogeneous();
+    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

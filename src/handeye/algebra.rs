@@ -2,9 +2,10 @@
 //! products, least squares by SVD, the nearest rotation, quaternions with w ≥ 0, and the relative
 //! motions of a set of poses.
 
+use crate::geometry::rotation::{orthonormalise, quaternion_wxyz, rotation_vector};
 use nalgebra::{
-    DMatrix, DVector, Isometry3, Matrix3, Matrix4, Quaternion, Rotation3, Translation3,
-    UnitQuaternion, Vector3, Vector4,
+    DMatrix, DVector, Isometry3, Matrix3, Quaternion, Rotation3, Translation3, UnitQuaternion,
+    Vector3, Vector4,
 };
 
 /// The skew-symmetric matrix [v]× (so that [v]× w = v × w).
@@ -47,33 +48,19 @@ pub fn unvec_rows(v: &[f64]) -> Matrix3<f64> {
 }
 
 /// The nearest rotation (Frobenius) to `m` scaled to unit determinant: U diag(1, 1, ±1) Vᵀ of
-/// its SVD, the sign on its smallest singular value (Andreff et al. 1999, eq. 15). `None` when
-/// `m` is singular.
+/// its SVD, the sign on its smallest singular value (Andreff et al. 1999, eq. 15), by
+/// [`orthonormalise`] of `m` times the sign of its determinant. `None` when `m` is singular.
 pub fn nearest_rotation(m: &Matrix3<f64>) -> Option<Matrix3<f64>> {
     let det = m.determinant();
     if !det.is_finite() || det.abs() < 1e-12 * m.norm().powi(3).max(f64::MIN_POSITIVE) {
         return None;
     }
-    let m = m * det.signum();
-    let svd = m.svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let mut d = Matrix3::identity();
-    if (u * vt).determinant() < 0.0 {
-        let k = svd.singular_values.imin();
-        d[(k, k)] = -1.0;
-    }
-    Some(u * d * vt)
+    Some(orthonormalise(&(m * det.signum())))
 }
 
-/// The unit quaternion (w, x, y, z) of `r` with w ≥ 0.
+/// The unit quaternion (w, x, y, z) of `r` with w ≥ 0 ([`quaternion_wxyz`]).
 pub fn quaternion(r: &Matrix3<f64>) -> Vector4<f64> {
-    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
-    let v = Vector4::new(q.w, q.i, q.j, q.k);
-    if v[0] < 0.0 {
-        -v
-    } else {
-        v
-    }
+    Vector4::from(quaternion_wxyz(r))
 }
 
 /// The rotation of the unit quaternion `q` = (w, x, y, z) (normalised first).
@@ -82,9 +69,9 @@ pub fn rotation_of(q: &Vector4<f64>) -> Matrix3<f64> {
     *q.to_rotation_matrix().matrix()
 }
 
-/// The rotation vector (axis × angle, rad) of `r`, angle in [0, π].
+/// The rotation vector (axis × angle, rad) of `r`, angle in [0, π] ([`rotation_vector`]).
 pub fn log_rotation(r: &Matrix3<f64>) -> Vector3<f64> {
-    Rotation3::from_matrix_unchecked(*r).scaled_axis()
+    Vector3::from(rotation_vector(r))
 }
 
 /// An isometry from a rotation matrix and a translation.
@@ -98,11 +85,6 @@ pub fn isometry(r: &Matrix3<f64>, t: &Vector3<f64>) -> Isometry3<f64> {
 /// The rotation matrix of an isometry.
 pub fn rot(x: &Isometry3<f64>) -> Matrix3<f64> {
     *x.rotation.to_rotation_matrix().matrix()
-}
-
-/// The 4 × 4 homogeneous matrix of an isometry.
-pub fn homogeneous(x: &Isometry3<f64>) -> Matrix4<f64> {
-    x.to_homogeneous()
 }
 
 /// One relative motion: `a` X = X `b`.

@@ -35,14 +35,9 @@ pub enum HandEyeRunError {
     },
 }
 
-/// 4 × 4 row-major of an isometry.
-fn rows(x: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
-    let m = x.to_homogeneous();
-    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
-}
-
 /// The document's entry for one method's result.
 fn result_doc(r: &HandEyeResult, setup: Setup) -> HandEyeResultDoc {
+    let rows = crate::geometry::isometry_rows;
     let (sensor, target) = (Some(rows(&r.sensor)), Some(rows(&r.target)));
     let eye_to_hand = setup == Setup::EyeToHand;
     HandEyeResultDoc {

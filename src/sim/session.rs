@@ -9,9 +9,7 @@ use crate::io::{
     write_cloud, CloudError, Format, Position, Session, SessionError, Units, WriteOptions,
 };
 use crate::seed::{derive_path, Stream};
-use nalgebra::{
-    Isometry3, Matrix4, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
-};
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -331,12 +329,6 @@ pub enum SimError {
     },
 }
 
-/// A transform as the 4×4 row-major array of the JSON files.
-pub fn to_rows(t: &Isometry3<f64>) -> [[f64; 4]; 4] {
-    let m: Matrix4<f64> = t.to_homogeneous();
-    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
-}
-
 fn arr(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
@@ -591,7 +583,7 @@ pub fn generate(
             (
                 "flange",
                 Some(f.spec.designation.clone()),
-                Some(to_rows(&s2b)),
+                Some(crate::geometry::isometry_rows(&s2b)),
             )
         }
         Part::Ring(_) => ("ring", None, None),
