@@ -229,20 +229,29 @@ impl Occupancy {
         out
     }
 
-    /// Fraction of the positions `center + r d` (each radius `r` of `radii` in mm, each unit
-    /// direction `d` of `directions`) that fall in occupied cells.
+    /// Whether each position `center + r d` (each radius `r` of `radii` in mm, each unit
+    /// direction `d` of `directions`, radius by radius) falls in an occupied cell.
+    fn hits<'a>(
+        &'a self,
+        center: &'a Point2<f64>,
+        radii: &'a [f64],
+        directions: &'a [nalgebra::Vector2<f64>],
+    ) -> impl Iterator<Item = bool> + 'a {
+        radii.iter().flat_map(move |&r| {
+            directions
+                .iter()
+                .map(move |d| self.occupied_at(&(center + d * r)))
+        })
+    }
+
+    /// Fraction of the positions of [`Occupancy::hits`] that fall in occupied cells.
     pub fn fill(
         &self,
         center: &Point2<f64>,
         radii: &[f64],
         directions: &[nalgebra::Vector2<f64>],
     ) -> f64 {
-        let mut hit = 0;
-        for &r in radii {
-            for d in directions {
-                hit += usize::from(self.occupied_at(&(center + d * r)));
-            }
-        }
+        let hit = self.hits(center, radii, directions).filter(|h| *h).count();
         hit as f64 / (radii.len() * directions.len()) as f64
     }
 
@@ -257,15 +266,10 @@ impl Occupancy {
     ) -> bool {
         let total = (radii.len() * directions.len()) as f64;
         let mut hit = 0;
-        for &r in radii {
-            for d in directions {
-                hit += usize::from(self.occupied_at(&(center + d * r)));
-                if hit as f64 / total > max {
-                    return false;
-                }
-            }
-        }
-        true
+        self.hits(center, radii, directions).all(|h| {
+            hit += usize::from(h);
+            hit as f64 / total <= max
+        })
     }
 
     /// Whether [`Occupancy::fill`] is at least `min`, stopping as soon as that is certain
@@ -280,16 +284,14 @@ impl Occupancy {
         let n = radii.len() * directions.len();
         let total = n as f64;
         let (mut hit, mut seen) = (0, 0);
-        for &r in radii {
-            for d in directions {
-                hit += usize::from(self.occupied_at(&(center + d * r)));
-                seen += 1;
-                if hit as f64 / total >= min {
-                    return true;
-                }
-                if ((hit + n - seen) as f64 / total) < min {
-                    return false;
-                }
+        for h in self.hits(center, radii, directions) {
+            hit += usize::from(h);
+            seen += 1;
+            if hit as f64 / total >= min {
+                return true;
+            }
+            if ((hit + n - seen) as f64 / total) < min {
+                return false;
             }
         }
         hit as f64 / total >= min

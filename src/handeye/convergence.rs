@@ -49,6 +49,8 @@ pub struct ConvergencePoint {
 pub struct MethodConvergence {
     /// The method.
     pub method: Method,
+    /// Samples held out to validate in each ordering.
+    pub validation: usize,
     /// One point per n, from 3 up.
     pub points: Vec<ConvergencePoint>,
 }
@@ -111,7 +113,11 @@ pub fn convergence(
                     }
                 })
                 .collect();
-            MethodConvergence { method, points }
+            MethodConvergence {
+                method,
+                validation: v,
+                points,
+            }
         })
         .collect();
     Some(curves)

@@ -174,15 +174,13 @@ fn convergence_docs(
         ));
         return None;
     };
-    let validation =
-        crate::handeye::convergence::validation_count(samples.len(), c.validation_fraction)?;
     let finite = |v: f64| v.is_finite().then_some(v);
     Some(
         curves
             .into_iter()
             .map(|m| crate::schema::ConvergenceDoc {
                 method: m.method.name().into(),
-                validation,
+                validation: m.validation,
                 orderings: c.orderings,
                 points: m
                     .points

@@ -7,6 +7,15 @@ use crate::geometry::rotation::rotation_vector;
 use crate::schema::HandEyeDoc;
 use nalgebra::Matrix3;
 
+/// Translation (mm) and rotation vector (deg) of a 4 × 4 row-major transform.
+pub fn pose_parts(m: &[[f64; 4]; 4]) -> ([f64; 3], [f64; 3]) {
+    let r = Matrix3::from_fn(|i, j| m[i][j]);
+    (
+        [m[0][3], m[1][3], m[2][3]],
+        rotation_vector(&r).map(f64::to_degrees),
+    )
+}
+
 /// The section for the hand-eye document `doc`.
 pub fn handeye_section(doc: &HandEyeDoc) -> Section {
     let key = if doc.setup == "eye-to-hand" {
@@ -18,11 +27,10 @@ pub fn handeye_section(doc: &HandEyeDoc) -> Section {
         .results
         .iter()
         .map(|r| {
-            let m = r.sensor_to_base.or(r.sensor_to_flange);
-            let (t, v) = m.map_or(("-".into(), "-".into()), |m| {
-                let rv = rotation_vector(&Matrix3::from_fn(|i, j| m[i][j])).map(f64::to_degrees);
+            let (t, v) = r.sensor().map_or(("-".into(), "-".into()), |m| {
+                let (t, rv) = pose_parts(m);
                 (
-                    format!("{:.3} {:.3} {:.3}", m[0][3], m[1][3], m[2][3]),
+                    format!("{:.3} {:.3} {:.3}", t[0], t[1], t[2]),
                     format!("{:.4} {:.4} {:.4}", rv[0], rv[1], rv[2]),
                 )
             });

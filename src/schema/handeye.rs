@@ -74,6 +74,22 @@ pub struct HandEyeResultDoc {
     pub error: Option<String>,
 }
 
+impl HandEyeResultDoc {
+    /// The sensor's transform, whichever the setup solved (none when the method failed).
+    pub fn sensor(&self) -> Option<&[[f64; 4]; 4]> {
+        self.sensor_to_base
+            .as_ref()
+            .or(self.sensor_to_flange.as_ref())
+    }
+
+    /// The target's transform, whichever the setup solved.
+    pub fn target(&self) -> Option<&[[f64; 4]; 4]> {
+        self.target_to_flange
+            .as_ref()
+            .or(self.target_to_base.as_ref())
+    }
+}
+
 /// `flangecal.handeye/1`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HandEyeDoc {

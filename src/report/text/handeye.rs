@@ -1,28 +1,8 @@
 //! The text of `flangecal handeye`.
 
 use super::{join, matrix_lines, triple};
-use crate::geometry::rotation::rotation_vector;
+use crate::report::handeye::pose_parts as parts;
 use crate::schema::{HandEyeDoc, HandEyeResultDoc};
-use nalgebra::Matrix3;
-
-/// The sensor transform of `r` (whichever the setup solved).
-fn sensor(r: &HandEyeResultDoc) -> Option<&[[f64; 4]; 4]> {
-    r.sensor_to_base.as_ref().or(r.sensor_to_flange.as_ref())
-}
-
-/// The target transform of `r`.
-fn target(r: &HandEyeResultDoc) -> Option<&[[f64; 4]; 4]> {
-    r.target_to_flange.as_ref().or(r.target_to_base.as_ref())
-}
-
-/// Translation (mm) and rotation vector (deg) of a 4 × 4 row-major transform.
-fn parts(m: &[[f64; 4]; 4]) -> ([f64; 3], [f64; 3]) {
-    let r = Matrix3::from_fn(|i, j| m[i][j]);
-    (
-        [m[0][3], m[1][3], m[2][3]],
-        rotation_vector(&r).map(f64::to_degrees),
-    )
-}
 
 /// The hand-eye `doc`: the samples and their rotations, a summary line per method (translation,
 /// rotation vector, RMS residuals, standard errors), each method's transforms, and every
@@ -54,7 +34,7 @@ pub fn handeye_text(doc: &HandEyeDoc) -> String {
         ),
     ];
     for r in &doc.results {
-        let Some(m) = sensor(r) else {
+        let Some(m) = r.sensor() else {
             out.push(format!(
                 "{:10}  no result: {}",
                 r.method,
@@ -88,10 +68,10 @@ pub fn handeye_text(doc: &HandEyeDoc) -> String {
         out.push(format!("σ: {note}"));
     }
     for r in &doc.results {
-        let Some(m) = sensor(r) else { continue };
+        let Some(m) = r.sensor() else { continue };
         out.push(format!("{} {sensor_key} (4 × 4, mm):", r.method));
         out.extend(matrix_lines(m));
-        if let Some(t) = target(r) {
+        if let Some(t) = r.target() {
             let how = if r.method == "shah" || r.method == "li" {
                 "estimated with it"
             } else {
@@ -105,8 +85,11 @@ pub fn handeye_text(doc: &HandEyeDoc) -> String {
             ));
         }
     }
-    let solved: Vec<&HandEyeResultDoc> =
-        doc.results.iter().filter(|r| sensor(r).is_some()).collect();
+    let solved: Vec<&HandEyeResultDoc> = doc
+        .results
+        .iter()
+        .filter(|r| r.sensor().is_some())
+        .collect();
     if let Some(first) = solved.first() {
         out.push("residuals (translation mm / rotation °; x = left out):".into());
         let mut head = format!("  {:10}", "sample");
