@@ -23,7 +23,7 @@ pub mod tsai;
 
 pub use convergence::{convergence, ConvergencePoint, ConvergenceSettings, MethodConvergence};
 pub use solve::{
-    check_rotations, find_outliers, solve_hand_eye, HandEyeError, HandEyeResult, HandEyeSettings,
-    HandEyeUncertainty, Method, RotationSpread, Sample, SampleResidual, Setup, MIN_SAMPLES,
-    WEAK_SPREAD_DEG,
+    check_rotations, exclusions, find_outliers, solve_hand_eye, solve_hand_eye_excluding,
+    HandEyeError, HandEyeResult, HandEyeSettings, HandEyeUncertainty, Method, RotationSpread,
+    Sample, SampleResidual, Setup, MIN_SAMPLES, WEAK_SPREAD_DEG,
 };

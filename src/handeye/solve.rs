@@ -441,24 +441,51 @@ pub fn solve_hand_eye(
             needed: MIN_SAMPLES,
         });
     }
-    let unsolvable = HandEyeError::Unsolvable {
-        method: method.name(),
-    };
-    let excluded = if settings.robust {
+    let excluded = exclusions(samples, setup, settings);
+    solve_hand_eye_excluding(samples, setup, method, settings, &excluded)
+}
+
+/// The samples every method leaves out: [`find_outliers`] with `settings.robust`, else none.
+pub fn exclusions(
+    samples: &[Sample],
+    setup: Setup,
+    settings: &HandEyeSettings,
+) -> Vec<Option<String>> {
+    if settings.robust {
         find_outliers(samples, setup, settings)
     } else {
         vec![None; samples.len()]
+    }
+}
+
+/// [`solve_hand_eye`] with the samples `excluded` (each with why) already chosen, e.g. once by
+/// [`find_outliers`] for several methods.
+pub fn solve_hand_eye_excluding(
+    samples: &[Sample],
+    setup: Setup,
+    method: Method,
+    settings: &HandEyeSettings,
+    excluded: &[Option<String>],
+) -> Result<HandEyeResult, HandEyeError> {
+    if samples.len() < MIN_SAMPLES || excluded.len() != samples.len() {
+        return Err(HandEyeError::TooFew {
+            given: samples.len(),
+            needed: MIN_SAMPLES,
+        });
+    }
+    let unsolvable = HandEyeError::Unsolvable {
+        method: method.name(),
     };
     let used: Vec<&Sample> = samples
         .iter()
-        .zip(&excluded)
+        .zip(excluded)
         .filter(|(_, e)| e.is_none())
         .map(|(s, _)| s)
         .collect();
     let (sensor, target) = solve_once(&used, setup, method).ok_or(unsolvable)?;
     let residuals: Vec<SampleResidual> = samples
         .iter()
-        .zip(&excluded)
+        .zip(excluded)
         .map(|(s, e)| {
             let (t, r) = residual_of(s, &sensor, &target, setup);
             SampleResidual {

@@ -1,8 +1,8 @@
 //! `handeye`: a poses CSV in, every method asked for solved, one typed document out.
 
 use crate::handeye::{
-    check_rotations, solve_hand_eye, HandEyeError, HandEyeResult, HandEyeSettings, Method, Setup,
-    WEAK_SPREAD_DEG,
+    check_rotations, exclusions, solve_hand_eye, solve_hand_eye_excluding, HandEyeError,
+    HandEyeResult, HandEyeSettings, Method, Setup, WEAK_SPREAD_DEG,
 };
 use crate::io::{read_poses, PosesError};
 use crate::schema::{
@@ -107,9 +107,10 @@ pub fn handeye_document(
     if let Some(w) = setup_check(&samples, setup, settings) {
         warnings.push(w);
     }
+    let excluded = exclusions(&samples, setup, settings);
     let mut results = Vec::new();
     for &method in methods {
-        match solve_hand_eye(&samples, setup, method, settings) {
+        match solve_hand_eye_excluding(&samples, setup, method, settings, &excluded) {
             Ok(r) => {
                 let left_out: Vec<&str> = r
                     .residuals
@@ -373,12 +374,15 @@ pub fn pose_based(
         robust: false,
         ..settings.clone()
     };
+    let excluded = exclusions(&samples, Setup::EyeToHand, settings);
     let mut results = Vec::new();
     for &method in methods {
-        let r = match solve_hand_eye(&samples, Setup::EyeToHand, method, settings) {
-            Ok(r) => r,
-            Err(e) => return Err(samples_err(e)),
-        };
+        let r =
+            match solve_hand_eye_excluding(&samples, Setup::EyeToHand, method, settings, &excluded)
+            {
+                Ok(r) => r,
+                Err(e) => return Err(samples_err(e)),
+            };
         // Held out: each sample's TCP against the solution of the others (the samples the
         // robust exclusion kept).
         let kept: Vec<usize> = (0..samples.len())
@@ -453,7 +457,7 @@ pub fn study_samples(
 ) -> Result<Vec<crate::handeye::Sample>, HandEyeRunError> {
     let text = std::fs::read_to_string(path).unwrap_or_default();
     if looks_like_poses(&text) {
-        return Ok(read_poses(path)?);
+        return Ok(crate::io::parse_poses(path, &text)?);
     }
     let m = super::measure_session(path, tcp, progress).map_err(Box::new)?;
     let calibration = m.calibrate(cal).map_err(Box::new)?;
