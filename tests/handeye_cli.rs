@@ -148,6 +148,19 @@ fn bad_input_exits_2_with_a_located_message() {
         &write("q.csv", bad.join("\n")),
         "line 4: the robot quaternion",
     );
+    // The robot's positions in metres: solved, but with a warning naming the units.
+    let mut metres = vec![lines[0].to_string()];
+    for l in &lines[1..] {
+        let mut f: Vec<String> = l.split(',').map(String::from).collect();
+        for v in &mut f[1..4] {
+            *v = (v.parse::<f64>().unwrap() / 1000.0).to_string();
+        }
+        metres.push(f.join(","));
+    }
+    let m = write("m.csv", metres.join("\n"));
+    let o = handeye(&[m.to_str().unwrap(), "--method", "park"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("are both in mm"), "{err}");
     // Two samples.
     fails(&write("two.csv", lines[..3].join("\n")), "at least 3");
     // Every pose turned about one axis only.

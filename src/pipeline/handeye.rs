@@ -107,6 +107,9 @@ pub fn handeye_document(
     if let Some(w) = setup_check(&samples, setup, settings) {
         warnings.push(w);
     }
+    if let Some(w) = unit_check(&samples) {
+        warnings.push(w);
+    }
     let excluded = exclusions(&samples, setup, settings);
     let mut results = Vec::new();
     for &method in methods {
@@ -462,4 +465,31 @@ pub fn study_samples(
     let m = super::measure_session(path, tcp, progress).map_err(Box::new)?;
     let calibration = m.calibrate(cal).map_err(Box::new)?;
     Ok(session_samples(&m, &calibration.transform)?.samples)
+}
+
+/// A warning when the robot's positions and the sensor's target positions spread over scales
+/// more than 20 × apart: a robot exported in metres (or the sensor's), not mm. (The two spreads
+/// differ only by lever arms in a consistent set, a few times at most.)
+fn unit_check(samples: &[crate::handeye::Sample]) -> Option<String> {
+    let spread = |t: &dyn Fn(&crate::handeye::Sample) -> nalgebra::Vector3<f64>| {
+        let n = samples.len() as f64;
+        let mean = samples
+            .iter()
+            .fold(nalgebra::Vector3::zeros(), |a, s| a + t(s))
+            / n;
+        (samples
+            .iter()
+            .map(|s| (t(s) - mean).norm_squared())
+            .sum::<f64>()
+            / n)
+            .sqrt()
+    };
+    let robot = spread(&|s| s.robot.translation.vector);
+    let sensor = spread(&|s| s.sensor.translation.vector);
+    let ratio = robot / sensor;
+    (ratio.is_finite() && !(1.0 / 20.0..=20.0).contains(&ratio)).then(|| {
+        format!(
+            "the robot's positions spread over {robot:.4} and the sensor's target positions over {sensor:.4} (RMS about their means): {ratio:.3e} ×; are both in mm (not one in metres)?"
+        )
+    })
 }
