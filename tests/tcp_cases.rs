@@ -4,7 +4,7 @@
 //! origin; a nearer plate with a hole of the centring hole's size, told from the flange by the
 //! bolt-hole pattern; and clear failures for inputs that hold no flange.
 
-use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpSettings};
+use flangecal::flange::{measure_tcp, EdgeChoice, FlangeSpec, TcpError, TcpSettings};
 use flangecal::sim::{background_plane, facing_pose, scan, FlangeModel, ScannerModel, Scene};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -22,9 +22,21 @@ fn outcome(
     p: &Isometry3<f64>,
     sc: &ScannerModel,
 ) -> Result<f64, Vec<String>> {
+    outcome_with(model, scene, p, sc, EdgeChoice::Auto)
+}
+
+/// [`outcome`] with the edge method `edge`.
+fn outcome_with(
+    model: &FlangeModel,
+    scene: &Scene,
+    p: &Isometry3<f64>,
+    sc: &ScannerModel,
+    edge: EdgeChoice,
+) -> Result<f64, Vec<String>> {
     let s = scan(scene, sc, 7);
     let settings = TcpSettings {
         flange: Some(model.spec.clone()),
+        edge,
         ..Default::default()
     };
     let t = measure_tcp(&s.cloud.points, &settings).map_err(|e| vec![e.to_string()])?;
@@ -196,23 +208,30 @@ fn occluded_quarter() -> (FlangeModel, Isometry3<f64>) {
 #[test]
 fn a_quarter_of_the_face_occluded_fails_the_gate_naming_the_coverage() {
     let (m, p) = occluded_quarter();
-    match outcome(
-        &m,
-        &Scene {
-            objects: vec![m.object(p)],
-        },
-        &p,
-        &issue_scanner(),
-    ) {
-        Ok(err) => panic!("a quarter of the edge hidden, and the gate passed ({err:.2} µm)"),
-        Err(reasons) => {
-            println!("occluded quarter: {reasons:?}");
-            assert!(
-                reasons
-                    .iter()
-                    .any(|r| r.contains("the edge is seen over") && r.contains("occluded")),
-                "{reasons:?}"
-            );
+    // Both edge methods: the boundary method's coverage bins are wider (its samples are a bin
+    // apart), which must not let a hidden quarter through.
+    for edge in [EdgeChoice::Auto, EdgeChoice::Boundary] {
+        match outcome_with(
+            &m,
+            &Scene {
+                objects: vec![m.object(p)],
+            },
+            &p,
+            &issue_scanner(),
+            edge,
+        ) {
+            Ok(err) => {
+                panic!("{edge:?}: a quarter of the edge hidden, and the gate passed ({err:.2} µm)")
+            }
+            Err(reasons) => {
+                println!("occluded quarter, {edge:?}: {reasons:?}");
+                assert!(
+                    reasons
+                        .iter()
+                        .any(|r| r.contains("the edge is seen over") && r.contains("occluded")),
+                    "{edge:?}: {reasons:?}"
+                );
+            }
         }
     }
 }

@@ -134,7 +134,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 ..at(0.12, 0.015)
             },
             export: Export::default(),
-            bounds: (12.0, 20.0),
+            bounds: (10.0, 18.0),
             target: false,
         },
         Case {
@@ -156,7 +156,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
-            bounds: (14.0, 23.0),
+            bounds: (10.0, 18.5),
             target: false,
         },
         Case {
@@ -167,7 +167,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 resample_mm: Some(0.15),
                 ..Export::default()
             },
-            bounds: (14.0, 22.0),
+            bounds: (10.5, 18.5),
             target: false,
         },
         Case {
@@ -181,7 +181,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
-            bounds: (85.0, 130.0),
+            bounds: (75.0, 130.0),
             target: false,
         },
     ];

@@ -521,6 +521,9 @@ struct Located {
     expected_samples: usize,
     /// The sampling scale the gate judges the edge by (mm).
     spacing_mm: f64,
+    /// The longest arc between neighbouring samples on a whole, clean edge (mm): the coverage
+    /// bins are at least twice as wide, so a complete edge leaves none empty.
+    sample_arc_mm: f64,
     used: EdgeUsed,
 }
 
@@ -559,6 +562,7 @@ impl Located {
             lateral_noise_mm,
             expected_samples,
             spacing_mm,
+            sample_arc_mm: spacing_mm,
             used: EdgeUsed {
                 name,
                 reason: "asked for".into(),
@@ -740,6 +744,7 @@ fn measure_valid(
                     lateral_noise_mm: 0.0,
                     expected_samples: circumference_spacings,
                     spacing_mm: spacing,
+                    sample_arc_mm: spacing,
                     used,
                 }
             } else {
@@ -748,18 +753,19 @@ fn measure_valid(
                     face_band_mm: band,
                     spacing_mm: face.spacing_mm,
                     coarse: (coarse_center, hole.radius_mm),
+                    // Orthogonal projection moves each face point by its depth noise × tan θ.
+                    lateral_noise_mm: face_noise * tan_view,
                 };
                 let edge = locate_boundary(pts, &setup)?;
                 Located {
                     fit: edge.fit,
                     samples: edge.samples,
-                    // Orthogonal projection moves each sample by its depth noise × tan θ.
-                    lateral_noise_mm: face_noise * tan_view,
-                    expected_samples: super::edge::boundary::bin_count(
-                        edge.fit.circle.radius_mm,
-                        face.spacing_mm,
-                    ),
+                    lateral_noise_mm: setup.lateral_noise_mm,
+                    expected_samples: edge.bins,
                     spacing_mm: face.spacing_mm,
+                    // One sample per bin (each partition's bins are whole).
+                    sample_arc_mm: std::f64::consts::TAU * edge.fit.circle.radius_mm
+                        / edge.bins as f64,
                     used,
                 }
             }
@@ -825,9 +831,11 @@ fn measure_valid(
     } else {
         -circle.normal
     };
-    // Bins of four point spacings of arc, and at least 5°: the edge samples cluster with the
-    // lattice's moiré, and narrower bins leave empty ones on complete edges.
-    let coverage_bin_deg = (4.0 * located.spacing_mm / circle.radius_mm)
+    // Bins of four point spacings of arc (the edge samples cluster with the lattice's moiré,
+    // and narrower bins leave empty ones on complete edges), at least twice the arc between
+    // the method's samples, and at least 5°.
+    let coverage_bin_deg = ((4.0 * located.spacing_mm).max(2.0 * located.sample_arc_mm)
+        / circle.radius_mm)
         .to_degrees()
         .max(5.0);
     let coverage = coverage_deg(&located.samples, &circle, coverage_bin_deg);

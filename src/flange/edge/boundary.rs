@@ -5,14 +5,24 @@
 //!
 //! The face points (within the face band of the plane, which leaves out the roll-off of rounded
 //! or chamfered rims) are projected orthogonally onto the face plane, so no viewpoint is
-//! needed. Around the coarse hole the circle is cut into bins three point spacings of arc
-//! wide; the innermost face point of each bin is a boundary sample. A geometric circle fit
+//! needed. Around the coarse hole the circle is cut into angular bins (their width below); the
+//! innermost face point of each bin is a boundary sample. A geometric circle fit
 //! (Levenberg–Marquardt, Huber weights of 0.3 spacing) of the samples gives the edge. Where the
 //! bins fall against the sampling lattice makes the samples' gaps vary around the circle (a
 //! moiré), so the partition is repeated at eight phases an eighth of a bin apart and the circles
 //! averaged; then the bins are re-cut about the new centre and the fit repeated until it
-//! settles. (Bins of 3 spacings with 8 phases beat bins of one spacing on lattices of random
-//! orientation and stretch: docs/TUNING.md.)
+//! settles.
+//!
+//! The bins' width: the innermost of the points of a bin lies a gap of about a²/w beyond the
+//! edge (below), so the wider the bin, the closer its extreme lies to the edge, and the less it
+//! moves when a single point near the edge is lost or displaced — the mixed pixels an occluding
+//! rim loses in a face-only export, a point of the wall just below the face. But each bin's
+//! extreme is also the extreme of its points' lateral noise (depth noise × tan θ under the
+//! orthogonal projection), which grows with the points a bin holds, and then more bins average
+//! better. So the bins are made only so wide that the gap stays 2.5 × the lateral noise:
+//! w = a²/(2.5 σ tan θ), from 3 spacings to 10° of arc (36 bins). A 0.12 mm-spacing scan with
+//! 15 µm noise at 15° gets bins of about 13 spacings; a 0.4 mm-spacing scan with 80 µm noise at
+//! 30° about 3.5 (docs/TUNING.md has the measurements).
 //!
 //! The innermost of the sampled points of a bin lies beyond the true edge, into the material:
 //! for points of areal density ρ in a bin of arc width w, by about a²/(w + a) with a² = 1/ρ
@@ -36,6 +46,8 @@ pub struct BoundarySetup {
     pub spacing_mm: f64,
     /// Coarse hole centre (plane coordinates) and radius (mm).
     pub coarse: (Point2<f64>, f64),
+    /// In-plane scatter of the face points from their depth noise (mm).
+    pub lateral_noise_mm: f64,
 }
 
 /// The located edge.
@@ -48,6 +60,9 @@ pub struct BoundaryEdge {
     pub samples: Vec<Point3<f64>>,
     /// The radius correction applied for the sampling gap (mm).
     pub gap_mm: f64,
+    /// Bins of the last partition ([`bin_count`]): the samples one partition takes on a whole
+    /// edge.
+    pub bins: usize,
     /// Fit rounds.
     pub iterations: usize,
 }
@@ -62,6 +77,7 @@ pub fn locate_boundary(
         face_band_mm: band,
         spacing_mm: s,
         coarse: (c0, r0),
+        lateral_noise_mm: lateral,
     } = *setup;
     // The coarse hole is good to about a grid cell (two spacings); look well beyond that.
     let window = 6.0 * s;
@@ -90,7 +106,7 @@ pub fn locate_boundary(
         iterations = it + 1;
         let c = frame.to_2d(&circle.center);
         let r = circle.radius_mm;
-        let bins = bin_count(r, s);
+        let bins = bin_count(r, s, lateral);
         let mut fits = Vec::with_capacity(PHASES);
         let mut taken = vec![false; face.len()];
         for phase in 0..PHASES {
@@ -145,7 +161,14 @@ pub fn locate_boundary(
         }
     }
     let (fit, samples) = last.expect("the loop runs at least once");
-    let gap_mm = sampling_gap(&face, &frame.to_2d(&circle.center), circle.radius_mm, s);
+    let bins = bin_count(circle.radius_mm, s, lateral);
+    let gap_mm = sampling_gap(
+        &face,
+        &frame.to_2d(&circle.center),
+        circle.radius_mm,
+        s,
+        bins,
+    );
     Ok(BoundaryEdge {
         fit: CircleFit {
             circle: Circle3 {
@@ -157,6 +180,7 @@ pub fn locate_boundary(
         },
         samples,
         gap_mm,
+        bins,
         iterations,
     })
 }
@@ -164,10 +188,21 @@ pub fn locate_boundary(
 /// Bin partitions averaged, an eighth of a bin apart.
 const PHASES: usize = 8;
 
-/// Bins of about three spacings `s` of arc on a circle of radius `r` (at least 36): the samples
-/// one partition takes on a whole edge.
-pub fn bin_count(r: f64, s: f64) -> usize {
-    ((std::f64::consts::TAU * r / (3.0 * s)).floor() as usize).max(36)
+/// The bins' sampling gap a²/w is kept at this many times the face points' lateral noise (see
+/// the module docs).
+const GAP_PER_LATERAL_NOISE: f64 = 2.5;
+
+/// Bins on a circle of radius `r` (mm) for points of spacing `s` (mm) and lateral noise
+/// `lateral` (mm): of arc width w = s² / (2.5 × lateral), from 3 spacings to 10° of arc (at
+/// least 36 bins; see the module docs). The samples one partition takes on a whole edge.
+pub fn bin_count(r: f64, s: f64, lateral: f64) -> usize {
+    let most = (std::f64::consts::TAU * r / 36.0).max(3.0 * s);
+    let w = if lateral > 0.0 {
+        (s * s / (GAP_PER_LATERAL_NOISE * lateral)).clamp(3.0 * s, most)
+    } else {
+        most
+    };
+    ((std::f64::consts::TAU * r / w).floor() as usize).max(36)
 }
 
 /// Indices into `face` of the point nearest `c` in each of `bins` angular bins about it,
@@ -200,8 +235,7 @@ pub(crate) fn innermost(
 /// sample of a bin of [`bin_count`]: a²/(w + a), with a² the area per point counted on the
 /// annulus from r + s to r + 5s (bins of the annulus that hold no point, such as those of an
 /// occluded sector or a bolt hole, are left out of the area).
-fn sampling_gap(face: &[Point2<f64>], c: &Point2<f64>, r: f64, s: f64) -> f64 {
-    let bins = bin_count(r, s);
+fn sampling_gap(face: &[Point2<f64>], c: &Point2<f64>, r: f64, s: f64, bins: usize) -> f64 {
     let (inner, outer) = (r + s, r + 5.0 * s);
     let mut counts = vec![0usize; bins];
     for q in face {
@@ -264,6 +298,7 @@ mod tests {
                     frame.to_2d(&Point3::new(cx + 0.3, cy - 0.2, 500.0)),
                     r_in + 0.4,
                 ),
+                lateral_noise_mm: 0.0,
             };
             let e = locate_boundary(&pts, &setup).unwrap();
             let c = e.fit.circle.center;
