@@ -4,18 +4,15 @@
 
 use flangecal::schema::{self, InfoDoc};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+#[path = "support/cli.rs"]
+mod cli;
+use cli::flangecal;
 
 /// The `info --json` document on stdout.
 fn info_doc(out: &Output) -> InfoDoc {
     schema::parse(Path::new("stdout"), &String::from_utf8_lossy(&out.stdout)).unwrap()
-}
-
-fn flangecal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flangecal"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 fn fixture(name: &str) -> PathBuf {

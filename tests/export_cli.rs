@@ -2,14 +2,9 @@
 //! turned 30° about the base z axis at (500, -100, 900) mm) in each convention, --invert, and
 //! a clear exit 2 for a file that is no calibration.
 
-use std::process::Command;
-
-fn flangecal(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_flangecal"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::flangecal;
 
 fn calibration(dir: &std::path::Path) -> std::path::PathBuf {
     let (s, c) = 30f64.to_radians().sin_cos();

@@ -11,12 +11,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn flangecal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flangecal"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::flangecal;
 
 /// Runs with a time limit (the binary is killed beyond it): for the rows that used to hang.
 fn flangecal_within(args: &[&str], limit: Duration) -> Output {

@@ -6,14 +6,10 @@
 use flangecal::schema::{self, RingDoc};
 use flangecal::sim::Truth;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn flangecal(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_flangecal"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::flangecal;
 
 fn ring_cloud() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("clouds/ring/p01.laz")

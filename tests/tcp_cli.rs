@@ -8,14 +8,10 @@ use flangecal::schema::{self, TcpDoc};
 use flangecal::sim::Truth;
 use nalgebra::Point3;
 use std::path::Path;
-use std::process::Command;
 
-fn flangecal(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_flangecal"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::flangecal;
 
 fn session() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("clouds/flange_session")
