@@ -14,7 +14,7 @@ use super::hole::{find_hole, spacings_mm, HoleGuess, Occupancy, PlaneFrame};
 use super::iso9409::FlangeSpec;
 use super::pattern::{find_bolt_pattern, BoltPattern};
 use crate::consensus::{Msac, PlaneModel};
-use crate::geometry::{fit_plane, Plane};
+use crate::geometry::{fit_plane, Plane, PlaneFit};
 use crate::seed::{derive_path, Stream};
 use nalgebra::{Point2, Point3};
 use rayon::prelude::*;
@@ -93,13 +93,16 @@ fn radius_range(settings: &FaceSettings, extent_mm: f64) -> (f64, f64) {
 /// Extracts up to `max_planes` planes by MSAC, each from the points the earlier ones left;
 /// returns their inlier index sets.
 fn extract_planes(points: &[Point3<f64>], settings: &FaceSettings) -> Vec<Vec<usize>> {
-    let mut remaining: Vec<usize> = (0..points.len()).collect();
+    // The points no plane has taken yet, and their indices into `points` (the first plane is
+    // searched in `points` itself; later ones in the remainder, shrunk in place).
+    let mut remaining: Vec<usize> = Vec::new();
+    let mut rest: Vec<Point3<f64>> = Vec::new();
     let mut planes = Vec::new();
     for k in 0..settings.max_planes {
-        if remaining.len() < settings.min_plane_points.max(3) {
+        let subset: &[Point3<f64>] = if k == 0 { points } else { &rest };
+        if subset.len() < settings.min_plane_points.max(3) {
             break;
         }
-        let subset: Vec<Point3<f64>> = remaining.iter().map(|&i| points[i]).collect();
         let msac = Msac::<PlaneModel>::new(settings.threshold_mm)
             .seed(derive_path(
                 settings.seed,
@@ -107,40 +110,50 @@ fn extract_planes(points: &[Point3<f64>], settings: &FaceSettings) -> Vec<Vec<us
             ))
             .score_sample(5_000)
             .iterations(50, 1000);
-        let Some(found) = msac.fit(&subset, |_| true) else {
+        let Some(found) = msac.fit(subset, |_| true) else {
             break;
         };
         if found.inliers.len() < settings.min_plane_points {
             break;
         }
-        let inliers: Vec<usize> = found.inliers.iter().map(|&j| remaining[j]).collect();
-        let mut taken = vec![false; remaining.len()];
+        let index = |j: usize| if k == 0 { j } else { remaining[j] };
+        let inliers: Vec<usize> = found.inliers.iter().map(|&j| index(j)).collect();
+        let mut taken = vec![false; subset.len()];
         for &j in &found.inliers {
             taken[j] = true;
         }
-        let mut k = 0;
-        remaining.retain(|_| {
-            k += 1;
-            !taken[k - 1]
-        });
+        if k == 0 {
+            remaining = (0..points.len()).filter(|&i| !taken[i]).collect();
+            rest = remaining.iter().map(|&i| points[i]).collect();
+        } else {
+            let mut j = 0;
+            remaining.retain(|_| {
+                j += 1;
+                !taken[j - 1]
+            });
+            let mut j = 0;
+            rest.retain(|_| {
+                j += 1;
+                !taken[j - 1]
+            });
+        }
         planes.push(inliers);
     }
     planes
 }
 
 /// Merges planes that are one surface: normals within 1°, each centroid within 4σ of the other
-/// plane. Merged sets keep the order of their first member.
+/// plane. Merged sets keep the order of their first member. Each set comes back with its
+/// least-squares fit (`None` for a degenerate set).
 fn merge_planes(
     points: &[Point3<f64>],
     mut planes: Vec<Vec<usize>>,
     noise_mm: f64,
-) -> Vec<Vec<usize>> {
+) -> Vec<(Vec<usize>, Option<PlaneFit>)> {
+    let fit_of = |set: &[usize]| fit_plane(&set.iter().map(|&i| points[i]).collect::<Vec<_>>());
+    let mut fits: Vec<Option<PlaneFit>> = planes.iter().map(|set| fit_of(set)).collect();
     let max_sin = 1f64.to_radians().sin();
     loop {
-        let fits: Vec<Option<crate::geometry::PlaneFit>> = planes
-            .iter()
-            .map(|set| fit_plane(&set.iter().map(|&i| points[i]).collect::<Vec<_>>()))
-            .collect();
         let mut pair = None;
         'search: for i in 0..planes.len() {
             for j in i + 1..planes.len() {
@@ -157,10 +170,12 @@ fn merge_planes(
             }
         }
         let Some((i, j)) = pair else {
-            return planes;
+            return planes.into_iter().zip(fits).collect();
         };
         let moved = planes.remove(j);
+        fits.remove(j);
         planes[i].extend(moved);
+        fits[i] = fit_of(&planes[i]);
     }
 }
 
@@ -171,9 +186,9 @@ pub fn select_face(
 ) -> Result<FaceSelection, TcpError> {
     let planes = merge_planes(points, extract_planes(points, settings), settings.noise_mm);
     // Each plane is judged on its own (its seeds derive from its index), in parallel.
-    let judge = |(k, inliers): (usize, Vec<usize>)| -> Result<PlaneCandidate, TcpError> {
+    let judge = |(k, (inliers, fit)): (usize, (Vec<usize>, Option<PlaneFit>))| -> Result<PlaneCandidate, TcpError> {
         let in_pts: Vec<Point3<f64>> = inliers.iter().map(|&i| points[i]).collect();
-        let fit = fit_plane(&in_pts).ok_or(TcpError::Degenerate(Degeneracy::PlaneCollinear))?;
+        let fit = fit.ok_or(TcpError::Degenerate(Degeneracy::PlaneCollinear))?;
         let seed = derive_path(settings.seed, &[Stream::Hole as u64, k as u64]);
         let plane = fit.plane.facing(&settings.viewpoint);
         let to_view = (settings.viewpoint - fit.centroid).normalize();

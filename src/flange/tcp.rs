@@ -478,8 +478,18 @@ fn flatness(points: &[Point3<f64>], frame: &super::hole::PlaneFrame) -> f64 {
     let mut atb = nalgebra::SVector::<f64, 6>::zeros();
     for &(x, y, z) in &q {
         let r = row((x - mx) / scale, (y - my) / scale);
-        ata += r * r.transpose();
+        // The upper triangle only (the lower one is its mirror, filled below).
+        for i in 0..6 {
+            for j in i..6 {
+                ata[(i, j)] += r[i] * r[j];
+            }
+        }
         atb += r * z;
+    }
+    for i in 0..6 {
+        for j in 0..i {
+            ata[(i, j)] = ata[(j, i)];
+        }
     }
     let Some(c) = ata.lu().solve(&atb) else {
         return 0.0;
