@@ -117,6 +117,7 @@ impl<M: Model> Msac<M> {
         let mut needed = self.max_iterations;
         let (mut iterations, mut degenerate) = (0, 0);
         let mut sample = Vec::with_capacity(s);
+        let mut refs: Vec<&M::Point> = Vec::with_capacity(s);
         while iterations < needed.max(self.min_iterations).min(self.max_iterations) {
             if degenerate > 10 * self.max_iterations {
                 break;
@@ -128,7 +129,8 @@ impl<M: Model> Msac<M> {
                     sample.push(i);
                 }
             }
-            let refs: Vec<&M::Point> = sample.iter().map(|&i| &points[i]).collect();
+            refs.clear();
+            refs.extend(sample.iter().map(|&i| &points[i]));
             let Some(m) = M::from_sample(&refs).filter(|m| accept(m)) else {
                 degenerate += 1;
                 continue;

@@ -331,9 +331,11 @@ pub fn find_hole(grid: &Occupancy, radius_range_mm: (f64, f64), seed: u64) -> Op
         if !(radius_range_mm.0..=radius_range_mm.1).contains(&r) {
             return false;
         }
+        // Outermost ring first: a circle through boundary cells that is not a hole usually has
+        // face just inside it, so the count (the same whatever the order) is decided sooner.
         let empty = grid.fill_at_most(
             &m.center,
-            &[0.0001, 0.3 * r, 0.6 * r, (r - 2.5 * cell).max(0.8 * r)],
+            &[(r - 2.5 * cell).max(0.8 * r), 0.6 * r, 0.3 * r, 0.0001],
             &d24,
             0.1,
         );
