@@ -126,20 +126,21 @@ fn extract_planes(points: &[Point3<f64>], settings: &FaceSettings) -> Vec<Vec<us
             remaining = (0..points.len()).filter(|&i| !taken[i]).collect();
             rest = remaining.iter().map(|&i| points[i]).collect();
         } else {
-            let mut j = 0;
-            remaining.retain(|_| {
-                j += 1;
-                !taken[j - 1]
-            });
-            let mut j = 0;
-            rest.retain(|_| {
-                j += 1;
-                !taken[j - 1]
-            });
+            keep_untaken(&mut remaining, &taken);
+            keep_untaken(&mut rest, &taken);
         }
         planes.push(inliers);
     }
     planes
+}
+
+/// Keeps the elements of `v` whose flag in `taken` is false, in order.
+fn keep_untaken<T>(v: &mut Vec<T>, taken: &[bool]) {
+    let mut j = 0;
+    v.retain(|_| {
+        j += 1;
+        !taken[j - 1]
+    });
 }
 
 /// Merges planes that are one surface: normals within 1°, each centroid within 4σ of the other
