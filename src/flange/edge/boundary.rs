@@ -60,8 +60,8 @@ pub struct BoundaryEdge {
     pub samples: Vec<Point3<f64>>,
     /// The radius correction applied for the sampling gap (mm).
     pub gap_mm: f64,
-    /// Bins of the last partition ([`bin_count`]): the samples one partition takes on a whole
-    /// edge.
+    /// Bins of a partition about the final circle ([`bin_count`], the count the radius's gap
+    /// correction used): the samples one partition takes on a whole edge.
     pub bins: usize,
     /// Fit rounds.
     pub iterations: usize,
