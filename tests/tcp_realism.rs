@@ -123,8 +123,8 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
             },
             scanner: at(0.12, 0.015),
             export: Export::default(),
-            bounds: (8.0, 12.0),
-            target: false,
+            bounds: (5.0, 10.0),
+            target: true,
         },
         Case {
             name: "two cameras merged (120 mm baseline)",
@@ -145,8 +145,22 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
             },
             scanner: at(0.12, 0.015),
             export: Export::default(),
-            bounds: (12.0, 24.0),
-            target: false,
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
+            name: "1 mm rounded rim, face-only export",
+            flange: FlangeModel {
+                round_mm: 1.0,
+                ..flange()
+            },
+            scanner: at(0.12, 0.015),
+            export: Export {
+                face_only_mm: Some(1.0),
+                ..Export::default()
+            },
+            bounds: (5.0, 10.0),
+            target: true,
         },
         Case {
             name: "face-only export (1 mm band)",

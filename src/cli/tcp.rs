@@ -54,6 +54,10 @@ pub struct TcpArgs {
     /// The improved method's edge estimator.
     #[arg(long, value_enum, default_value_t = EdgeArg::Auto)]
     pub edge: EdgeArg,
+    /// Keep the edge circle's centre even where a rounded or chamfered rim's roll-off, seen all
+    /// round, gives the hole's axis more precisely (the default uses the roll-off's axis there).
+    #[arg(long)]
+    pub no_rim_profile: bool,
     /// Radius of the flange's outer circle for --method outer (mm; default: the nominal flange's).
     #[arg(long, value_parser = super::positive_mm)]
     pub radius: Option<f64>,
@@ -120,6 +124,7 @@ pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             EdgeArg::Lattice => EdgeChoice::Lattice,
             EdgeArg::Boundary => EdgeChoice::Boundary,
         },
+        rim_profile: !args.no_rim_profile,
         flange,
         viewpoint: args.viewpoint,
         crop: args.crop_sphere,

@@ -10,6 +10,8 @@ use super::edge::coverage_deg;
 use super::edge::lattice::{locate_edge, EdgeSetup};
 use super::edge::outer::outer_circle;
 use super::edge::paper::{paper_circle, paper_ring};
+pub use super::edge::profile::RimProfileReport;
+use super::edge::profile::{fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings};
@@ -91,6 +93,9 @@ pub struct TcpSettings {
     pub method: Method,
     /// The improved method's choice of edge method.
     pub edge: EdgeChoice,
+    /// Whether the improved method refines the centre from a rounded or chamfered rim's
+    /// roll-off where it is seen all round ([`super::edge::profile`]).
+    pub rim_profile: bool,
     /// Nominal flange, when known.
     pub flange: Option<FlangeSpec>,
     /// The scanner's viewpoint in the cloud's frame (mm); `None`: the origin, as for a scanner
@@ -147,6 +152,7 @@ impl Default for TcpSettings {
         TcpSettings {
             method: Method::Improved,
             edge: EdgeChoice::Auto,
+            rim_profile: true,
             flange: None,
             viewpoint: None,
             crop: None,
@@ -270,7 +276,7 @@ pub struct TcpEstimate {
     pub fit_rms_mm: f64,
     /// Angular coverage of the edge (deg).
     pub coverage_deg: f64,
-    /// Standard errors of the centre (mm), from the fit.
+    /// Standard errors of the centre (mm), from the fit (the rim profile's where it is used).
     #[serde(rename = "center_std")]
     pub center_std_mm: Vector3<f64>,
     /// Standard error of the radius (mm).
@@ -290,6 +296,9 @@ pub struct TcpEstimate {
     pub thresholds: Thresholds,
     /// What the scan shows about how it was taken (the improved method only).
     pub evidence: Option<Evidence>,
+    /// The rim-profile refinement (the improved method only, unless switched off).
+    #[serde(default)]
+    pub rim_profile: Option<RimProfileReport>,
     /// The viewpoint.
     pub viewpoint: Viewpoint,
     /// The planes seen.
@@ -807,8 +816,30 @@ fn measure_valid(
             )
         }
     };
-    let t3 = Instant::now();
     let circle = located.fit.circle;
+    let edge_std_mm = located.fit.center_std_mm.norm();
+    let (rim_profile, refined) = match settings.method {
+        Method::Improved if settings.rim_profile => {
+            let setup = ProfileSetup {
+                frame,
+                edge: (frame.to_2d(&circle.center), circle.radius_mm),
+                face_band_mm: band,
+                noise_mm: face_noise,
+                spacing_mm: face.spacing_mm,
+            };
+            let (report, refined) =
+                judge_rim_profile(fit_rim_profile(pts, &setup), &setup, edge_std_mm);
+            if !report.used && report.depth_mm.is_some() {
+                warnings.push(format!(
+                    "the rim profile's axis was not used: {}",
+                    report.reason
+                ));
+            }
+            (Some(report), refined)
+        }
+        _ => (None, None),
+    };
+    let t3 = Instant::now();
     let bolt_holes = face.bolts.zip(settings.flange.as_ref()).map(|(b, spec)| {
         // The coarse roll of the pattern (a grid match), refined from the holes' own centres
         // fitted to the face points about each, all in the face candidate's plane coordinates.
@@ -862,7 +893,11 @@ fn measure_valid(
         coverage_deg: coverage,
         coverage_bin_deg,
         fit_rms_mm: located.fit.rms_mm,
-        lateral_noise_mm: located.lateral_noise_mm,
+        // Where the rim rolls off, the depth noise also moves the point where the face ends,
+        // by the profile's slope there.
+        lateral_noise_mm: refined.as_ref().map_or(located.lateral_noise_mm, |r| {
+            located.lateral_noise_mm.hypot(face_noise * r.top_slope)
+        }),
         spacing_mm: located.spacing_mm,
         noise_mm: face_noise,
         flatness_mm,
@@ -876,7 +911,9 @@ fn measure_valid(
     Ok(TcpEstimate {
         method: settings.method,
         edge: located.used,
-        center: circle.center,
+        center: refined
+            .as_ref()
+            .map_or(circle.center, |r| frame.to_3d(&r.center)),
         normal,
         radius_mm: circle.radius_mm,
         diameter_mm: 2.0 * circle.radius_mm,
@@ -885,7 +922,9 @@ fn measure_valid(
         ring_points: located.samples.len(),
         fit_rms_mm: located.fit.rms_mm,
         coverage_deg: coverage,
-        center_std_mm: located.fit.center_std_mm,
+        center_std_mm: refined.map_or(located.fit.center_std_mm, |r| {
+            plane_std(&frame, &r.center_cov)
+        }),
         radius_std_mm: located.fit.radius_std_mm,
         plane_rms_mm: refit.rms_mm,
         flatness_mm,
@@ -897,6 +936,7 @@ fn measure_valid(
             gate,
         },
         evidence,
+        rim_profile,
         viewpoint: Viewpoint {
             point: viewpoint,
             assumed: settings.viewpoint.is_none(),

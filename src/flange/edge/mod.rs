@@ -8,12 +8,16 @@
 //! - [`paper`]: the published pipeline of Đalić, Jovanović and Marić (2024), for comparison.
 //! - [`outer`]: the earlier published variant that fits the outer circle of known radius.
 //!
+//! - [`profile`]: not an edge method but a refinement of the centre that follows either of the
+//!   first two where the rim rolls off (rounded or chamfered) and the roll-off is seen all round.
+//!
 //! The choice between the first two is made per scan by evidence ([`super::evidence`]).
 
 pub mod boundary;
 pub mod lattice;
 pub mod outer;
 pub mod paper;
+pub mod profile;
 
 use crate::geometry::{Circle3, Plane};
 use nalgebra::Point3;

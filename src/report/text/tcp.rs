@@ -39,6 +39,20 @@ pub fn tcp_text(file: &Path, t: &TcpEstimate, timings: &Timings) -> String {
             t.face_points, t.points_in, t.plane_rms_mm, t.flatness_mm, t.spacing_mm
         ),
     ];
+    if let Some(r) = &t.rim_profile {
+        out.push(match (r.depth_mm, r.rms_mm) {
+            (Some([top, bottom]), Some(rms)) => format!(
+                "rim profile  {}: {} points {:.3}–{:.3} mm below the face, RMS {:.4} mm; {}",
+                if r.used { "used" } else { "not used" },
+                r.points,
+                top,
+                bottom,
+                rms,
+                r.reason
+            ),
+            _ => format!("rim profile  not used: {}", r.reason),
+        });
+    }
     let th = &t.thresholds;
     out.push(format!(
         "thresholds   plane {:.4} mm, face band {:.4} mm, edge points ≥ {}, fit RMS ≤ {:.4} mm, coverage ≥ {:.0}° in {:.1}° bins, flatness ≤ {:.4} mm",
