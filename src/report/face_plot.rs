@@ -307,10 +307,15 @@ pub fn face_plot_svg(
             t.edge.name, t.ring_points, t.coverage_deg, t.fit_rms_mm
         ),
         format!(
-            "TCP {:.4}, {:.4}, {:.4} mm; Ø {:.4} mm (green{}); standard-error ellipse (blue) × {magnify}",
+            "TCP {:.4}, {:.4}, {:.4} mm{}; Ø {:.4} mm (green{}); standard-error ellipse (blue) × {magnify}",
             c.x,
             c.y,
             c.z,
+            if t.rim_profile.as_ref().is_some_and(|r| r.used) {
+                " (the rim profile's axis)"
+            } else {
+                ""
+            },
             t.diameter_mm,
             if nominal_radius_mm.is_some() { "; nominal dashed" } else { "" }
         ),
