@@ -47,6 +47,12 @@ fn json_reads_back_as_a_tcp_document_and_the_shipped_session_matches_its_truth()
             t.quality
         );
         assert!(t.timings.is_none(), "timings only with --timings");
+        // Its rims are sharp: nothing below the face is seen all round.
+        let rim = t
+            .rim_profile
+            .as_ref()
+            .expect("the improved method looks for a rim");
+        assert!(!rim.used && rim.depth_mm.is_none(), "{rim:?}");
         let d = (t.center - Point3::from(p.tcp_scanner)).norm();
         errors.push(d * 1000.0);
     }
@@ -153,4 +159,63 @@ fn debug_output_and_failures() {
     // A coverage above the whole circle is no setting at all.
     let out = flangecal(&["tcp", cloud.to_str().unwrap(), "--min-coverage", "361"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn a_rounded_rim_gives_its_axis_and_the_option_keeps_the_edge_centre() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("s");
+    let sim = flangecal(&[
+        "simulate",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--positions",
+        "2",
+        "--spacing",
+        "0.12",
+        "--round",
+        "0.5",
+        "--seed",
+        "3",
+    ]);
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let truth: Truth = schema::read(&out_dir.join("truth.json")).unwrap();
+    for p in &truth.positions {
+        let cloud = out_dir.join(&p.cloud);
+        let measure = |extra: &[&str]| -> flangecal::flange::TcpEstimate {
+            let mut args = vec!["tcp", "--json", "--flange", "50", cloud.to_str().unwrap()];
+            args.extend_from_slice(extra);
+            let out = flangecal(&args);
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let text = String::from_utf8(out.stdout).unwrap();
+            schema::parse::<TcpDoc>(Path::new("stdout"), &text)
+                .unwrap()
+                .tcp
+        };
+        let with = measure(&[]);
+        let rim = with.rim_profile.as_ref().expect("looked for");
+        assert!(rim.used, "{}: {rim:?}", p.name);
+        let [top, bottom] = rim.depth_mm.unwrap();
+        assert!(
+            top > 0.0 && bottom > top && bottom <= 0.5 + top,
+            "{top} {bottom}"
+        );
+        let err_um = (with.center - Point3::from(p.tcp_scanner)).norm() * 1000.0;
+        assert!(err_um < 5.0, "{}: {err_um:.1} µm", p.name);
+        let without = measure(&["--no-rim-profile"]);
+        assert!(without.rim_profile.is_none());
+        let shift_um = (without.center - with.center).norm() * 1000.0;
+        assert!(
+            (shift_um - rim.shift_mm.unwrap() * 1000.0).abs() < 0.1,
+            "the option keeps the edge circle's centre, the reported shift away: {shift_um} µm"
+        );
+    }
 }

@@ -7,7 +7,6 @@
 //!   clouds without a lattice or a viewpoint (resampled, merged, face-only exports).
 //! - [`paper`]: the published pipeline of Đalić, Jovanović and Marić (2024), for comparison.
 //! - [`outer`]: the earlier published variant that fits the outer circle of known radius.
-//!
 //! - [`profile`]: not an edge method but a refinement of the centre that follows either of the
 //!   first two where the rim rolls off (rounded or chamfered) and the roll-off is seen all round.
 //!

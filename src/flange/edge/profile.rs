@@ -14,7 +14,7 @@
 //! thick) are taken from the face band down, and the profile is fitted over the slices, from
 //! the top, each of whose points fill at least [`MIN_SECTORS`] of [`SECTORS`] equal sectors of
 //! the circle. A sharp edge has no such slice: below the face only the far side's wall is seen
-//! (and a few mixed pixels at the near side), which fills a third to a half of the sectors. A
+//! (and a few mixed pixels at the near side), which fills at most about half of the sectors. A
 //! depth seen on one side only is never used, which also keeps the visible wall, whose distance
 //! from the axis would tell nothing but the profile there, out of the fit.
 //!
