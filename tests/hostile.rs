@@ -493,6 +493,28 @@ fn invalid_options_exit_2() {
 }
 
 #[test]
+fn flange_options_for_a_simulated_ring_exit_2_and_are_named() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("ring");
+    let o = flangecal(&[
+        "simulate",
+        "--kind",
+        "ring",
+        "--out",
+        arg(&out),
+        "--chamfer",
+        "0.5",
+        "--no-wrist",
+    ]);
+    expect(
+        &o,
+        2,
+        &["--chamfer, --no-wrist describe a flange", "--kind ring"],
+    );
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
 fn zero_usable_positions_exit_1_and_name_each_reason() {
     let dir = tempfile::tempdir().unwrap();
     let text = disc::flat_disc_xyz(0.01);
