@@ -515,6 +515,36 @@ fn flange_options_for_a_simulated_ring_exit_2_and_are_named() {
 }
 
 #[test]
+fn tcp_options_another_method_would_ignore_exit_2() {
+    let scan = shipped().join("p01.laz");
+    let s = arg(&scan);
+    for (args, says) in [
+        (
+            vec!["tcp", s, "--method", "paper", "--edge", "boundary"],
+            vec!["--edge steers the improved method only", "--method paper"],
+        ),
+        (
+            vec![
+                "tcp",
+                s,
+                "--method",
+                "outer",
+                "--radius",
+                "31.5",
+                "--no-rim-profile",
+            ],
+            vec!["--no-rim-profile steers the improved method only"],
+        ),
+        (
+            vec!["tcp", s, "--radius", "31.5"],
+            vec!["--radius is the outer circle's radius", "--method improved"],
+        ),
+    ] {
+        expect(&flangecal(&args), 2, &says);
+    }
+}
+
+#[test]
 fn zero_usable_positions_exit_1_and_name_each_reason() {
     let dir = tempfile::tempdir().unwrap();
     let text = disc::flat_disc_xyz(0.01);

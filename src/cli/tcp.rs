@@ -18,6 +18,17 @@ pub enum MethodArg {
     Outer,
 }
 
+impl MethodArg {
+    /// The name `--method` takes.
+    fn name(self) -> &'static str {
+        match self {
+            MethodArg::Improved => "improved",
+            MethodArg::Paper => "paper",
+            MethodArg::Outer => "outer",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum EdgeArg {
     /// By the scan's evidence (lattice where it shows a lattice seen from the viewpoint and
@@ -99,12 +110,42 @@ pub struct TcpArgs {
     pub timings: bool,
 }
 
+/// Options that only one method reads, given with another, are an error rather than ignored.
+fn refuse_ignored_options(args: &TcpArgs) -> anyhow::Result<()> {
+    if args.method != MethodArg::Improved {
+        let given: Vec<&str> = [
+            (args.edge != EdgeArg::Auto, "--edge"),
+            (args.no_rim_profile, "--no-rim-profile"),
+        ]
+        .into_iter()
+        .filter_map(|(g, name)| g.then_some(name))
+        .collect();
+        if !given.is_empty() {
+            anyhow::bail!(
+                "{} steer{} the improved method only; --method {} would ignore {}",
+                given.join(" and "),
+                if given.len() == 1 { "s" } else { "" },
+                args.method.name(),
+                if given.len() == 1 { "it" } else { "them" }
+            );
+        }
+    }
+    if args.method != MethodArg::Outer && args.radius.is_some() {
+        anyhow::bail!(
+            "--radius is the outer circle's radius for --method outer; --method {} would ignore it",
+            args.method.name()
+        );
+    }
+    Ok(())
+}
+
 pub fn run(args: &TcpArgs, json: bool, seed: u64) -> anyhow::Result<()> {
     let flange = args
         .flange
         .as_deref()
         .map(FlangeSpec::from_designation)
         .transpose()?;
+    refuse_ignored_options(args)?;
     let loaded = read_cloud(&args.cloud, &args.read.options(false))?;
     print_warnings(&loaded.report.warnings);
     let mut settings = TcpSettings {
