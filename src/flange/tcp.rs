@@ -590,6 +590,18 @@ impl Located {
     }
 }
 
+/// The boundary method's standard errors `std` (mm, scanner axes) with its systematic error
+/// along the in-plane view direction (`frame.e1`) added in quadrature: about the face points'
+/// lateral noise `lateral_mm` (σ tan θ), which is what its centres are measured to be off by
+/// along that direction (README, docs/TUNING.md) and which the fit's own statistics leave out.
+fn with_view_bias(
+    std: Vector3<f64>,
+    frame: &super::hole::PlaneFrame,
+    lateral_mm: f64,
+) -> Vector3<f64> {
+    Vector3::from_fn(|i, _| (std[i].powi(2) + (lateral_mm * frame.e1[i]).powi(2)).sqrt())
+}
+
 /// The edge method the evidence supports, and why.
 fn choose_edge(requested: EdgeChoice, ev: &Evidence, expected_inside: usize) -> EdgeUsed {
     let lattice = |reason: String| EdgeUsed {
@@ -908,6 +920,13 @@ fn measure_valid(
             _ => nominal,
         },
     });
+    let center_std_mm = match &refined {
+        Some(r) => plane_std(&frame, &r.center_cov),
+        None if located.used.name == EdgeMethod::Boundary => {
+            with_view_bias(located.fit.center_std_mm, &frame, located.lateral_noise_mm)
+        }
+        None => located.fit.center_std_mm,
+    };
     Ok(TcpEstimate {
         method: settings.method,
         edge: located.used,
@@ -922,9 +941,7 @@ fn measure_valid(
         ring_points: located.samples.len(),
         fit_rms_mm: located.fit.rms_mm,
         coverage_deg: coverage,
-        center_std_mm: refined.map_or(located.fit.center_std_mm, |r| {
-            plane_std(&frame, &r.center_cov)
-        }),
+        center_std_mm,
         radius_std_mm: located.fit.radius_std_mm,
         plane_rms_mm: refit.rms_mm,
         flatness_mm,
