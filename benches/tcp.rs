@@ -1,7 +1,8 @@
 //! TCP pipeline speed on a ~300,000-point ISO 9409-1-50 flange scan (0.11 mm spacing, default
 //! noise, 1 % outliers, flying pixels, the wrist in view), simulated once outside the loop: the
 //! whole measurement with each edge method, and its first stage (the scan's spacing and noise)
-//! alone. Prints the per-stage breakdown of one run after the benchmark.
+//! alone; and the same flange with a 0.5 mm rounded rim, with and without the rim-profile
+//! refinement. Prints the per-stage breakdown of one run after the benchmark.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use flangecal::flange::scan::scan_stats;
@@ -48,6 +49,30 @@ fn bench_tcp(c: &mut Criterion) {
     });
     g.bench_function(format!("paper_{n}_points"), |b| {
         b.iter(|| measure_tcp(&points, &paper).unwrap())
+    });
+    let rounded = FlangeModel {
+        round_mm: 0.5,
+        ..model.clone()
+    };
+    let rounded_points = scan(
+        &Scene {
+            objects: vec![rounded.object(pose)],
+        },
+        &scanner,
+        1,
+    )
+    .cloud
+    .points;
+    let no_profile = TcpSettings {
+        rim_profile: false,
+        ..improved.clone()
+    };
+    let m = rounded_points.len();
+    g.bench_function(format!("rounded_rim_with_profile_{m}_points"), |b| {
+        b.iter(|| measure_tcp(&rounded_points, &improved).unwrap())
+    });
+    g.bench_function(format!("rounded_rim_without_profile_{m}_points"), |b| {
+        b.iter(|| measure_tcp(&rounded_points, &no_profile).unwrap())
     });
     g.finish();
     let t = measure_tcp(&points, &improved)

@@ -24,6 +24,7 @@
 
 use super::super::hole::PlaneFrame;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3x2, Point2, Point3, Vector2, Vector3};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The deepest roll-off looked for below the face (mm): rounded and chamfered rims of flanges
@@ -189,7 +190,7 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
     let reach = 4.0 * setup.spacing_mm;
     let (inner, outer) = ((r0 - ROLL_OFF_MAX_MM - reach).max(0.0), r0 + reach);
     let candidates: Vec<RollPoint> = pts
-        .iter()
+        .par_iter()
         .filter_map(|p| {
             let depth = -setup.frame.plane.signed_distance(p);
             if depth <= band || depth >= band + ROLL_OFF_MAX_MM {
