@@ -61,6 +61,145 @@ impl<const K: usize> Tree<K> {
     }
 }
 
+/// Plane points (mm) binned on a uniform square grid, for exact k-nearest-neighbour distances
+/// where the points cover the plane about evenly (a scanned surface): building it is a counting
+/// sort, and a query visits the rings of cells about its own until no nearer point can lie
+/// beyond them. The distances are those of [`Tree::nearest`] bit for bit (the same squared sums,
+/// rooted once).
+pub struct PlaneGrid {
+    x0: f64,
+    y0: f64,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Offsets of each cell's points in `points` (one more than there are cells).
+    start: Vec<u32>,
+    points: Vec<[f64; 2]>,
+}
+
+impl PlaneGrid {
+    /// Bins `points` into cells holding about four points each on average.
+    pub fn new(points: &[[f64; 2]]) -> Self {
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for p in points {
+            x0 = x0.min(p[0]);
+            y0 = y0.min(p[1]);
+            x1 = x1.max(p[0]);
+            y1 = y1.max(p[1]);
+        }
+        let n = points.len().max(1) as f64;
+        let area = ((x1 - x0) * (y1 - y0)).max(f64::MIN_POSITIVE);
+        // About four points a cell, at most 2²⁰ cells.
+        let cell = (4.0 * area / n)
+            .sqrt()
+            .max(((x1 - x0).max(y1 - y0)) / 1024.0)
+            .max(f64::MIN_POSITIVE);
+        let nx = if points.is_empty() {
+            1
+        } else {
+            ((x1 - x0) / cell) as usize + 1
+        };
+        let ny = if points.is_empty() {
+            1
+        } else {
+            ((y1 - y0) / cell) as usize + 1
+        };
+        let cell_of = |p: &[f64; 2]| -> usize {
+            let i = (((p[0] - x0) / cell) as usize).min(nx - 1);
+            let j = (((p[1] - y0) / cell) as usize).min(ny - 1);
+            j * nx + i
+        };
+        let mut start = vec![0u32; nx * ny + 1];
+        for p in points {
+            start[cell_of(p) + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut sorted = vec![[0.0; 2]; points.len()];
+        for p in points {
+            let c = cell_of(p);
+            sorted[fill[c] as usize] = *p;
+            fill[c] += 1;
+        }
+        PlaneGrid {
+            x0,
+            y0,
+            cell,
+            nx,
+            ny,
+            start,
+            points: sorted,
+        }
+    }
+
+    /// The distances (mm) from `p` to its `k` nearest points, nearest first, into `out`
+    /// (fewer when the grid holds fewer points).
+    pub fn nearest_distances(&self, p: &[f64; 2], k: usize, out: &mut Vec<f64>) {
+        out.clear();
+        if k == 0 || self.points.is_empty() {
+            return;
+        }
+        let k = k.min(self.points.len());
+        // The k least squared distances so far, ascending.
+        let mut best: Vec<f64> = Vec::with_capacity(k + 1);
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        // The cell of p, or the grid's cell nearest to it when p lies outside (the rings then
+        // grow from there, at most across the grid).
+        let cell_index = |v: f64, lo: f64, n: i64| -> i64 {
+            let f = ((v - lo) / self.cell).floor();
+            if f.is_nan() {
+                0
+            } else {
+                f.clamp(0.0, (n - 1) as f64) as i64
+            }
+        };
+        let (ci, cj) = (cell_index(p[0], self.x0, nx), cell_index(p[1], self.y0, ny));
+        let visit = |i: i64, j: i64, best: &mut Vec<f64>| {
+            if i < 0 || j < 0 || i >= nx || j >= ny {
+                return;
+            }
+            let c = (j * nx + i) as usize;
+            for q in &self.points[self.start[c] as usize..self.start[c + 1] as usize] {
+                let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+                let d2 = dx * dx + dy * dy;
+                if best.len() < k || d2 < best[k - 1] {
+                    let at = best.partition_point(|&b| b <= d2);
+                    best.insert(at, d2);
+                    best.truncate(k);
+                }
+            }
+        };
+        let mut r = 0i64;
+        loop {
+            if r == 0 {
+                visit(ci, cj, &mut best);
+            } else {
+                for i in ci - r..=ci + r {
+                    visit(i, cj - r, &mut best);
+                    visit(i, cj + r, &mut best);
+                }
+                for j in cj - r + 1..cj + r {
+                    visit(ci - r, j, &mut best);
+                    visit(ci + r, j, &mut best);
+                }
+            }
+            // Every point within `reach` of p lies in the cells visited so far.
+            let reach = (p[0] - (self.x0 + (ci - r) as f64 * self.cell))
+                .min(self.x0 + (ci + r + 1) as f64 * self.cell - p[0])
+                .min(p[1] - (self.y0 + (cj - r) as f64 * self.cell))
+                .min(self.y0 + (cj + r + 1) as f64 * self.cell - p[1]);
+            let covers_grid = ci - r <= 0 && cj - r <= 0 && ci + r >= nx - 1 && cj + r >= ny - 1;
+            if (best.len() == k && best[k - 1] <= reach * reach) || covers_grid {
+                break;
+            }
+            r += 1;
+        }
+        out.extend(best.iter().map(|d2| d2.sqrt()));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,5 +272,47 @@ mod tests {
             }
         }
         assert!(Tree::<3>::new(&[]).nearest(&[0.0; 3], 3).is_empty());
+    }
+
+    #[test]
+    fn plane_grid_distances_are_the_trees_bit_for_bit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut out = Vec::new();
+        for n in [1usize, 3, 17, 500, 8000] {
+            // A scanned patch: a jittered lattice far from the origin, some points repeated
+            // and a few strays well away from the rest.
+            let mut points: Vec<[f64; 2]> = (0..n)
+                .map(|i| {
+                    [
+                        1.0e4 + (i % 90) as f64 * 0.12 + rng.random_range(-0.02..0.02),
+                        -3.0e3 + (i / 90) as f64 * 0.12 + rng.random_range(-0.02..0.02),
+                    ]
+                })
+                .collect();
+            if n > 20 {
+                points[7] = points[3];
+                points[n - 1] = [1.0e4 + 50.0, -3.0e3 - 40.0];
+            }
+            let grid = PlaneGrid::new(&points);
+            let tree = Tree::new(&points);
+            for t in 0..200 {
+                // Data points, points between them and points outside the patch.
+                let q = if t % 3 == 0 {
+                    [
+                        1.0e4 + rng.random_range(-5.0..15.0),
+                        -3.0e3 + rng.random_range(-5.0..15.0),
+                    ]
+                } else {
+                    points[rng.random_range(0..n)]
+                };
+                for k in [1, 2, 17] {
+                    grid.nearest_distances(&q, k, &mut out);
+                    let want: Vec<f64> = tree.nearest(&q, k).iter().map(|r| r.1).collect();
+                    assert_eq!(out, want, "n {n} k {k} q {q:?}");
+                }
+            }
+        }
+        PlaneGrid::new(&[]).nearest_distances(&[0.0, 0.0], 3, &mut out);
+        assert!(out.is_empty());
     }
 }

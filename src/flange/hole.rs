@@ -11,7 +11,7 @@
 
 use crate::consensus::{Circle2Model, Msac};
 use crate::geometry::Plane;
-use crate::spatial::Tree;
+use crate::spatial::PlaneGrid;
 use nalgebra::{Point2, Point3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -123,19 +123,20 @@ pub fn spacings_mm(points: &[Point2<f64>], seed: u64) -> (f64, f64) {
     if window.len() <= K || queries.is_empty() {
         return (f64::NAN, f64::NAN);
     }
-    let tree = Tree::new(&window.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
+    let grid = PlaneGrid::new(&window.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut nn = Vec::with_capacity(2000);
     let mut kth = Vec::with_capacity(2000);
+    let mut near = Vec::with_capacity(K + 1);
     for _ in 0..queries.len().min(2000) {
         let p = queries[rng.random_range(0..queries.len())];
-        let near = tree.nearest(&[p.x, p.y], K + 1);
-        if let Some(&(_, d)) = near.get(1) {
+        grid.nearest_distances(&[p.x, p.y], K + 1, &mut near);
+        if let Some(&d) = near.get(1) {
             if d > 0.0 && d.is_finite() {
                 nn.push(d);
             }
         }
-        if let Some(&(_, d)) = near.get(K) {
+        if let Some(&d) = near.get(K) {
             if d > 0.0 && d.is_finite() {
                 kth.push(d * (std::f64::consts::PI / K as f64).sqrt());
             }
