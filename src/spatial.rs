@@ -80,18 +80,17 @@ pub struct PlaneGrid {
 impl PlaneGrid {
     /// Bins `points` into cells holding about four points each on average.
     pub fn new(points: &[[f64; 2]]) -> Self {
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-        for p in points {
-            x0 = x0.min(p[0]);
-            y0 = y0.min(p[1]);
-            x1 = x1.max(p[0]);
-            y1 = y1.max(p[1]);
-        }
+        let (x0, y0, x1, y1) = bounds(points);
         let n = points.len().max(1) as f64;
         let area = ((x1 - x0) * (y1 - y0)).max(f64::MIN_POSITIVE);
-        // About four points a cell, at most 2²⁰ cells.
-        let cell = (4.0 * area / n)
-            .sqrt()
+        Self::with_cell(points, (4.0 * area / n).sqrt())
+    }
+
+    /// Bins `points` into square cells of `cell_mm` (enlarged where the grid would exceed 1024
+    /// cells a side).
+    pub fn with_cell(points: &[[f64; 2]], cell_mm: f64) -> Self {
+        let (x0, y0, x1, y1) = bounds(points);
+        let cell = cell_mm
             .max(((x1 - x0).max(y1 - y0)) / 1024.0)
             .max(f64::MIN_POSITIVE);
         let nx = if points.is_empty() {
@@ -132,6 +131,43 @@ impl PlaneGrid {
             start,
             points: sorted,
         }
+    }
+
+    /// Whether a point within `radius_mm` of `p` satisfies `keep`.
+    pub fn any_within(
+        &self,
+        p: &[f64; 2],
+        radius_mm: f64,
+        keep: impl Fn(&[f64; 2]) -> bool,
+    ) -> bool {
+        if self.points.is_empty() || radius_mm.is_nan() || radius_mm < 0.0 {
+            return false;
+        }
+        // The cells the disc's bounding square overlaps, per axis; none when it misses the grid.
+        let span = |v: f64, lo: f64, n: usize| -> Option<(usize, usize)> {
+            let a = ((v - radius_mm - lo) / self.cell).floor().max(0.0);
+            let b = ((v + radius_mm - lo) / self.cell)
+                .floor()
+                .min((n - 1) as f64);
+            (a <= b).then_some((a as usize, b as usize))
+        };
+        let (Some((i0, i1)), Some((j0, j1))) =
+            (span(p[0], self.x0, self.nx), span(p[1], self.y0, self.ny))
+        else {
+            return false;
+        };
+        let r2 = radius_mm * radius_mm;
+        (j0..=j1).any(|j| {
+            (i0..=i1).any(|i| {
+                let c = j * self.nx + i;
+                self.points[self.start[c] as usize..self.start[c + 1] as usize]
+                    .iter()
+                    .any(|q| {
+                        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+                        dx * dx + dy * dy <= r2 && keep(q)
+                    })
+            })
+        })
     }
 
     /// The distances (mm) from `p` to its `k` nearest points, nearest first, into `out`
@@ -198,6 +234,14 @@ impl PlaneGrid {
         }
         out.extend(best.iter().map(|d2| d2.sqrt()));
     }
+}
+
+/// The bounding box (x0, y0, x1, y1) of `points` (inverted for none).
+fn bounds(points: &[[f64; 2]]) -> (f64, f64, f64, f64) {
+    points.iter().fold(
+        (f64::MAX, f64::MAX, f64::MIN, f64::MIN),
+        |(x0, y0, x1, y1), p| (x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1])),
+    )
 }
 
 #[cfg(test)]
@@ -314,5 +358,30 @@ mod tests {
         }
         PlaneGrid::new(&[]).nearest_distances(&[0.0, 0.0], 3, &mut out);
         assert!(out.is_empty());
+    }
+
+    #[test]
+    fn plane_grid_any_within_agrees_with_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let points: Vec<[f64; 2]> = (0..3000)
+            .map(|_| [rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)])
+            .collect();
+        for cell in [0.05, 0.12, 3.0] {
+            let grid = PlaneGrid::with_cell(&points, cell);
+            for _ in 0..300 {
+                let p = [rng.random_range(-25.0..25.0), rng.random_range(-25.0..25.0)];
+                let r = rng.random_range(0.0..1.0);
+                let keep = |q: &[f64; 2]| q[0] > p[0];
+                let want = points
+                    .iter()
+                    .any(|q| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= r * r && keep(q));
+                assert_eq!(
+                    grid.any_within(&p, r, keep),
+                    want,
+                    "cell {cell} p {p:?} r {r}"
+                );
+            }
+        }
+        assert!(!PlaneGrid::with_cell(&[], 1.0).any_within(&[0.0, 0.0], 5.0, |_| true));
     }
 }

@@ -134,8 +134,8 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 ..at(0.12, 0.015)
             },
             export: Export::default(),
-            bounds: (10.0, 18.0),
-            target: false,
+            bounds: (5.0, 10.0),
+            target: true,
         },
         Case {
             name: "0.5 mm rounded rim",
@@ -170,8 +170,8 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
-            bounds: (10.0, 18.5),
-            target: false,
+            bounds: (5.0, 10.0),
+            target: true,
         },
         Case {
             name: "resampled to 0.15 mm cubes",
@@ -181,7 +181,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 resample_mm: Some(0.15),
                 ..Export::default()
             },
-            bounds: (10.5, 18.5),
+            bounds: (8.3, 15.1),
             target: false,
         },
         Case {
@@ -195,7 +195,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
-            bounds: (75.0, 130.0),
+            bounds: (57.0, 102.0),
             target: false,
         },
     ];

@@ -26,13 +26,21 @@
 //!
 //! The innermost of the sampled points of a bin lies beyond the true edge, into the material:
 //! for points of areal density ρ in a bin of arc width w, by about a²/(w + a) with a² = 1/ρ
-//! (the least of w/a independent uniform gaps of a lattice of cell a² against the edge). The
-//! gap is the same on opposite sides of the hole, so the centre is unbiased; the radius is
-//! corrected by the gap, with ρ counted on the face just outside the edge.
+//! (the least of w/a independent uniform gaps of a lattice of cell a² against the edge), with ρ
+//! counted on the face just outside the edge. That holds where the edge occludes what lies
+//! beyond it — on the side of the hole nearer the scanner, and all round in an export without
+//! a wall. On the far side the scanner sees the wall going down from the edge, and the band's
+//! innermost point there is most often the wall's top, at the edge itself: a sample with a point
+//! below the face band within one spacing of it (and not farther out) is taken as it is, every
+//! other sample is moved in by the gap before the fit. (Correcting every sample alike, as this
+//! method once did, put the two sides a gap apart and moved the centre half a gap towards the
+//! scanner: docs/TUNING.md.)
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
+use super::profile::ROLL_OFF_MAX_MM;
 use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
+use crate::spatial::PlaneGrid;
 use nalgebra::{Point2, Point3};
 
 /// What the boundary method needs.
@@ -58,8 +66,11 @@ pub struct BoundaryEdge {
     pub fit: CircleFit,
     /// The boundary samples the circle was fitted to (on the face plane, scanner frame).
     pub samples: Vec<Point3<f64>>,
-    /// The radius correction applied for the sampling gap (mm).
+    /// The sampling gap the samples without the wall seen below them were moved in by (mm).
     pub gap_mm: f64,
+    /// Of the final partition's samples, those with the wall (or anything) seen just below them,
+    /// left where they are.
+    pub wall_samples: usize,
     /// Bins of a partition about the final circle ([`bin_count`], the count the radius's gap
     /// correction used): the samples one partition takes on a whole edge.
     pub bins: usize,
@@ -87,6 +98,19 @@ pub fn locate_boundary(
         .map(|p| frame.to_2d(p))
         .filter(|q| ((q - c0).norm() - r0).abs() <= window + 4.0 * s)
         .collect();
+    // The top of what lies below the face near the edge (the wall, a rolled-off rim), binned by
+    // a spacing for the test of each sample.
+    let below: Vec<[f64; 2]> = points
+        .iter()
+        .filter(|p| {
+            let depth = -frame.plane.signed_distance(p);
+            depth > band && depth <= band + ROLL_OFF_MAX_MM
+        })
+        .map(|p| frame.to_2d(p))
+        .filter(|q| ((q - c0).norm() - r0).abs() <= window + 4.0 * s)
+        .map(|q| [q.x, q.y])
+        .collect();
+    let below = PlaneGrid::with_cell(&below, s);
     if face.len() < 20 {
         return Err(TcpError::TooFewEdgeSamples {
             method: EdgeMethod::Boundary,
@@ -100,13 +124,28 @@ pub fn locate_boundary(
         normal: frame.plane.normal,
         radius_mm: r0,
     };
-    let mut last: Option<(CircleFit, Vec<Point3<f64>>)> = None;
+    let mut last: Option<(CircleFit, Vec<Point3<f64>>, usize)> = None;
+    let mut gap_mm = 0.0;
     let mut iterations = 0;
     for it in 0..8 {
         iterations = it + 1;
         let c = frame.to_2d(&circle.center);
         let r = circle.radius_mm;
         let bins = bin_count(r, s, lateral);
+        gap_mm = sampling_gap(&face, &c, r, s, bins);
+        // A sample where the edge hides what lies beyond it, moved in by the gap; one with the
+        // wall seen just below it, as it is.
+        let corrected = |q: &Point2<f64>| -> (Point2<f64>, bool) {
+            let rq = (q - c).norm();
+            let wall = below.any_within(&[q.x, q.y], s, |b| {
+                (Point2::new(b[0], b[1]) - c).norm() <= rq + 0.5 * s
+            });
+            if wall || rq <= gap_mm {
+                (*q, wall)
+            } else {
+                (c + (q - c) * ((rq - gap_mm) / rq), false)
+            }
+        };
         let mut fits = Vec::with_capacity(PHASES);
         let mut taken = vec![false; face.len()];
         for phase in 0..PHASES {
@@ -122,7 +161,10 @@ pub fn locate_boundary(
             for &i in &inner {
                 taken[i] = true;
             }
-            let samples: Vec<Point3<f64>> = inner.iter().map(|&i| frame.to_3d(&face[i])).collect();
+            let samples: Vec<Point3<f64>> = inner
+                .iter()
+                .map(|&i| frame.to_3d(&corrected(&face[i]).0))
+                .collect();
             if samples.len() < 12 {
                 return Err(TcpError::TooFewEdgeSamples {
                     method: EdgeMethod::Boundary,
@@ -151,36 +193,27 @@ pub fn locate_boundary(
             radius_mm,
         };
         // Figures of the first partition (its samples are independent of one another).
+        let mut wall_samples = 0;
         let samples: Vec<Point3<f64>> = (0..face.len())
             .filter(|&i| taken[i])
-            .map(|i| frame.to_3d(&face[i]))
+            .map(|i| {
+                let (q, wall) = corrected(&face[i]);
+                wall_samples += usize::from(wall);
+                frame.to_3d(&q)
+            })
             .collect();
-        last = Some((CircleFit { circle, ..fits[0] }, samples));
+        last = Some((CircleFit { circle, ..fits[0] }, samples, wall_samples));
         if moved < 1e-4 * s {
             break;
         }
     }
-    let (fit, samples) = last.expect("the loop runs at least once");
-    let bins = bin_count(circle.radius_mm, s, lateral);
-    let gap_mm = sampling_gap(
-        &face,
-        &frame.to_2d(&circle.center),
-        circle.radius_mm,
-        s,
-        bins,
-    );
+    let (fit, samples, wall_samples) = last.expect("the loop runs at least once");
     Ok(BoundaryEdge {
-        fit: CircleFit {
-            circle: Circle3 {
-                normal: frame.plane.normal,
-                radius_mm: fit.circle.radius_mm - gap_mm,
-                ..fit.circle
-            },
-            ..fit
-        },
+        fit,
         samples,
         gap_mm,
-        bins,
+        wall_samples,
+        bins: bin_count(circle.radius_mm, s, lateral),
         iterations,
     })
 }
@@ -283,23 +316,85 @@ mod tests {
         out
     }
 
+    /// The setup for the face z = 500 seen from the origin, spacing `a`, a coarse hole about
+    /// (x, y) of radius `r` (mm), no lateral noise (the widest bins).
+    fn flat_setup(a: f64, (x, y): (f64, f64), r: f64) -> BoundarySetup {
+        let plane = Plane::through(&Point3::new(0.0, 0.0, 500.0), &Vector3::z());
+        let frame = PlaneFrame::new(plane, &Point3::new(0.0, 0.0, 500.0), &Point3::origin());
+        BoundarySetup {
+            frame,
+            face_band_mm: 0.1,
+            spacing_mm: a,
+            coarse: (frame.to_2d(&Point3::new(x, y, 500.0)), r),
+            lateral_noise_mm: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_wall_seen_on_one_side_does_not_move_the_centre() {
+        // The face as above, and on the +x half the wall going down from the edge: its top
+        // within the face band (at the edge itself), the rest below it, as a scanner looking in
+        // from -x sees it. Correcting those samples by the gap too moved the centre by half a
+        // gap towards -x.
+        let a = 0.3;
+        let (cx, cy, r_in) = (0.4, 0.2, 15.75);
+        let mut pts = annulus(a, 0.7, cx, cy, r_in);
+        let turns = (std::f64::consts::PI * r_in / a) as usize;
+        for k in 0..turns {
+            let t = -std::f64::consts::FRAC_PI_2
+                + std::f64::consts::PI * (k as f64 + 0.5) / turns as f64;
+            let (x, y) = (cx + r_in * t.cos(), cy + r_in * t.sin());
+            for depth in [0.05, 0.4, 0.8] {
+                pts.push(Point3::new(x, y, 500.0 - depth));
+            }
+        }
+        let setup = flat_setup(a, (cx + 0.2, cy), r_in + 0.3);
+        let e = locate_boundary(&pts, &setup).unwrap();
+        let c = e.fit.circle.center;
+        let err = (c - Point3::new(cx, cy, 500.0)).norm();
+        // Half a gap (15 µm here) is what correcting every sample alike moves it by.
+        assert!(
+            err < 0.2 * e.gap_mm,
+            "centre off by {err:.5} mm (gap {:.4})",
+            e.gap_mm
+        );
+        // The samples on the -x side (where no wall is seen) were moved in by the gap; those
+        // over the wall were not.
+        let side = |q: &Point3<f64>| {
+            let d = q - Point3::new(cx, cy, 500.0);
+            (d.x / d.norm() < -0.3, d.norm() - r_in)
+        };
+        let near: Vec<f64> = e
+            .samples
+            .iter()
+            .map(side)
+            .filter(|s| s.0)
+            .map(|s| s.1)
+            .collect();
+        let over: Vec<f64> = e
+            .samples
+            .iter()
+            .map(side)
+            .filter(|s| !s.0)
+            .map(|s| s.1)
+            .collect();
+        assert!(!near.is_empty() && e.wall_samples > 0 && e.wall_samples < e.samples.len());
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        assert!(
+            (mean(&near) - mean(&over)).abs() < 0.1 * a,
+            "the two sides' samples {:.4} and {:.4} mm from the edge",
+            mean(&near),
+            mean(&over)
+        );
+        assert!((e.fit.circle.radius_mm - r_in).abs() < 0.15 * a);
+    }
+
     #[test]
     fn a_sampled_hole_edge_gives_the_centre_and_the_corrected_radius() {
         for (a, turn) in [(0.5, 0.3), (0.12, 1.1), (0.4, 0.0)] {
             let (cx, cy, r_in) = (0.83, -1.27, 15.75);
             let pts = annulus(a, turn, cx, cy, r_in);
-            let plane = Plane::through(&Point3::new(0.0, 0.0, 500.0), &Vector3::z());
-            let frame = PlaneFrame::new(plane, &Point3::new(0.0, 0.0, 500.0), &Point3::origin());
-            let setup = BoundarySetup {
-                frame,
-                face_band_mm: 0.1,
-                spacing_mm: a,
-                coarse: (
-                    frame.to_2d(&Point3::new(cx + 0.3, cy - 0.2, 500.0)),
-                    r_in + 0.4,
-                ),
-                lateral_noise_mm: 0.0,
-            };
+            let setup = flat_setup(a, (cx + 0.3, cy - 0.2), r_in + 0.4);
             let e = locate_boundary(&pts, &setup).unwrap();
             let c = e.fit.circle.center;
             let centre_err = (c - Point3::new(cx, cy, 500.0)).norm();
@@ -309,6 +404,7 @@ mod tests {
                 centre_err < 0.06 * a,
                 "spacing {a}: centre off by {centre_err:.5} mm"
             );
+            assert_eq!(e.wall_samples, 0, "nothing lies below this face");
             assert!(
                 radius_err.abs() < 0.15 * a,
                 "spacing {a}: radius off by {radius_err:.5} mm (gap {:.4})",
