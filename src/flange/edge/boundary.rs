@@ -61,10 +61,11 @@ pub struct BoundarySetup {
 /// The located edge.
 #[derive(Debug, Clone)]
 pub struct BoundaryEdge {
-    /// The fitted edge circle, its radius corrected for the sampling gap (normal = the face
+    /// The fitted edge circle, fitted to the gap-corrected samples (normal = the face
     /// plane's).
     pub fit: CircleFit,
-    /// The boundary samples the circle was fitted to (on the face plane, scanner frame).
+    /// The boundary samples the circle was fitted to, gap-corrected (on the face plane, scanner
+    /// frame).
     pub samples: Vec<Point3<f64>>,
     /// The sampling gap the samples without the wall seen below them were moved in by (mm).
     pub gap_mm: f64,
