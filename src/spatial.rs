@@ -61,11 +61,11 @@ impl<const K: usize> Tree<K> {
     }
 }
 
-/// Plane points (mm) binned on a uniform square grid, for exact k-nearest-neighbour distances
-/// where the points cover the plane about evenly (a scanned surface): building it is a counting
-/// sort, and a query visits the rings of cells about its own until no nearer point can lie
-/// beyond them. The distances are those of [`Tree::nearest`] bit for bit (the same squared sums,
-/// rooted once).
+/// Plane points (mm, finite) binned on a uniform square grid, for exact k-nearest-neighbour
+/// distances and disc queries where the points cover the plane about evenly (a scanned
+/// surface): building it is a counting sort, and a query visits the rings of cells about its
+/// own until no nearer point can lie beyond them. The distances are those of [`Tree::nearest`]
+/// bit for bit (the same squared sums, rooted once).
 pub struct PlaneGrid {
     x0: f64,
     y0: f64,

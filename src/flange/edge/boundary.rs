@@ -69,11 +69,11 @@ pub struct BoundaryEdge {
     pub samples: Vec<Point3<f64>>,
     /// The sampling gap the samples without the wall seen below them were moved in by (mm).
     pub gap_mm: f64,
-    /// Of the final partition's samples, those with the wall (or anything) seen just below them,
-    /// left where they are.
+    /// Of those samples, the ones with the wall (or anything) seen just below them, left where
+    /// they are.
     pub wall_samples: usize,
-    /// Bins of a partition about the final circle ([`bin_count`], the count the radius's gap
-    /// correction used): the samples one partition takes on a whole edge.
+    /// Bins of a partition about the final circle ([`bin_count`]): the samples one partition
+    /// takes on a whole edge.
     pub bins: usize,
     /// Fit rounds.
     pub iterations: usize,
