@@ -188,6 +188,16 @@ pub fn hint(e: &anyhow::Error) -> Option<String> {
         .map(|mm| format!("to accept residuals of this size, pass --robot-repeatability {mm:.2}"))
 }
 
+/// The options of `flags` (given?, name) that were given, for an error naming them: their names
+/// joined by ", ", and whether there is one only (for the verb's number); `None` when none was.
+fn given_options(flags: &[(bool, &str)]) -> Option<(String, bool)> {
+    let given: Vec<&str> = flags
+        .iter()
+        .filter_map(|&(given, name)| given.then_some(name))
+        .collect();
+    (!given.is_empty()).then(|| (given.join(", "), given.len() == 1))
+}
+
 /// A number from `s` that passes `ok`, else "expected `what`, found …".
 fn number<T: std::str::FromStr>(s: &str, ok: impl Fn(&T) -> bool, what: &str) -> Result<T, String> {
     s.trim()

@@ -128,23 +128,18 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             Part::Flange(m)
         }
         Kind::Ring => {
-            let flange_only: Vec<&str> = [
+            if let Some((names, one)) = super::given_options(&[
                 (args.chamfer > 0.0, "--chamfer"),
                 (args.round > 0.0, "--round"),
                 (args.holes.is_some(), "--holes"),
                 (args.cable.is_some(), "--cable"),
                 (args.occlude.is_some(), "--occlude"),
                 (args.no_wrist, "--no-wrist"),
-            ]
-            .into_iter()
-            .filter_map(|(given, name)| given.then_some(name))
-            .collect();
-            if !flange_only.is_empty() {
+            ]) {
                 anyhow::bail!(
-                    "{} describe{} a flange and would be ignored for --kind ring (the simulated setting ring has a sharp bore edge and no cut-outs); leave {} out or use --kind flange",
-                    flange_only.join(", "),
-                    if flange_only.len() == 1 { "s" } else { "" },
-                    if flange_only.len() == 1 { "it" } else { "them" }
+                    "{names} describe{} a flange and would be ignored for --kind ring (the simulated setting ring has a sharp bore edge and no cut-outs); leave {} out or use --kind flange",
+                    if one { "s" } else { "" },
+                    if one { "it" } else { "them" }
                 );
             }
             Part::Ring(RingModel {

@@ -18,17 +18,6 @@ pub enum MethodArg {
     Outer,
 }
 
-impl MethodArg {
-    /// The name `--method` takes.
-    fn name(self) -> &'static str {
-        match self {
-            MethodArg::Improved => "improved",
-            MethodArg::Paper => "paper",
-            MethodArg::Outer => "outer",
-        }
-    }
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum EdgeArg {
     /// By the scan's evidence (lattice where it shows a lattice seen from the viewpoint and
@@ -112,28 +101,24 @@ pub struct TcpArgs {
 
 /// Options that only one method reads, given with another, are an error rather than ignored.
 fn refuse_ignored_options(args: &TcpArgs) -> anyhow::Result<()> {
+    // The value `--method` was given as (clap's own name for it).
+    let method = clap::ValueEnum::to_possible_value(&args.method)
+        .map_or(String::new(), |v| v.get_name().to_string());
     if args.method != MethodArg::Improved {
-        let given: Vec<&str> = [
+        if let Some((names, one)) = super::given_options(&[
             (args.edge != EdgeArg::Auto, "--edge"),
             (args.no_rim_profile, "--no-rim-profile"),
-        ]
-        .into_iter()
-        .filter_map(|(g, name)| g.then_some(name))
-        .collect();
-        if !given.is_empty() {
+        ]) {
             anyhow::bail!(
-                "{} steer{} the improved method only; --method {} would ignore {}",
-                given.join(" and "),
-                if given.len() == 1 { "s" } else { "" },
-                args.method.name(),
-                if given.len() == 1 { "it" } else { "them" }
+                "{names} steer{} the improved method only; --method {method} would ignore {}",
+                if one { "s" } else { "" },
+                if one { "it" } else { "them" }
             );
         }
     }
     if args.method != MethodArg::Outer && args.radius.is_some() {
         anyhow::bail!(
-            "--radius is the outer circle's radius for --method outer; --method {} would ignore it",
-            args.method.name()
+            "--radius is the outer circle's radius for --method outer; --method {method} would ignore it"
         );
     }
     Ok(())
