@@ -148,7 +148,8 @@ pub fn locate_boundary(
             }
         };
         let mut fits = Vec::with_capacity(PHASES);
-        let mut taken = vec![false; face.len()];
+        // Each face point taken by a partition, corrected once (the partitions share most).
+        let mut taken: Vec<Option<(Point2<f64>, bool)>> = vec![None; face.len()];
         for phase in 0..PHASES {
             // From 2 spacings inside the circle: face points deep inside it are not the hole's
             // edge (a cable, a point of another surface within the band).
@@ -159,12 +160,9 @@ pub fn locate_boundary(
                 bins,
                 phase as f64 / PHASES as f64,
             );
-            for &i in &inner {
-                taken[i] = true;
-            }
             let samples: Vec<Point3<f64>> = inner
                 .iter()
-                .map(|&i| frame.to_3d(&corrected(&face[i]).0))
+                .map(|&i| frame.to_3d(&taken[i].get_or_insert_with(|| corrected(&face[i])).0))
                 .collect();
             if samples.len() < 12 {
                 return Err(TcpError::TooFewEdgeSamples {
@@ -194,14 +192,11 @@ pub fn locate_boundary(
             radius_mm,
         };
         // Figures of the first partition (its samples are independent of one another).
-        let mut wall_samples = 0;
-        let samples: Vec<Point3<f64>> = (0..face.len())
-            .filter(|&i| taken[i])
-            .map(|i| {
-                let (q, wall) = corrected(&face[i]);
-                wall_samples += usize::from(wall);
-                frame.to_3d(&q)
-            })
+        let wall_samples = taken.iter().flatten().filter(|(_, wall)| *wall).count();
+        let samples: Vec<Point3<f64>> = taken
+            .iter()
+            .flatten()
+            .map(|(q, _)| frame.to_3d(q))
             .collect();
         last = Some((CircleFit { circle, ..fits[0] }, samples, wall_samples));
         if moved < 1e-4 * s {
