@@ -10,7 +10,7 @@ pub use msac::{Consensus, Msac};
 /// A geometric model fitted by consensus.
 pub trait Model: Sized + Clone {
     /// The data type (a 3D point for planes, a 2D point for in-plane circles).
-    type Point;
+    type Point: Clone;
     /// Points in a minimal sample.
     const SAMPLE_SIZE: usize;
     /// The model through a minimal sample, or `None` when the sample is degenerate (collinear

@@ -14,6 +14,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::marker::PhantomData;
 
+/// Points scored between checks of a hypothesis's cost against the best one's.
+const BOUND_CHECK_CHUNK: usize = 256;
+
 /// The MSAC estimator for model `M`.
 #[derive(Debug, Clone)]
 pub struct Msac<M: Model> {
@@ -94,18 +97,22 @@ impl<M: Model> Msac<M> {
             }
             _ => (0..points.len()).collect(),
         };
-        // The truncated cost and support of `m`; `None` as soon as the cost reaches `bound`
-        // (the terms are never negative, so it can no longer beat the best).
-        let cost_of = |m: &M, idx: &[usize], bound: f64| -> Option<(f64, usize)> {
+        // The scoring points, copied together so that each hypothesis reads them in order.
+        let scoring: Vec<M::Point> = scoring.iter().map(|&i| points[i].clone()).collect();
+        // The truncated cost and support of `m`; `None` once the cost reaches `bound` (checked
+        // after each chunk: the terms are never negative, so it can no longer beat the best).
+        let cost_of = |m: &M, bound: f64| -> Option<(f64, usize)> {
             let (mut c, mut k) = (0.0, 0);
-            for &i in idx {
-                let e = m.distance(&points[i]);
-                let e2 = e * e;
-                if e2 < t2 {
-                    c += e2;
-                    k += 1;
-                } else {
-                    c += t2;
+            for chunk in scoring.chunks(BOUND_CHECK_CHUNK) {
+                for p in chunk {
+                    let e = m.distance(p);
+                    let e2 = e * e;
+                    if e2 < t2 {
+                        c += e2;
+                        k += 1;
+                    } else {
+                        c += t2;
+                    }
                 }
                 if c >= bound {
                     return None;
@@ -137,7 +144,7 @@ impl<M: Model> Msac<M> {
             };
             iterations += 1;
             let bound = best.as_ref().map_or(f64::INFINITY, |b| b.1);
-            if let Some((cost, support)) = cost_of(&m, &scoring, bound) {
+            if let Some((cost, support)) = cost_of(&m, bound) {
                 let w = support as f64 / scoring.len() as f64;
                 let p_good = w.powi(s as i32);
                 needed = if p_good >= 1.0 - 1e-12 {
