@@ -214,7 +214,7 @@ pub struct Timings {
     pub clean_s: f64,
     /// Scan statistics, plane extraction, face choice, coarse hole.
     pub face_s: f64,
-    /// Evidence, edge location and circle fit.
+    /// Evidence (with the face flatness, computed beside it), edge location and circle fit.
     pub edge_s: f64,
 }
 
@@ -705,19 +705,24 @@ fn measure_valid(
     let plane = refit.plane.facing(&viewpoint);
     let frame = super::hole::PlaneFrame::new(plane, &frame0.to_3d(&hole.center), &viewpoint);
     let coarse_center = frame.to_2d(&frame0.to_3d(&hole.center));
-    let flatness_mm = flatness(&tight, &frame);
     let t2 = Instant::now();
     let mut warnings = Vec::new();
-    let evidence = (settings.method == Method::Improved).then(|| {
-        gather(
-            pts,
-            &frame,
-            &viewpoint,
-            band,
-            face.lattice_step_mm,
-            (coarse_center, hole.radius_mm),
-        )
-    });
+    // The face's flatness and the edge's evidence, each on its own core.
+    let (flatness_mm, evidence) = rayon::join(
+        || flatness(&tight, &frame),
+        || {
+            (settings.method == Method::Improved).then(|| {
+                gather(
+                    pts,
+                    &frame,
+                    &viewpoint,
+                    band,
+                    face.lattice_step_mm,
+                    (coarse_center, hole.radius_mm),
+                )
+            })
+        },
+    );
     if let Some(ev) = &evidence {
         if ev.viewpoint == ViewpointCheck::Contradicted {
             warnings.push(format!(
