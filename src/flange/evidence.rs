@@ -121,8 +121,8 @@ pub fn gather(
             seen_ray += usize::from(q_ray.is_some_and(|q| inside(&q)));
         }
     }
-    let lattice_ray = lattice_misfit(&ray, s);
-    let lattice_orthogonal = lattice_misfit(&ortho, s);
+    let (lattice_ray, lattice_orthogonal) =
+        rayon::join(|| lattice_misfit(&ray, s), || lattice_misfit(&ortho, s));
     let lattice = lattice_ray
         .into_iter()
         .chain(lattice_orthogonal)

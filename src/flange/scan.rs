@@ -82,23 +82,29 @@ pub fn scan_stats(points: &[Point3<f64>], seed: u64) -> Result<ScanStats, TcpErr
             threshold_mm: provisional,
         })?;
     let plane: Plane = found.model.0;
-    let mut d: Vec<f64> = found
-        .inliers
-        .iter()
-        .map(|&i| plane.signed_distance(&points[i]))
-        .collect();
-    let sigma = robust_sigma(&mut d);
-    let (e1, e2) = plane.basis();
-    let origin = points[found.inliers[0]];
-    let flat: Vec<Point2<f64>> = found
-        .inliers
-        .iter()
-        .map(|&i| {
-            let v = points[i] - origin;
-            Point2::new(v.dot(&e1), v.dot(&e2))
-        })
-        .collect();
-    let (step, sampling) = spacings_mm(&flat, derive_path(seed, &[Stream::Spacing as u64]));
+    // The noise about the plane and the spacing in it, each on its own core.
+    let noise = || {
+        let mut d: Vec<f64> = found
+            .inliers
+            .iter()
+            .map(|&i| plane.signed_distance(&points[i]))
+            .collect();
+        robust_sigma(&mut d)
+    };
+    let spacings = || {
+        let (e1, e2) = plane.basis();
+        let origin = points[found.inliers[0]];
+        let flat: Vec<Point2<f64>> = found
+            .inliers
+            .iter()
+            .map(|&i| {
+                let v = points[i] - origin;
+                Point2::new(v.dot(&e1), v.dot(&e2))
+            })
+            .collect();
+        spacings_mm(&flat, derive_path(seed, &[Stream::Spacing as u64]))
+    };
+    let (sigma, (step, sampling)) = rayon::join(noise, spacings);
     let spacing = step.max(sampling);
     if !spacing.is_finite() {
         return Err(TcpError::Degenerate(Degeneracy::NoSpacing));
