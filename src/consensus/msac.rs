@@ -12,6 +12,7 @@
 use super::Model;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::borrow::Cow;
 use std::marker::PhantomData;
 
 /// Points scored between checks of a hypothesis's cost against the best one's.
@@ -91,14 +92,16 @@ impl<M: Model> Msac<M> {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         let t2 = self.threshold_mm * self.threshold_mm;
-        let scoring: Vec<usize> = match self.score_sample {
-            Some(n) if n < points.len() => {
-                (0..n).map(|_| rng.random_range(0..points.len())).collect()
-            }
-            _ => (0..points.len()).collect(),
+        // The points hypotheses are scored on: all of them, or a random subset copied together
+        // so that each hypothesis reads it in order (gathering it anew each time cost most).
+        let scoring: Cow<'_, [M::Point]> = match self.score_sample {
+            Some(n) if n < points.len() => Cow::Owned(
+                (0..n)
+                    .map(|_| points[rng.random_range(0..points.len())].clone())
+                    .collect(),
+            ),
+            _ => Cow::Borrowed(points),
         };
-        // The scoring points, copied together so that each hypothesis reads them in order.
-        let scoring: Vec<M::Point> = scoring.iter().map(|&i| points[i].clone()).collect();
         // The truncated cost and support of `m`; `None` once the cost reaches `bound` (checked
         // after each chunk: the terms are never negative, so it can no longer beat the best).
         let cost_of = |m: &M, bound: f64| -> Option<(f64, usize)> {
