@@ -1,14 +1,18 @@
 //! TCP pipeline speed on a ~300,000-point ISO 9409-1-50 flange scan (0.11 mm spacing, default
 //! noise, 1 % outliers, flying pixels, the wrist in view), simulated once outside the loop: the
-//! whole measurement with each edge method, and its first stage (the scan's spacing and noise)
-//! alone; and the same flange with a 0.5 mm rounded rim, with and without the rim-profile
-//! refinement. Prints the per-stage breakdown of one run after the benchmark.
+//! whole measurement with each edge method, and its first two stages alone (the scan's spacing
+//! and noise; the planes' extraction and the face's choice, coarse hole and bolt holes
+//! included), so the edge stage is the rest; and the same flange with a 0.5 mm rounded rim, with
+//! and without the rim-profile refinement. Prints the per-stage breakdown of one run after the
+//! benchmark.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use flangecal::flange::face::{select_face, FaceSettings};
 use flangecal::flange::scan::scan_stats;
+use flangecal::flange::tcp::BAND_SIGMAS;
 use flangecal::flange::{measure_tcp, EdgeChoice, FlangeSpec, Method, TcpSettings};
 use flangecal::sim::{facing_pose, scan, FlangeModel, ScannerModel, Scene};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 fn bench_tcp(c: &mut Criterion) {
     let model = FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-50-4-M6").unwrap());
@@ -40,6 +44,20 @@ fn bench_tcp(c: &mut Criterion) {
     let n = points.len();
     g.bench_function(format!("scan_stats_{n}_points"), |b| {
         b.iter(|| scan_stats(&points, 0).unwrap())
+    });
+    // The face stage as the pipeline runs it: the thresholds from the scan's own figures.
+    let stats = scan_stats(&points, 0).unwrap();
+    let face_settings = FaceSettings {
+        threshold_mm: BAND_SIGMAS * stats.noise_mm,
+        noise_mm: stats.noise_mm,
+        max_planes: improved.max_planes,
+        min_plane_points: (n / 100).max(100),
+        flange: improved.flange.clone(),
+        viewpoint: Point3::origin(),
+        seed: 0,
+    };
+    g.bench_function(format!("select_face_{n}_points"), |b| {
+        b.iter(|| select_face(&points, &face_settings).unwrap())
     });
     g.bench_function(format!("improved_lattice_{n}_points"), |b| {
         b.iter(|| measure_tcp(&points, &improved).unwrap())
