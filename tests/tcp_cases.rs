@@ -435,3 +435,72 @@ fn inputs_without_a_flange_fail_with_the_reason() {
         ),
     }
 }
+
+/// A file whose coordinates are rounded to a step near the point spacing (an XYZ export with one
+/// decimal, a LAS file with a 0.1 mm scale): the rounding's own regular pattern must not be
+/// taken for the scanner's pixel lattice. Rounded to 0.1 mm, a 0.12 mm lattice scan once went to
+/// the lattice method on a sharp-looking aliasing pattern and came out 29 µm off with a stated
+/// standard error of 3.8 µm (|e|²/σ² = 12 over 16 scans). The step is found, reported and
+/// warned of, the boundary method is used, and its standard errors cover the errors.
+#[test]
+fn coordinates_rounded_near_the_spacing_are_found_and_measured_with_honest_errors() {
+    let m = flange("ISO 9409-1-50-4-M6");
+    let rounded = ScannerModel {
+        quantisation_mm: Some(0.1),
+        ..issue_scanner()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(41);
+    let mut ratios = Vec::new();
+    for k in 0..6 {
+        let p = random_facing_pose(&mut rng, [40.0, 30.0, 20.0], 20.0, true);
+        let scene = Scene {
+            objects: vec![m.object(p)],
+        };
+        let settings = TcpSettings {
+            flange: Some(m.spec.clone()),
+            ..Default::default()
+        };
+        let truth = Point3::from(p.translation.vector);
+        // The same scan unrounded: no step claimed, the lattice method as before.
+        let plain = measure_tcp(
+            &scan(&scene, &issue_scanner(), 20 + k).cloud.points,
+            &settings,
+        )
+        .unwrap();
+        assert_eq!(plain.scan.quantisation_mm, None, "scan {k}");
+        assert_eq!(plain.edge.name.name(), "lattice", "scan {k}");
+        let t = measure_tcp(&scan(&scene, &rounded, 20 + k).cloud.points, &settings).unwrap();
+        let step = t.scan.quantisation_mm.expect("the rounding step is found");
+        assert!((step - 0.1).abs() < 1e-9, "scan {k}: step {step}");
+        assert_eq!(
+            t.edge.name.name(),
+            "boundary",
+            "scan {k}: {}",
+            t.edge.reason
+        );
+        assert!(
+            t.edge.reason.contains("rounded to 0.1000 mm"),
+            "{}",
+            t.edge.reason
+        );
+        assert!(
+            t.warnings
+                .iter()
+                .any(|w| w.contains("rounded to 0.1000 mm")),
+            "{:?}",
+            t.warnings
+        );
+        assert!(t.quality.ok, "scan {k}: {:?}", t.quality.reasons);
+        let e = (t.center - truth).norm() * 1000.0;
+        let sd = t.center_std_mm.norm() * 1000.0;
+        println!("rounded to 0.1 mm, scan {k}: centre error {e:.1} µm, std {sd:.1} µm");
+        assert!(e <= 35.0, "scan {k}: {e:.1} µm");
+        ratios.push(e * e / (sd * sd));
+    }
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    println!("mean |e|²/σ² {mean:.2}");
+    assert!(
+        mean <= 3.0,
+        "standard errors understate: mean |e|²/σ² {mean:.2}"
+    );
+}

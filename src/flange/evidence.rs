@@ -52,6 +52,24 @@ pub struct Evidence {
 /// A lattice misfit below this (in spacings) counts as a regular lattice.
 const LATTICE_MISFIT: f64 = 0.15;
 
+/// The lattice misfit (spacings) that rounding every coordinate to `step_mm` causes by itself on
+/// a lattice of `spacing_mm`: each point moves by a uniform error of σ = step/√12 per axis, a
+/// second difference combines three points (σ√6 per axis), and the 80th percentile of the
+/// length of such a 2D error is √(−2 ln 0.2) ≈ 1.79 times that: about 1.27 × step / spacing.
+pub fn rounding_misfit(step_mm: f64, spacing_mm: f64) -> f64 {
+    let sigma = step_mm / 12f64.sqrt();
+    (-2.0 * 0.2f64.ln()).sqrt() * 6f64.sqrt() * sigma / spacing_mm
+}
+
+/// Whether rounding the coordinates to `step_mm` alone would blur a true lattice of
+/// `spacing_mm` past the lattice misfit limit (a step above about 0.12 spacing). A lattice
+/// measured sharper than that is the rounding's own regular pattern against the scanner's
+/// (aliasing: rounded to 0.1 mm, a 0.12 mm lattice measured as sharp as 0.00001 spacing in one
+/// simulated scan), not a pixel lattice the lattice method could stand on.
+pub fn rounding_hides_lattice(step_mm: f64, spacing_mm: f64) -> bool {
+    rounding_misfit(step_mm, spacing_mm) >= LATTICE_MISFIT
+}
+
 /// The 80th percentile of the second-difference misfit (in spacings `s`) of the 2D points
 /// `pts`, sampling every point up to 3000.
 fn lattice_misfit(pts: &[Point2<f64>], s: f64) -> Option<f64> {
@@ -143,5 +161,38 @@ pub fn gather(
         } else {
             seen_ray
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The misfit a lattice measures with independent uniform errors of width `step` per axis
+    /// (the rounding's error, without its aliasing), against [`rounding_misfit`]'s formula.
+    #[test]
+    fn the_rounding_misfit_is_what_uniform_errors_of_its_width_give() {
+        let s = 0.12;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for step in [0.01, 0.02, 0.04] {
+            let mut pts = Vec::new();
+            for i in 0..150 {
+                for j in 0..150 {
+                    let mut e = || (rng.random::<f64>() - 0.5) * step;
+                    pts.push(Point2::new(i as f64 * s + e(), j as f64 * s + e()));
+                }
+            }
+            let measured = lattice_misfit(&pts, s).unwrap();
+            let predicted = rounding_misfit(step, s);
+            println!("step {step}: measured {measured:.4}, predicted {predicted:.4}");
+            assert!(
+                (measured / predicted - 1.0).abs() < 0.15,
+                "step {step}: measured {measured:.4}, predicted {predicted:.4}"
+            );
+        }
+        // The limit it sets: a step of 0.12 spacing, about.
+        assert!(!rounding_hides_lattice(0.11 * s, s));
+        assert!(rounding_hides_lattice(0.125 * s, s));
     }
 }

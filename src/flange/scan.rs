@@ -9,6 +9,11 @@
 //! absolute deviation, robust to the rolled-off rims, holes and outliers that the provisional
 //! band also catches), and the median nearest-neighbour distance of its points in the plane
 //! gives the spacing.
+//!
+//! A file may also round its coordinates to a coarse step (an XYZ export with one decimal, a
+//! LAS file with a 0.1 mm scale): the step is read off the coordinates themselves (the least
+//! difference between distinct values of an axis, when nearly all values are whole multiples of
+//! it) and reported where it is at least a hundredth of the spacing.
 
 use super::error::{Degeneracy, TcpError};
 use super::hole::spacings_mm;
@@ -29,6 +34,10 @@ pub struct ScanStats {
     pub noise_mm: f64,
     /// Points of the dominant plane the figures come from.
     pub plane_points: usize,
+    /// The step the file's coordinates are rounded to (mm), where it is at least 1 % of the
+    /// spacing ([`coordinate_step_mm`]); `None` for unrounded coordinates.
+    #[serde(default)]
+    pub quantisation_mm: Option<f64>,
 }
 
 /// Noise is taken as at least this fraction of the spacing, so that noise-free synthetic data
@@ -113,7 +122,52 @@ pub fn scan_stats(points: &[Point3<f64>], seed: u64) -> Result<ScanStats, TcpErr
         spacing_mm: spacing,
         noise_mm: sigma.max(MIN_NOISE_SPACINGS * spacing),
         plane_points: found.inliers.len(),
+        quantisation_mm: coordinate_step_mm(points)
+            .filter(|&q| q >= REPORTED_STEP_SPACINGS * spacing),
     })
+}
+
+/// A rounding step finer than this fraction of the spacing is not reported (a float32 file's
+/// own resolution, say).
+const REPORTED_STEP_SPACINGS: f64 = 0.01;
+
+/// Coordinates sampled per axis to find their rounding step.
+const STEP_SAMPLE: usize = 4096;
+
+/// The step (mm) the coordinates of `points` are rounded to: of each axis, the least difference
+/// between distinct values of an evenly spaced sample of the points, where at least 99 % of the
+/// values are whole multiples of it (to 0.1 %) from the least one; the largest of the three
+/// axes' steps. `None` unless all three axes are rounded (a lattice of points lined up with two
+/// axes, as synthetic data may be, is not a rounding) or when an axis has fewer than 16 distinct
+/// values.
+pub fn coordinate_step_mm(points: &[Point3<f64>]) -> Option<f64> {
+    let stride = (points.len() / STEP_SAMPLE).max(1);
+    let steps: Vec<Option<f64>> = (0..3)
+        .map(|axis| {
+            let mut v: Vec<f64> = points.iter().step_by(stride).map(|p| p[axis]).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            if v.len() < 16 {
+                return None;
+            }
+            let step = v
+                .windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(f64::INFINITY, f64::min);
+            let whole = v
+                .iter()
+                .filter(|&&x| {
+                    let k = (x - v[0]) / step;
+                    (k - k.round()).abs() <= 1e-3
+                })
+                .count();
+            (whole as f64 >= 0.99 * v.len() as f64).then_some(step)
+        })
+        .collect();
+    steps
+        .into_iter()
+        .collect::<Option<Vec<f64>>>()
+        .map(|s| s.into_iter().fold(0.0, f64::max))
 }
 
 #[cfg(test)]
@@ -148,5 +202,52 @@ mod tests {
         );
         // The noise along the plane normal: 0.06 × cos(atan 0.1).
         assert!((s.noise_mm - 0.06 / 1.01f64.sqrt()).abs() < 0.006, "{s:?}");
+        // x and y lie on a 0.5 mm grid, z does not: not a rounding of the file.
+        assert_eq!(s.quantisation_mm, None, "{s:?}");
+    }
+
+    /// A tilted noisy plane sampled along rays (no coordinate on a grid), and its coordinates.
+    fn tilted_noisy_plane() -> Vec<Point3<f64>> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let noise = Normal::new(0.0, 0.02).unwrap();
+        let mut pts = Vec::new();
+        for i in -150..150 {
+            for j in -150..150 {
+                let (u, v) = (i as f64 * 1.6e-4, j as f64 * 1.6e-4);
+                let t = 700.0 / (1.0 + 0.3 * u) + noise.sample(&mut rng);
+                pts.push(Point3::new(u * t, v * t, t));
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn the_rounding_step_of_the_coordinates_is_found_and_none_claimed_for_unrounded_ones() {
+        let pts = tilted_noisy_plane();
+        assert_eq!(coordinate_step_mm(&pts), None);
+        for step in [0.1, 0.025, 0.001] {
+            let rounded: Vec<Point3<f64>> = pts
+                .iter()
+                .map(|p| p.map(|c| (c / step).round() * step))
+                .collect();
+            let found = coordinate_step_mm(&rounded).expect("rounded coordinates");
+            assert!(
+                (found - step).abs() < 1e-9 * step.max(1.0),
+                "{step}: {found}"
+            );
+        }
+        // Written as metres with 4 decimals and read back scaled to mm: 0.1 mm.
+        let metres: Vec<Point3<f64>> = pts
+            .iter()
+            .map(|p| p.map(|c| (c / 1000.0 * 1e4).round() / 1e4 * 1000.0))
+            .collect();
+        let found = coordinate_step_mm(&metres).expect("rounded coordinates");
+        assert!((found - 0.1).abs() < 1e-9, "{found}");
+        // One axis rounded is not enough.
+        let one: Vec<Point3<f64>> = pts
+            .iter()
+            .map(|p| Point3::new((p.x / 0.1).round() * 0.1, p.y, p.z))
+            .collect();
+        assert_eq!(coordinate_step_mm(&one), None);
     }
 }

@@ -13,7 +13,7 @@ use super::edge::paper::{paper_circle, paper_ring};
 pub use super::edge::profile::RimProfileReport;
 use super::edge::profile::{fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
-use super::evidence::{gather, Evidence, ViewpointCheck};
+use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings};
 use super::quality::{AppliedLimits, Figures, Quality, QualityLimits};
 use super::scan::{robust_sigma, scan_stats, ScanStats};
@@ -603,7 +603,12 @@ fn with_view_bias(
 }
 
 /// The edge method the evidence supports, and why.
-fn choose_edge(requested: EdgeChoice, ev: &Evidence, expected_inside: usize) -> EdgeUsed {
+fn choose_edge(
+    requested: EdgeChoice,
+    ev: &Evidence,
+    expected_inside: usize,
+    rounding: Option<(f64, f64)>,
+) -> EdgeUsed {
     let lattice = |reason: String| EdgeUsed {
         name: EdgeMethod::Lattice,
         reason,
@@ -618,6 +623,15 @@ fn choose_edge(requested: EdgeChoice, ev: &Evidence, expected_inside: usize) -> 
         EdgeChoice::Auto => {}
     }
     let misfit = |m: Option<f64>| m.map_or("-".into(), |m| format!("{m:.3}"));
+    if let Some((step, spacing)) = rounding.filter(|&(q, s)| rounding_hides_lattice(q, s)) {
+        return boundary(format!(
+            "the coordinates are rounded to {step:.4} mm ({:.2} spacing): the rounding alone would blur a pixel lattice to a misfit of {:.2} spacing, so the lattice measured ({} along the rays, {} orthogonally) is the rounding's own pattern",
+            step / spacing,
+            rounding_misfit(step, spacing),
+            misfit(ev.lattice_ray),
+            misfit(ev.lattice_orthogonal)
+        ));
+    }
     if !ev.lattice {
         return boundary(format!(
             "no regular point lattice (second-difference misfit {} spacing along the rays, {} orthogonally)",
@@ -707,6 +721,16 @@ fn measure_valid(
     let coarse_center = frame.to_2d(&frame0.to_3d(&hole.center));
     let t2 = Instant::now();
     let mut warnings = Vec::new();
+    if let Some(q) = stats
+        .quantisation_mm
+        .filter(|&q| rounding_hides_lattice(q, face.lattice_step_mm))
+    {
+        warnings.push(format!(
+            "the file's coordinates are rounded to {q:.4} mm ({:.2} of the point spacing): every point is off by up to {:.4} mm per axis; an export with more decimals (or a finer LAS scale) keeps the scanner's own resolution",
+            q / face.lattice_step_mm,
+            q / 2.0
+        ));
+    }
     // The face's flatness and the edge's evidence, each on its own core.
     let (flatness_mm, evidence) = rayon::join(
         || flatness(&tight, &frame),
@@ -763,7 +787,8 @@ fn measure_valid(
                 / (spacing * face.spacing_mm))
                 .ceil()
                 .max(30.0) as usize;
-            let used = choose_edge(settings.edge, &ev, expected_inside);
+            let rounding = stats.quantisation_mm.map(|q| (q, face.lattice_step_mm));
+            let used = choose_edge(settings.edge, &ev, expected_inside, rounding);
             if used.name == EdgeMethod::Lattice {
                 let setup = EdgeSetup {
                     frame,

@@ -31,8 +31,13 @@ pub fn tcp_text(file: &Path, t: &TcpEstimate, timings: &Timings) -> String {
             t.ring_points, t.coverage_deg, t.fit_rms_mm
         ),
         format!(
-            "scan         spacing {:.3} mm, noise σ {:.4} mm (from its dominant plane of {} points)",
-            t.scan.spacing_mm, t.scan.noise_mm, t.scan.plane_points
+            "scan         spacing {:.3} mm, noise σ {:.4} mm (from its dominant plane of {} points){}",
+            t.scan.spacing_mm,
+            t.scan.noise_mm,
+            t.scan.plane_points,
+            t.scan
+                .quantisation_mm
+                .map_or(String::new(), |q| format!(", coordinates rounded to {q:.4} mm"))
         ),
         format!(
             "face         {} of {} points, plane RMS {:.4} mm, flatness {:.4} mm, spacing {:.3} mm",
