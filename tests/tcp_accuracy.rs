@@ -98,7 +98,9 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
     // Honest standard errors: never understated (|e|²/Σσ² would average 1 if exact; 13 scans of
     // a 3D Gaussian error put 95 % of such means below 1.5), at most about twice too large
     // (mean above 0.25), and no scan off by 3 of its σ. Over seeds 1–8 (104 scans) the mean is
-    // 0.51 and no scan lies beyond 2σ (worst 1.75σ): conservative by about 1.4×.
+    // 0.39 and no scan lies beyond 1.4σ: conservative by about 1.6× here (0.51 and 1.75σ before
+    // the lattice method's view-direction bias was counted, which noisier scans need: at 40 µm
+    // noise and 30° the mean was 3.3, understated).
     let z_mean = z.iter().sum::<f64>() / z.len() as f64;
     let z_max = z.iter().copied().fold(0.0, f64::max).sqrt();
     println!("standard errors: mean |e|²/Σσ² {z_mean:.2}, worst |e|/σ {z_max:.2}");

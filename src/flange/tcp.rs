@@ -590,17 +590,28 @@ impl Located {
     }
 }
 
-/// The boundary method's standard errors `std` (mm, scanner axes) with its systematic error
-/// along the in-plane view direction (`frame.e1`) added in quadrature: about the face points'
-/// lateral noise `lateral_mm` (σ tan θ), which is what its centres are measured to be off by
-/// along that direction (README, docs/TUNING.md) and which the fit's own statistics leave out.
+/// An edge method's standard errors `std` (mm, scanner axes) with its systematic error along the
+/// in-plane view direction (`frame.e1`), `bias_mm`, added in quadrature; the fit's own
+/// statistics leave it out. The boundary method's is about the face points' lateral noise
+/// σ tan θ (what its centres are measured to be off by along that direction: README,
+/// docs/TUNING.md); the lattice method's [`LATTICE_VIEW_BIAS`] of it.
 fn with_view_bias(
     std: Vector3<f64>,
     frame: &super::hole::PlaneFrame,
-    lateral_mm: f64,
+    bias_mm: f64,
 ) -> Vector3<f64> {
-    Vector3::from_fn(|i, _| (std[i].powi(2) + (lateral_mm * frame.e1[i]).powi(2)).sqrt())
+    Vector3::from_fn(|i, _| (std[i].powi(2) + (bias_mm * frame.e1[i]).powi(2)).sqrt())
 }
+
+/// The lattice method's systematic error along the in-plane view direction, in units of the
+/// face points' lateral noise σ tan θ. Where the hole wall is seen (the side away from the
+/// scanner), its points from the face band's floor down to 2σ below the face are left unlabelled
+/// (neither face nor behind): rays over a strip of 2σ tan θ, so that side's edge midpoints fall
+/// about σ tan θ inside the edge and the centre half that towards the scanner. Measured on full
+/// simulated scans (mean |e|²/Σσ² without the term → with it): 0.12 mm spacing, 15 µm noise,
+/// tilts to 20°: 0.75 → 0.54; 40 µm noise, 30°: 3.28 → 0.61; 0.3 mm spacing, 80 µm noise, 30°:
+/// 1.98 → 1.04.
+const LATTICE_VIEW_BIAS: f64 = 0.5;
 
 /// The edge method the evidence supports, and why.
 fn choose_edge(
@@ -955,6 +966,11 @@ fn measure_valid(
         None if located.used.name == EdgeMethod::Boundary => {
             with_view_bias(located.fit.center_std_mm, &frame, located.lateral_noise_mm)
         }
+        None if located.used.name == EdgeMethod::Lattice => with_view_bias(
+            located.fit.center_std_mm,
+            &frame,
+            LATTICE_VIEW_BIAS * face_noise * tan_view,
+        ),
         None => located.fit.center_std_mm,
     };
     Ok(TcpEstimate {
