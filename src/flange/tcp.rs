@@ -607,10 +607,8 @@ fn with_view_bias(
 /// face points' lateral noise σ tan θ. Where the hole wall is seen (the side away from the
 /// scanner), its points from the face band's floor down to 2σ below the face are left unlabelled
 /// (neither face nor behind): rays over a strip of 2σ tan θ, so that side's edge midpoints fall
-/// about σ tan θ inside the edge and the centre half that towards the scanner. Measured on full
-/// simulated scans (mean |e|²/Σσ² without the term → with it): 0.12 mm spacing, 15 µm noise,
-/// tilts to 20°: 0.75 → 0.54; 40 µm noise, 30°: 3.28 → 0.61; 0.3 mm spacing, 80 µm noise, 30°:
-/// 1.98 → 1.04.
+/// about σ tan θ inside the edge and the centre half that towards the scanner (the measurements:
+/// docs/TUNING.md).
 const LATTICE_VIEW_BIAS: f64 = 0.5;
 
 /// The edge method the evidence supports, and why.
