@@ -93,24 +93,26 @@ pub fn locate_boundary(
     } = *setup;
     // The coarse hole is good to about a grid cell (two spacings); look well beyond that.
     let window = 6.0 * s;
-    let face: Vec<Point2<f64>> = points
-        .iter()
-        .filter(|p| frame.plane.signed_distance(p).abs() <= band)
-        .map(|p| frame.to_2d(p))
-        .filter(|q| ((q - c0).norm() - r0).abs() <= window + 4.0 * s)
-        .collect();
-    // The top of what lies below the face near the edge (the wall, a rolled-off rim), binned by
-    // a spacing for the test of each sample.
-    let below: Vec<[f64; 2]> = points
-        .iter()
-        .filter(|p| {
-            let depth = -frame.plane.signed_distance(p);
-            depth > band && depth <= band + ROLL_OFF_MAX_MM
-        })
-        .map(|p| frame.to_2d(p))
-        .filter(|q| ((q - c0).norm() - r0).abs() <= window + 4.0 * s)
-        .map(|q| [q.x, q.y])
-        .collect();
+    // In one pass over the cloud, near the coarse edge: the face points (within the band), and
+    // the top of what lies below the face (the wall, a rolled-off rim) for the test of each
+    // sample.
+    let mut face: Vec<Point2<f64>> = Vec::new();
+    let mut below: Vec<[f64; 2]> = Vec::new();
+    for p in points {
+        let depth = -frame.plane.signed_distance(p);
+        let is_face = depth.abs() <= band;
+        let is_below = depth > band && depth <= band + ROLL_OFF_MAX_MM;
+        if is_face || is_below {
+            let q = frame.to_2d(p);
+            if ((q - c0).norm() - r0).abs() <= window + 4.0 * s {
+                if is_face {
+                    face.push(q);
+                } else {
+                    below.push([q.x, q.y]);
+                }
+            }
+        }
+    }
     let below = PlaneGrid::with_cell(&below, s);
     if face.len() < 20 {
         return Err(TcpError::TooFewEdgeSamples {
