@@ -80,16 +80,21 @@ pub struct PlaneGrid {
 impl PlaneGrid {
     /// Bins `points` into cells holding about four points each on average.
     pub fn new(points: &[[f64; 2]]) -> Self {
-        let (x0, y0, x1, y1) = bounds(points);
+        let extent = bounds(points);
+        let (x0, y0, x1, y1) = extent;
         let n = points.len().max(1) as f64;
         let area = ((x1 - x0) * (y1 - y0)).max(f64::MIN_POSITIVE);
-        Self::with_cell(points, (4.0 * area / n).sqrt())
+        Self::binned(points, extent, (4.0 * area / n).sqrt())
     }
 
     /// Bins `points` into square cells of `cell_mm` (enlarged where the grid would exceed 1024
     /// cells a side).
     pub fn with_cell(points: &[[f64; 2]], cell_mm: f64) -> Self {
-        let (x0, y0, x1, y1) = bounds(points);
+        Self::binned(points, bounds(points), cell_mm)
+    }
+
+    /// [`PlaneGrid::with_cell`] for points of the bounding box `(x0, y0, x1, y1)`.
+    fn binned(points: &[[f64; 2]], (x0, y0, x1, y1): (f64, f64, f64, f64), cell_mm: f64) -> Self {
         let cell = cell_mm
             .max(((x1 - x0).max(y1 - y0)) / 1024.0)
             .max(f64::MIN_POSITIVE);
