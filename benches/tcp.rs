@@ -7,12 +7,12 @@
 //! benchmark.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use flangecal::flange::face::{select_face, FaceSettings};
+use flangecal::flange::face::select_face;
 use flangecal::flange::scan::scan_stats;
-use flangecal::flange::tcp::BAND_SIGMAS;
+use flangecal::flange::tcp::face_settings;
 use flangecal::flange::{measure_tcp, EdgeChoice, FlangeSpec, Method, TcpSettings};
 use flangecal::sim::{facing_pose, scan, FlangeModel, ScannerModel, Scene};
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
 
 fn bench_tcp(c: &mut Criterion) {
     let model = FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-50-4-M6").unwrap());
@@ -46,16 +46,7 @@ fn bench_tcp(c: &mut Criterion) {
         b.iter(|| scan_stats(&points, 0).unwrap())
     });
     // The face stage as the pipeline runs it: the thresholds from the scan's own figures.
-    let stats = scan_stats(&points, 0).unwrap();
-    let face_settings = FaceSettings {
-        threshold_mm: BAND_SIGMAS * stats.noise_mm,
-        noise_mm: stats.noise_mm,
-        max_planes: improved.max_planes,
-        min_plane_points: (n / 100).max(100),
-        flange: improved.flange.clone(),
-        viewpoint: Point3::origin(),
-        seed: 0,
-    };
+    let face_settings = face_settings(n, &scan_stats(&points, 0).unwrap(), &improved);
     g.bench_function(format!("select_face_{n}_points"), |b| {
         b.iter(|| select_face(&points, &face_settings).unwrap())
     });

@@ -611,7 +611,8 @@ fn with_view_bias(
 /// docs/TUNING.md).
 const LATTICE_VIEW_BIAS: f64 = 0.5;
 
-/// The edge method the evidence supports, and why.
+/// The edge method the evidence supports, and why; `rounding` is the coordinates' rounding step
+/// and the lattice step (mm) where the step hides a lattice ([`rounding_hides_lattice`]).
 fn choose_edge(
     requested: EdgeChoice,
     ev: &Evidence,
@@ -632,7 +633,7 @@ fn choose_edge(
         EdgeChoice::Auto => {}
     }
     let misfit = |m: Option<f64>| m.map_or("-".into(), |m| format!("{m:.3}"));
-    if let Some((step, spacing)) = rounding.filter(|&(q, s)| rounding_hides_lattice(q, s)) {
+    if let Some((step, spacing)) = rounding {
         return boundary(format!(
             "the coordinates are rounded to {step:.4} mm ({:.2} spacing): the rounding alone would blur a pixel lattice to a misfit of {:.2} spacing, so the lattice measured ({} along the rays, {} orthogonally) is the rounding's own pattern",
             step / spacing,
@@ -669,6 +670,23 @@ fn choose_edge(
     ))
 }
 
+/// The plane extraction's and face choice's settings for a cloud of `points` points with the
+/// figures `stats`: the MSAC threshold 3.5 σ (or `settings.plane_threshold_mm`), planes of at
+/// least 1 % of the points (and 100), the viewpoint (the origin unless given).
+pub fn face_settings(points: usize, stats: &ScanStats, settings: &TcpSettings) -> FaceSettings {
+    FaceSettings {
+        threshold_mm: settings
+            .plane_threshold_mm
+            .unwrap_or(BAND_SIGMAS * stats.noise_mm),
+        noise_mm: stats.noise_mm,
+        max_planes: settings.max_planes,
+        min_plane_points: (points / 100).max(100),
+        flange: settings.flange.clone(),
+        viewpoint: settings.viewpoint.unwrap_or_else(Point3::origin),
+        seed: settings.seed,
+    }
+}
+
 /// [`measure_tcp`] after its cleaning stage: `pts` is the output of [`clean_points`] for these
 /// settings, `points_in` the size of the cloud before it (reported as `points_in`).
 pub fn measure_cleaned(
@@ -695,19 +713,9 @@ fn measure_valid(
     }
     let viewpoint = settings.viewpoint.unwrap_or_else(Point3::origin);
     let stats = scan_stats(pts, settings.seed)?;
-    let plane_threshold = settings
-        .plane_threshold_mm
-        .unwrap_or(BAND_SIGMAS * stats.noise_mm);
     let nominal = settings.flange.as_ref().map(|f| f.centring_radius_mm());
-    let face_settings = FaceSettings {
-        threshold_mm: plane_threshold,
-        noise_mm: stats.noise_mm,
-        max_planes: settings.max_planes,
-        min_plane_points: (pts.len() / 100).max(100),
-        flange: settings.flange.clone(),
-        viewpoint,
-        seed: settings.seed,
-    };
+    let face_settings = face_settings(pts.len(), &stats, settings);
+    let plane_threshold = face_settings.threshold_mm;
     let sel = select_face(pts, &face_settings)?;
     let face = sel.face();
     let (hole, frame0) = face.hole.expect("the chosen face has a hole");
@@ -730,10 +738,12 @@ fn measure_valid(
     let coarse_center = frame.to_2d(&frame0.to_3d(&hole.center));
     let t2 = Instant::now();
     let mut warnings = Vec::new();
-    if let Some(q) = stats
+    // The coordinates' rounding step where it alone would blur a pixel lattice of the face's
+    // step past the lattice limit.
+    let hiding_rounding = stats
         .quantisation_mm
-        .filter(|&q| rounding_hides_lattice(q, face.lattice_step_mm))
-    {
+        .filter(|&q| rounding_hides_lattice(q, face.lattice_step_mm));
+    if let Some(q) = hiding_rounding {
         warnings.push(format!(
             "the file's coordinates are rounded to {q:.4} mm ({:.2} of the point spacing): every point is off by up to {:.4} mm per axis; an export with more decimals (or a finer LAS scale) keeps the scanner's own resolution",
             q / face.lattice_step_mm,
@@ -796,7 +806,7 @@ fn measure_valid(
                 / (spacing * face.spacing_mm))
                 .ceil()
                 .max(30.0) as usize;
-            let rounding = stats.quantisation_mm.map(|q| (q, face.lattice_step_mm));
+            let rounding = hiding_rounding.map(|q| (q, face.lattice_step_mm));
             let used = choose_edge(settings.edge, &ev, expected_inside, rounding);
             if used.name == EdgeMethod::Lattice {
                 let setup = EdgeSetup {
