@@ -98,7 +98,7 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
     // Honest standard errors: never understated (|e|²/Σσ² would average 1 if exact; 13 scans of
     // a 3D Gaussian error put 95 % of such means below 1.5), at most about twice too large
     // (mean above 0.25), and no scan off by 3 of its σ. Over seeds 1–8 (104 scans) the mean is
-    // 0.39 and no scan lies beyond 1.4σ: conservative by about 1.6× here (0.51 and 1.75σ before
+    // 0.42 and no scan lies beyond 1.9σ: conservative by about 1.5× here (0.51 and 1.75σ before
     // the lattice method's view-direction bias was counted, which noisier scans need: at 40 µm
     // noise and 30° the mean was 3.3, understated).
     let z_mean = z.iter().sum::<f64>() / z.len() as f64;
@@ -111,7 +111,7 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
         o_mean > mean,
         "the outer-circle variant should be the less accurate one"
     );
-    // The worst-case target (10 µm): seeds 1–8 give 4.3–7.6 µm (the moiré of the point lattice
+    // The worst-case target (10 µm): seeds 1–8 give 3.9–9.8 µm (the moiré of the point lattice
     // against the edge circle makes the worst scan), asserted on this seed.
     assert!(worst <= 10.0, "worst centre error {worst:.2} µm");
     assert!(

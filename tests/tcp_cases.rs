@@ -442,6 +442,24 @@ fn inputs_without_a_flange_fail_with_the_reason() {
 /// the lattice method on a sharp-looking aliasing pattern and came out 29 µm off with a stated
 /// standard error of 3.8 µm (|e|²/σ² = 12 over 16 scans). The step is found, reported and
 /// warned of, the boundary method is used, and its standard errors cover the errors.
+/// The flange `m` alone at a random pose facing the scanner (tilted up to `tilt_deg`), its
+/// scene, and settings naming it.
+fn lone_flange(
+    m: &FlangeModel,
+    rng: &mut rand_chacha::ChaCha8Rng,
+    tilt_deg: f64,
+) -> (Isometry3<f64>, Scene, TcpSettings) {
+    let p = random_facing_pose(rng, [40.0, 30.0, 20.0], tilt_deg, true);
+    let scene = Scene {
+        objects: vec![m.object(p)],
+    };
+    let settings = TcpSettings {
+        flange: Some(m.spec.clone()),
+        ..Default::default()
+    };
+    (p, scene, settings)
+}
+
 #[test]
 fn coordinates_rounded_near_the_spacing_are_found_and_measured_with_honest_errors() {
     let m = flange("ISO 9409-1-50-4-M6");
@@ -452,14 +470,7 @@ fn coordinates_rounded_near_the_spacing_are_found_and_measured_with_honest_error
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(41);
     let mut ratios = Vec::new();
     for k in 0..6 {
-        let p = random_facing_pose(&mut rng, [40.0, 30.0, 20.0], 20.0, true);
-        let scene = Scene {
-            objects: vec![m.object(p)],
-        };
-        let settings = TcpSettings {
-            flange: Some(m.spec.clone()),
-            ..Default::default()
-        };
+        let (p, scene, settings) = lone_flange(&m, &mut rng, 20.0);
         let truth = Point3::from(p.translation.vector);
         // The same scan unrounded: no step claimed, the lattice method as before.
         let plain = measure_tcp(
@@ -502,5 +513,39 @@ fn coordinates_rounded_near_the_spacing_are_found_and_measured_with_honest_error
     assert!(
         mean <= 3.0,
         "standard errors understate: mean |e|²/σ² {mean:.2}"
+    );
+}
+
+#[test]
+fn mixed_pixels_at_most_depth_jumps_do_not_move_the_edge() {
+    // A depth jump mixes the pixels beside it (their depth anywhere between the face and what
+    // is behind); here 60 % of them, tilts to 30°. Where the wall is hidden every jump is at the
+    // edge, so the edge's side nearer the scanner loses most of its neighbour pairs; the ones
+    // left were those whose mixed pixel crowded with the hole bottom's points into a "surface",
+    // one pixel out, and a sector's extreme node could be such a pixel. These six scans: 10.8 µm
+    // mean, 20.7 worst before pairs spanned the mixed pixels, a surface behind had to hold its
+    // point and the sectors had to agree with the pairs' circle; 5.3 / 7.6 after.
+    let m = flange("ISO 9409-1-50-4-M6");
+    let mixed = ScannerModel {
+        flying_probability: 0.6,
+        ..issue_scanner()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(43);
+    let mut errors = Vec::new();
+    for k in 0..6 {
+        let (p, scene, settings) = lone_flange(&m, &mut rng, 30.0);
+        let t = measure_tcp(&scan(&scene, &mixed, 60 + k).cloud.points, &settings).unwrap();
+        assert_eq!(t.edge.name.name(), "lattice", "scan {k}: {}", t.edge.reason);
+        assert!(t.quality.ok, "scan {k}: {:?}", t.quality.reasons);
+        let e = (t.center - Point3::from(p.translation.vector)).norm() * 1000.0;
+        println!("60 % mixed pixels, scan {k}: centre error {e:.1} µm");
+        errors.push(e);
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    let worst = errors.iter().cloned().fold(0.0, f64::max);
+    println!("60 % mixed pixels: mean {mean:.1} µm, worst {worst:.1} µm");
+    assert!(
+        mean <= 6.0 && worst <= 10.0,
+        "mean {mean:.1}, worst {worst:.1} µm"
     );
 }

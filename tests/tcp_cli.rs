@@ -62,10 +62,10 @@ fn json_reads_back_as_a_tcp_document_and_the_shipped_session_matches_its_truth()
         "shipped session (0.15 mm spacing): centre error mean {mean:.2} µm, worst {worst:.2} µm"
     );
     // The README's figures for this session (0.15 mm spacing, coarser than the targets'
-    // 0.12 mm): mean 4.4 µm, worst 9.5 µm; the targets scaled to the spacing bound them.
-    let scale = 0.15 / 0.12;
+    // 0.12 mm): mean 2.8 µm, worst 7.5 µm (4.4 and 9.5 before the lattice method handled mixed
+    // pixels); the targets hold even unscaled to the spacing.
     assert!(
-        mean <= 5.0 * scale && worst <= 10.0 * scale,
+        mean <= 5.0 && worst <= 10.0,
         "mean {mean:.2} µm, worst {worst:.2} µm"
     );
 }

@@ -15,13 +15,36 @@
 //! and the fit repeated until the centre moves less than 0.01 µm. Only samples within a few
 //! spacings of the hole edge take part, which keeps bolt and pin holes out.
 //!
+//! A pixel that straddles a depth jump is mixed: its depth lies anywhere between the face and
+//! what is behind it. Such a point is a sample of neither side; a pair may span up to two of
+//! them (its midpoint then lies among them, where the edge is), and a point behind the face is
+//! a sample inside only where it lies on a surface (within the face band of the plane through
+//! its neighbours), which a mixed pixel just above the hole bottom does not. One that lands on
+//! a surface all the same cannot be told from it and makes its sector's extreme wrong: the
+//! sector refinement leaves out sectors that disagree with the pairs' circle.
+//!
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
-use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
+use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector3};
 use rayon::prelude::*;
+
+/// Mixed pixels a pair may span between its face node and its inside node. A depth jump
+/// mixes the pixel that straddles it (a time-of-flight or interpolated depth map may mix one
+/// pixel on each side): the edge lies among them, and the pair across them has its midpoint
+/// among them, as unbiased as a pair of neighbours. Without them, where most edge pixels are
+/// mixed, the few pairs left on that side were those whose mixed pixel happened to crowd with
+/// others into a "surface": midpoints half a pixel out (docs/TUNING.md).
+const MAX_MIXED_ACROSS: usize = 2;
+
+/// How far (in the pair circle's standard errors: its centre's and its radius's) a sector's
+/// interval may miss the pair circle and still be used.
+const SECTOR_AGREEMENT: f64 = 2.0;
+
+/// Neighbours of a point behind the face through which its surface is fitted.
+const SURFACE_NEIGHBOURS: usize = 8;
 
 /// What the improved edge location needs.
 #[derive(Debug, Clone, Copy)]
@@ -65,8 +88,12 @@ enum NodeLabel {
     Face,
     /// On a surface behind the face (hole bottom, wall, background): inside the hole.
     Behind,
-    /// Isolated between surfaces (a flying pixel or an outlier along its ray), or in front of
-    /// the face: its node could be either.
+    /// Behind the face but isolated, not on a surface: a mixed (flying) pixel, whose depth lies
+    /// between the face and what is behind it, or an outlier along its ray. At the edge such a
+    /// pixel straddles it: its node could be either side.
+    Mixed,
+    /// Just below the face (a face point with negative noise or the top of a visible wall), or
+    /// in front of it: its node could be either side.
     Unknown,
 }
 
@@ -140,19 +167,32 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             }
         })
         .collect();
+    // On a surface: at least three other such points within the radius, and the point within
+    // the face band's width (3.5σ) of the plane through them. A mixed pixel near the surface
+    // behind (its depth anywhere between the face and that surface) has the surface's points
+    // round it but lies off it.
     let dense: Vec<bool> = behind
         .par_iter()
-        .map(|&i| {
-            behind_tree
-                .nearest(&[near[i].1.x, near[i].1.y, near[i].1.z], 4)
-                .last()
-                .is_some_and(|&(_, d)| d <= surface_radius)
+        .enumerate()
+        .map(|(k, &i)| {
+            let p = near[i].1;
+            let others: Vec<&Point3<f64>> = behind_tree
+                .nearest(&[p.x, p.y, p.z], SURFACE_NEIGHBOURS + 1)
+                .into_iter()
+                .filter(|&(j, d)| j != k && d <= surface_radius)
+                .map(|(j, _)| &near[behind[j]].1)
+                .collect();
+            others.len() >= 3
+                && fit_plane_refs(&others)
+                    .is_some_and(|f| f.plane.signed_distance(&p).abs() <= band)
         })
         .collect();
     for (k, &i) in behind.iter().enumerate() {
-        if dense[k] {
-            labels[i] = NodeLabel::Behind;
-        }
+        labels[i] = if dense[k] {
+            NodeLabel::Behind
+        } else {
+            NodeLabel::Mixed
+        };
     }
     let nodes_tree = Tree::new(&near.iter().map(|n| [n.0.x, n.0.y]).collect::<Vec<_>>());
     let face: Vec<usize> = (0..near.len())
@@ -184,22 +224,31 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                 if j == i || labels[j] != NodeLabel::Face {
                     continue;
                 }
-                let q = p - (near[j].0 - p);
-                let found = nodes_tree.within(&[q.x, q.y], match_radius);
-                if found.iter().all(|&(k, _)| labels[k] == NodeLabel::Behind) {
-                    // The node across: the point found there, or (an empty node) its cell.
-                    let q_id = match found.iter().map(|&(k, _)| k).min() {
-                        Some(k) => NodeId::Point(k),
-                        None => {
-                            NodeId::Cell((q.x / cell).round() as i64, (q.y / cell).round() as i64)
-                        }
-                    };
-                    out.push(EdgePair {
-                        p,
-                        q,
-                        p_id: i,
-                        q_id,
-                    });
+                let w = near[j].0 - p;
+                for steps in 1..=MAX_MIXED_ACROSS + 1 {
+                    let q = p - w * steps as f64;
+                    let found = nodes_tree.within(&[q.x, q.y], match_radius);
+                    if found.iter().all(|&(k, _)| labels[k] == NodeLabel::Behind) {
+                        // The node across: the point found there, or (an empty node) its cell.
+                        let q_id = match found.iter().map(|&(k, _)| k).min() {
+                            Some(k) => NodeId::Point(k),
+                            None => NodeId::Cell(
+                                (q.x / cell).round() as i64,
+                                (q.y / cell).round() as i64,
+                            ),
+                        };
+                        out.push(EdgePair {
+                            p,
+                            q,
+                            p_id: i,
+                            q_id,
+                        });
+                        break;
+                    }
+                    // Past mixed pixels only: the edge lies among them.
+                    if !found.iter().all(|&(k, _)| labels[k] == NodeLabel::Mixed) {
+                        break;
+                    }
                 }
             }
             out
@@ -293,7 +342,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
 
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the
 /// outermost inside node and inside the innermost face node, an interval much narrower than a
-/// pair; its middle is less prone to the moiré of the lattice than the pair midpoints.
+/// pair; its middle is less prone to the moiré of the lattice than the pair midpoints. Sectors
+/// whose interval disagrees with the pair circle are left out.
 fn refine_by_sectors(
     pairs: &[EdgePair],
     frame: &PlaneFrame,
@@ -305,6 +355,14 @@ fn refine_by_sectors(
     // lose the circle's shape. 24 was best of 12–72 on the accuracy test's scans
     // (docs/TUNING.md).
     const SECTORS: usize = 24;
+    // A sector's interval that misses the pairs' circle by more than twice that circle's
+    // standard errors (which bound its error, see `locate_edge`) holds a node whose label is
+    // wrong: a mixed pixel that landed on the surface behind (or on the face) looks like a point
+    // of it, and one such node is the sector's extreme. Where most edge pixels are mixed, such
+    // sectors moved the centre by up to 10 of those standard errors (docs/TUNING.md).
+    let pairs_c = frame.to_2d(&edge.pairs_circle.center);
+    let pairs_r = edge.pairs_circle.radius_mm;
+    let agreement = SECTOR_AGREEMENT * (edge.fit.center_std_mm.norm() + edge.fit.radius_std_mm);
     for _ in 0..4 {
         let c = frame.to_2d(&edge.fit.circle.center);
         let r = edge.fit.circle.radius_mm;
@@ -361,7 +419,10 @@ fn refine_by_sectors(
                 // the sector, and a point on their chord falls inside the circle by up to
                 // R·(1 − cos(Δφ/2)).
                 let dir = (nalgebra::center(&pi, &po) - c).try_normalize(1e-12)?;
-                (ro < ri).then(|| frame.to_3d(&(c + dir * (ro + share * (ri - ro)))))
+                // The pairs' circle along this direction, which the interval must not miss.
+                let r_pairs = pairs_r + dir.dot(&(pairs_c - c));
+                let agrees = r_pairs >= ro - agreement && r_pairs <= ri + agreement;
+                (ro < ri && agrees).then(|| frame.to_3d(&(c + dir * (ro + share * (ri - ro)))))
             })
             .collect();
         if tight.len() < SECTORS / 2 {
