@@ -71,6 +71,41 @@ fn json_reads_back_as_a_tcp_document_and_the_shipped_session_matches_its_truth()
 }
 
 #[test]
+fn negative_coordinates_are_values_not_options() {
+    let cloud = session().join("p01.laz");
+    let cloud = cloud.to_str().unwrap();
+    // "-0,0,0" is the default viewpoint; the sphere holds the whole cloud.
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().to_str().unwrap();
+    for args in [
+        vec![
+            "tcp",
+            cloud,
+            "--viewpoint",
+            "-0,0,0",
+            "--crop-sphere",
+            "-1,-1,-1,100000",
+        ],
+        vec![
+            "simulate",
+            "--out",
+            out_dir,
+            "--positions",
+            "1",
+            "--distortion",
+            "-0.2",
+        ],
+    ] {
+        let out = flangecal(&args);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+#[test]
 fn debug_output_and_failures() {
     let dir = tempfile::tempdir().unwrap();
     let cloud = session().join("p01.laz");

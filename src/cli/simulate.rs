@@ -75,7 +75,7 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = FlangeModel::parse_holes)]
     pub holes: Option<(usize, f64, f64)>,
     /// Radial lens distortion k₁ (on tan θ; e.g. 0.3): a non-uniform ray grid.
-    #[arg(long, default_value_t = 0.0, value_parser = parse_distortion)]
+    #[arg(long, default_value_t = 0.0, value_parser = parse_distortion, allow_negative_numbers = true)]
     pub distortion: f64,
     /// A second camera this far along x (mm), merged into the first camera's frame.
     #[arg(long, value_parser = super::positive_mm)]

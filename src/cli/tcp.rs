@@ -65,10 +65,10 @@ pub struct TcpArgs {
     #[arg(long, value_enum)]
     pub clean: Option<CleanArg>,
     /// The scanner's viewpoint in the cloud's frame, "x,y,z" mm (default: the origin).
-    #[arg(long, value_parser = flangecal::geometry::parse_point)]
+    #[arg(long, value_parser = flangecal::geometry::parse_point, allow_hyphen_values = true)]
     pub viewpoint: Option<Point3<f64>>,
     /// Keep only points within this distance (mm) of "x,y,z" (a sphere crop): "x,y,z,r".
-    #[arg(long, value_parser = str::parse::<Crop>)]
+    #[arg(long, value_parser = str::parse::<Crop>, allow_hyphen_values = true)]
     pub crop_sphere: Option<Crop>,
     /// Thin to one point per voxel of this size (mm).
     #[arg(long, value_parser = super::positive_mm)]
