@@ -48,10 +48,13 @@ const TABLE: [(f64, f64, f64, f64, usize, f64, f64); 7] = [
 
 /// A designation that names no size of the table.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("unknown flange '{given}': expected ISO 9409-1-<pitch>[-<bolts>[-M<thread>]] with pitch one of 31.5, 40, 50, 63, 80, 100, 125 (e.g. \"ISO 9409-1-50-4-M6\")")]
+#[error("unknown flange '{given}': {expected}")]
 pub struct UnknownFlange {
     /// What was given.
     pub given: String,
+    /// What was expected: the designation's form, or (for a known pitch with another bolt
+    /// count or thread) the size the table has.
+    pub expected: String,
 }
 
 impl FlangeSpec {
@@ -81,8 +84,11 @@ impl FlangeSpec {
     /// `ISO 9409-1-50` or just `50`. A bolt count or thread that contradicts the table is an
     /// error rather than silently ignored.
     pub fn from_designation(text: &str) -> Result<FlangeSpec, UnknownFlange> {
-        let err = || UnknownFlange {
+        let err = || {
+            UnknownFlange {
             given: text.to_string(),
+            expected: "expected ISO 9409-1-<pitch>[-<bolts>[-M<thread>]] with pitch one of 31.5, 40, 50, 63, 80, 100, 125 (e.g. \"ISO 9409-1-50-4-M6\")".into(),
+        }
         };
         let t = text.trim();
         let rest = t
@@ -94,15 +100,22 @@ impl FlangeSpec {
         let pitch: f64 = parts.next().and_then(|p| p.parse().ok()).ok_or_else(err)?;
         let row = TABLE.iter().find(|r| r.0 == pitch).ok_or_else(err)?;
         let spec = Self::from_row(*row);
+        let other_size = || UnknownFlange {
+            given: text.to_string(),
+            expected: format!(
+                "pitch {pitch} mm has {} bolt holes of M{} ({})",
+                spec.bolt_count, spec.bolt_diameter_mm, spec.designation
+            ),
+        };
         if let Some(bolts) = parts.next() {
             if bolts.parse::<usize>().ok() != Some(spec.bolt_count) {
-                return Err(err());
+                return Err(other_size());
             }
         }
         if let Some(thread) = parts.next() {
             let d: Option<f64> = thread.strip_prefix('M').and_then(|d| d.parse().ok());
             if d != Some(spec.bolt_diameter_mm) {
-                return Err(err());
+                return Err(other_size());
             }
         }
         if parts.next().is_some() {
@@ -154,6 +167,11 @@ mod tests {
                 .unwrap()
                 .centring_diameter_mm,
             20.0
+        );
+        let e = FlangeSpec::from_designation("ISO 9409-1-63-4-M6").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "unknown flange 'ISO 9409-1-63-4-M6': pitch 63 mm has 6 bolt holes of M6 (ISO 9409-1-63-6-M6)"
         );
         assert!(FlangeSpec::from_designation("ISO 9409-1-50-6").is_err());
         assert!(FlangeSpec::from_designation("ISO 9409-1-50-4-M8").is_err());
