@@ -21,14 +21,16 @@
 //! a sample inside only where it lies on a surface (within the face band of the plane through
 //! its neighbours), which a mixed pixel just above the hole bottom does not. One that lands on
 //! a surface all the same cannot be told from it and makes its sector's extreme wrong: the
-//! sector refinement leaves out sectors that disagree with the pairs' circle.
+//! sector refinement leaves out sectors that disagree with the pairs' circle, and a sector
+//! whose pairs nearly all span mixed pixels (no extreme there brackets the edge tightly) takes
+//! their mean midpoint.
 //!
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
 use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit};
 use crate::spatial::Tree;
-use nalgebra::{Point2, Point3, Vector3};
+use nalgebra::{Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
 
 /// Mixed pixels a pair may span between its face node and its inside node. A depth jump
@@ -42,6 +44,13 @@ const MAX_MIXED_ACROSS: usize = 2;
 /// How far (in the pair circle's standard errors: its centre's and its radius's) a sector's
 /// interval may miss the pair circle and still be used.
 const SECTOR_AGREEMENT: f64 = 2.0;
+
+/// The share of a sector's pairs spanning mixed pixels from which its point is their mean
+/// midpoint instead of the interval between its extremes (nearly all: one pair in five or
+/// fewer a pair of neighbours). Where every edge pixel is mixed (an interpolated depth map),
+/// the intervals span three pixels, and the split by node counts made for neighbours put the
+/// edge anywhere in them: 32.8 µm mean against the midpoints' 5.7 (docs/TUNING.md).
+const MIXED_SECTOR_SHARE: f64 = 0.8;
 
 /// Neighbours of a point behind the face through which its surface is fitted.
 const SURFACE_NEIGHBOURS: usize = 8;
@@ -112,6 +121,8 @@ struct EdgePair {
     q: Point2<f64>,
     p_id: usize,
     q_id: NodeId,
+    /// Whether the pair spans mixed pixels (its nodes are not neighbours).
+    spans_mixed: bool,
 }
 
 /// The improved edge location (see the module docs).
@@ -242,6 +253,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                             q,
                             p_id: i,
                             q_id,
+                            spans_mixed: steps > 1,
                         });
                         break;
                     }
@@ -377,6 +389,13 @@ fn refine_by_sectors(
         // The distinct face and inside nodes of the pairs within 0.75 s of the edge, per sector.
         let mut face_nodes: Vec<Vec<usize>> = vec![Vec::new(); SECTORS];
         let mut inside_nodes: Vec<Vec<NodeId>> = vec![Vec::new(); SECTORS];
+        let mut midpoints = vec![SectorMidpoints::default(); SECTORS];
+        for e in pairs {
+            let m = nalgebra::center(&e.p, &e.q);
+            if ((m - c).norm() - r).abs() <= 0.75 * s {
+                midpoints[sector(&m)].add(&(m - c), e.spans_mixed);
+            }
+        }
         for e in pairs {
             let (p, q) = (&e.p, &e.q);
             let (rp, rq) = ((p - c).norm(), (q - c).norm());
@@ -412,7 +431,13 @@ fn refine_by_sectors(
             .iter()
             .zip(&outer)
             .zip(&counts)
-            .filter_map(|((i, o), &(m_face, m_inside))| {
+            .zip(&midpoints)
+            .filter_map(|(((i, o), &(m_face, m_inside)), mids)| {
+                // Where nearly every pair spans mixed pixels, no extreme brackets the edge
+                // tightly: the sector's point is its pairs' mean midpoint.
+                if mids.spanning as f64 >= MIXED_SECTOR_SHARE * mids.count as f64 {
+                    return mids.mean().map(|v| frame.to_3d(&(c + v)));
+                }
                 let ((ri, pi), (ro, po)) = ((*i)?, (*o)?);
                 let share = (m_face + 1) as f64 / (m_face + m_inside + 2) as f64;
                 // Along the radius, not the chord: the two extremes lie at different angles in
@@ -440,6 +465,33 @@ fn refine_by_sectors(
         };
     }
     Ok(())
+}
+
+/// The pair midpoints of one sector near the edge, relative to the circle's centre.
+#[derive(Debug, Clone, Copy, Default)]
+struct SectorMidpoints {
+    count: usize,
+    /// Those of pairs that span mixed pixels.
+    spanning: usize,
+    directions: Vector2<f64>,
+    radii_mm: f64,
+}
+
+impl SectorMidpoints {
+    fn add(&mut self, v: &Vector2<f64>, spans_mixed: bool) {
+        self.count += 1;
+        self.spanning += usize::from(spans_mixed);
+        self.directions += v.normalize();
+        self.radii_mm += v.norm();
+    }
+
+    /// The mean midpoint: the mean radius along the mean direction (`None` for none).
+    fn mean(&self) -> Option<Vector2<f64>> {
+        if self.count == 0 {
+            return None;
+        }
+        Some(self.directions.try_normalize(1e-12)? * (self.radii_mm / self.count as f64))
+    }
 }
 
 /// The number of distinct values in `v` (sorted in place).
