@@ -46,6 +46,9 @@ const TABLE: [(f64, f64, f64, f64, usize, f64, f64); 7] = [
     (125.0, 160.0, 80.0, 6.0, 6, 10.0, 10.0),
 ];
 
+/// The form of a designation, for errors.
+const DESIGNATION_FORM: &str = "expected ISO 9409-1-<pitch>[-<bolts>[-M<thread>]] with pitch one of 31.5, 40, 50, 63, 80, 100, 125 (e.g. \"ISO 9409-1-50-4-M6\")";
+
 /// A designation that names no size of the table.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("unknown flange '{given}': {expected}")]
@@ -84,11 +87,9 @@ impl FlangeSpec {
     /// `ISO 9409-1-50` or just `50`. A bolt count or thread that contradicts the table is an
     /// error rather than silently ignored.
     pub fn from_designation(text: &str) -> Result<FlangeSpec, UnknownFlange> {
-        let err = || {
-            UnknownFlange {
+        let err = || UnknownFlange {
             given: text.to_string(),
-            expected: "expected ISO 9409-1-<pitch>[-<bolts>[-M<thread>]] with pitch one of 31.5, 40, 50, 63, 80, 100, 125 (e.g. \"ISO 9409-1-50-4-M6\")".into(),
-        }
+            expected: DESIGNATION_FORM.into(),
         };
         let t = text.trim();
         let rest = t

@@ -355,7 +355,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the
 /// outermost inside node and inside the innermost face node, an interval much narrower than a
 /// pair; its middle is less prone to the moiré of the lattice than the pair midpoints. Sectors
-/// whose interval disagrees with the pair circle are left out.
+/// whose interval disagrees with the pair circle are left out; a sector whose pairs nearly all
+/// span mixed pixels gives its mean midpoint instead.
 fn refine_by_sectors(
     pairs: &[EdgePair],
     frame: &PlaneFrame,
