@@ -396,8 +396,6 @@ fn refine_by_sectors(
             if ((m - c).norm() - r).abs() <= 0.75 * s {
                 midpoints[sector(&m)].add(&(m - c), e.spans_mixed);
             }
-        }
-        for e in pairs {
             let (p, q) = (&e.p, &e.q);
             let (rp, rq) = ((p - c).norm(), (q - c).norm());
             if rp < r - 0.75 * s || rq > r + 0.75 * s {
