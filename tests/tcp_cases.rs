@@ -528,11 +528,12 @@ fn mixed_pixels_at_depth_jumps_do_not_move_the_edge() {
     // pairs spanned the mixed pixels, a surface behind had to hold its point and the sectors had
     // to agree with the pairs' circle; 6.1 / 10.9 and 4.9 / 6.7 since sectors of nearly only
     // spanning pairs take their mean midpoint (which costs the 60 % scans a little: tilts to 30°
-    // are beyond the targets' 20°).
+    // are beyond the targets' 20°); 4.4 / 7.4 and 4.2 / 6.8 since the pairs' inside ends allow
+    // for the wall's unlabelled top (the next test).
     let m = flange("ISO 9409-1-50-4-M6");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(43);
     for (probability, tilt, mean_bound, worst_bound) in
-        [(0.6, 30.0, 7.0, 12.0), (1.0, 20.0, 8.0, 12.0)]
+        [(0.6, 30.0, 6.0, 10.0), (1.0, 20.0, 6.0, 10.0)]
     {
         let mixed = ScannerModel {
             flying_probability: probability,
@@ -554,4 +555,51 @@ fn mixed_pixels_at_depth_jumps_do_not_move_the_edge() {
             "{probability} mixed: mean {mean:.1}, worst {worst:.1} µm"
         );
     }
+}
+
+#[test]
+fn the_top_of_the_wall_just_below_the_face_does_not_pull_the_edge_in() {
+    // Where the scanner sees the hole wall (the far side of the hole), the wall's points less
+    // than 2σ below the face are not taken for inside nodes, so the node across from the last
+    // face node is inside only when the edge lies at least the wall's run to that depth out from
+    // it: taking the node for the edge put that side's edge half a run in, and the centre
+    // towards the scanner by about σ·tan(tilt). These scans (40 µm noise, tilts to 30°): centre
+    // error mean / worst 4.7 / 20.7 µm and +3.1 µm mean towards the scanner before; 1.8 / 3.8
+    // and −1.1 since the pair's inside end is out from the node by that run.
+    let m = flange("ISO 9409-1-50-4-M6");
+    let noisy = ScannerModel {
+        noise_mm: 0.04,
+        flying_probability: 0.0,
+        outlier_fraction: 0.0,
+        ..issue_scanner()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(47);
+    let (mut errors, mut towards) = (Vec::new(), Vec::new());
+    for k in 0..8 {
+        let (p, scene, settings) = lone_flange(&m, &mut rng, 30.0);
+        let t = measure_tcp(&scan(&scene, &noisy, 80 + k).cloud.points, &settings).unwrap();
+        assert_eq!(t.edge.name.name(), "lattice", "scan {k}: {}", t.edge.reason);
+        assert!(t.quality.ok, "scan {k}: {:?}", t.quality.reasons);
+        let truth = Point3::from(p.translation.vector);
+        let e = (t.center - truth) * 1000.0;
+        // The face plane's direction towards the scanner (at the origin).
+        let n = p.rotation * Vector3::z();
+        let v = -truth.coords.normalize();
+        let u = (v - n * v.dot(&n)).normalize();
+        errors.push(e.norm());
+        towards.push(e.dot(&u));
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let worst = errors.iter().cloned().fold(0.0, f64::max);
+    println!(
+        "centre error mean {:.1} µm, worst {worst:.1} µm, towards the scanner {:+.1} µm mean",
+        mean(&errors),
+        mean(&towards)
+    );
+    assert!(
+        mean(&towards).abs() <= 2.0 && mean(&errors) <= 3.0 && worst <= 8.0,
+        "mean {:.1}, worst {worst:.1}, towards the scanner {:+.1} µm",
+        mean(&errors),
+        mean(&towards)
+    );
 }

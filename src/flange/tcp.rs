@@ -606,10 +606,10 @@ fn with_view_bias(
 /// The lattice method's systematic error along the in-plane view direction, in units of the
 /// face points' lateral noise σ tan θ. Where the hole wall is seen (the side away from the
 /// scanner), its points from the face band's floor down to 2σ below the face are left unlabelled
-/// (neither face nor behind): rays over a strip of 2σ tan θ, so that side's edge midpoints fall
-/// about σ tan θ inside the edge and the centre half that towards the scanner (the measurements:
-/// docs/TUNING.md).
-const LATTICE_VIEW_BIAS: f64 = 0.5;
+/// (neither face nor behind), and the pairs' inside ends are moved out over that strip
+/// ([`super::edge::lattice`]); what is left along the view is about 0.13 σ tan θ at 40 µm noise
+/// and tilts to 30° (it was 0.5 before the ends were moved: docs/TUNING.md).
+const LATTICE_VIEW_BIAS: f64 = 0.15;
 
 /// The edge method the evidence supports, and why; `rounding` is the coordinates' rounding step
 /// and the lattice step (mm) where the step hides a lattice ([`rounding_hides_lattice`]).

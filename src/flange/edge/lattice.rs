@@ -25,10 +25,15 @@
 //! whose pairs nearly all span mixed pixels (no extreme there brackets the edge tightly) takes
 //! their mean midpoint.
 //!
+//! Where the wall is seen, its top less than 2σ below the face is labelled neither side (it
+//! cannot be told from face points with negative noise), so an inside node next to the edge
+//! there is one at least the wall's run to that depth in from it: such a pair's inside end is
+//! moved out by that run, where the edge may be (taking the node put that side's edge half the
+//! run in, and the centre towards the scanner: docs/TUNING.md).
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
-use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit};
+use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit, Plane};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
@@ -182,7 +187,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     // the face band's width (3.5σ) of the plane through them. A mixed pixel near the surface
     // behind (its depth anywhere between the face and that surface) has the surface's points
     // round it but lies off it.
-    let dense: Vec<bool> = behind
+    let surfaces: Vec<Option<Plane>> = behind
         .par_iter()
         .enumerate()
         .map(|(k, &i)| {
@@ -193,18 +198,42 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                 .filter(|&(j, d)| j != k && d <= surface_radius)
                 .map(|(j, _)| &near[behind[j]].1)
                 .collect();
-            others.len() >= 3
-                && fit_plane_refs(&others)
-                    .is_some_and(|f| f.plane.signed_distance(&p).abs() <= band)
+            if others.len() < 3 {
+                return None;
+            }
+            fit_plane_refs(&others)
+                .map(|f| f.plane)
+                .filter(|plane| plane.signed_distance(&p).abs() <= band)
         })
         .collect();
+    // The surface each point behind the face lies on, by index into `near`.
+    let mut surface_of: Vec<Option<Plane>> = vec![None; near.len()];
     for (k, &i) in behind.iter().enumerate() {
-        labels[i] = if dense[k] {
+        labels[i] = if surfaces[k].is_some() {
             NodeLabel::Behind
         } else {
             NodeLabel::Mixed
         };
+        surface_of[i] = surfaces[k];
     }
+    // Where the surface behind rises to the face at the edge (a hole wall seen from above), its
+    // points less than `behind_depth` below the face are not inside nodes: the node across from
+    // a face node is inside only when the edge lies at least the wall's run to that depth out
+    // from it, and the edge is somewhere between the face node and that point, not the node.
+    let dead_zone = |p: &Point2<f64>, q: &Point2<f64>, surface: &Plane| -> Option<f64> {
+        let depth_at = |m: &Point2<f64>| {
+            surface
+                .intersect_ray(&viewpoint, &frame.to_3d(m))
+                .map(|x| -plane.signed_distance(&x))
+        };
+        let (dq, dp) = (depth_at(q)?, depth_at(p)?);
+        // Not a surface that reaches the threshold before the face node (a hole bottom).
+        if dp >= behind_depth || dq <= dp {
+            return None;
+        }
+        let run = (p - q).norm() * behind_depth / (dq - dp);
+        Some(run.min((p - q).norm()))
+    };
     let nodes_tree = Tree::new(&near.iter().map(|n| [n.0.x, n.0.y]).collect::<Vec<_>>());
     let face: Vec<usize> = (0..near.len())
         .filter(|&i| labels[i] == NodeLabel::Face && ((near[i].0 - c0).norm() - r0).abs() <= window)
@@ -241,12 +270,21 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                     let found = nodes_tree.within(&[q.x, q.y], match_radius);
                     if found.iter().all(|&(k, _)| labels[k] == NodeLabel::Behind) {
                         // The node across: the point found there, or (an empty node) its cell.
-                        let q_id = match found.iter().map(|&(k, _)| k).min() {
+                        let nearest = found.iter().map(|&(k, _)| k).min();
+                        let q_id = match nearest {
                             Some(k) => NodeId::Point(k),
                             None => NodeId::Cell(
                                 (q.x / cell).round() as i64,
                                 (q.y / cell).round() as i64,
                             ),
+                        };
+                        // The inside end: the node, or out from it by the dead zone.
+                        let run = nearest
+                            .and_then(|k| surface_of[k].as_ref())
+                            .and_then(|surface| dead_zone(&p, &q, surface));
+                        let q = match run {
+                            Some(run) => q + (p - q).normalize() * run,
+                            None => q,
                         };
                         out.push(EdgePair {
                             p,
