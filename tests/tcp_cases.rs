@@ -460,6 +460,32 @@ fn lone_flange(
     (p, scene, settings)
 }
 
+/// `n` lone ISO 9409-1-50 flanges at tilts up to `tilt_deg` (poses from `pose_seed`), scanned
+/// by `scanner` (scan seeds from `scan_seed`) and measured by the lattice method: each pose
+/// with its measurement.
+fn lattice_measurements(
+    scanner: &ScannerModel,
+    pose_seed: u64,
+    scan_seed: u64,
+    n: u64,
+    tilt_deg: f64,
+) -> Vec<(Isometry3<f64>, flangecal::flange::TcpEstimate)> {
+    let m = flange("ISO 9409-1-50-4-M6");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(pose_seed);
+    (0..n)
+        .map(|k| {
+            let (p, scene, settings) = lone_flange(&m, &mut rng, tilt_deg);
+            let t = measure_tcp(
+                &scan(&scene, scanner, scan_seed + k).cloud.points,
+                &settings,
+            )
+            .unwrap();
+            assert_eq!(t.edge.name.name(), "lattice", "scan {k}: {}", t.edge.reason);
+            (p, t)
+        })
+        .collect()
+}
+
 #[test]
 fn coordinates_rounded_near_the_spacing_are_found_and_measured_with_honest_errors() {
     let m = flange("ISO 9409-1-50-4-M6");
@@ -566,19 +592,17 @@ fn the_top_of_the_wall_just_below_the_face_does_not_pull_the_edge_in() {
     // towards the scanner by about σ·tan(tilt). These scans (40 µm noise, tilts to 30°): centre
     // error mean / worst 4.7 / 20.7 µm and +3.1 µm mean towards the scanner before; 1.8 / 3.8
     // and −1.1 since the pair's inside end is out from the node by that run.
-    let m = flange("ISO 9409-1-50-4-M6");
     let noisy = ScannerModel {
         noise_mm: 0.04,
         flying_probability: 0.0,
         outlier_fraction: 0.0,
         ..issue_scanner()
     };
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(47);
     let (mut errors, mut towards) = (Vec::new(), Vec::new());
-    for k in 0..8 {
-        let (p, scene, settings) = lone_flange(&m, &mut rng, 30.0);
-        let t = measure_tcp(&scan(&scene, &noisy, 80 + k).cloud.points, &settings).unwrap();
-        assert_eq!(t.edge.name.name(), "lattice", "scan {k}: {}", t.edge.reason);
+    for (k, (p, t)) in lattice_measurements(&noisy, 47, 80, 8, 30.0)
+        .into_iter()
+        .enumerate()
+    {
         assert!(t.quality.ok, "scan {k}: {:?}", t.quality.reasons);
         let truth = Point3::from(p.translation.vector);
         let e = (t.center - truth) * 1000.0;
@@ -602,4 +626,47 @@ fn the_top_of_the_wall_just_below_the_face_does_not_pull_the_edge_in() {
         mean(&errors),
         mean(&towards)
     );
+}
+
+#[test]
+fn a_veil_of_mixed_pixels_is_not_taken_for_a_surface_behind_the_face() {
+    // At 0.3 mm spacing the mixed pixels of a deep depth jump (90 % of them; 40 µm noise) lie
+    // close enough along the edge to pass as a surface: a plane that holds the rays. The pairs
+    // that took such a pixel of the face's edge row for an inside node put the near side of the
+    // edge up to half a pixel out, and the centre up to 120 µm towards the scanner with the gate
+    // passed. A surface the scanner sees goes on to the next node in; a veil does not. These
+    // six scans: 39–109 µm before (the fourth 5.6 of its standard errors off, gate passed);
+    // 9–36 µm since, 22.2 mean, none beyond 2.1 standard errors.
+    let coarse = ScannerModel {
+        spacing_mm: 0.3,
+        noise_mm: 0.04,
+        flying_probability: 0.9,
+        ..issue_scanner()
+    };
+    let mut errors = Vec::new();
+    for (k, (p, t)) in lattice_measurements(&coarse, 53, 90, 6, 20.0)
+        .into_iter()
+        .enumerate()
+    {
+        let e = (t.center - Point3::from(p.translation.vector)).norm();
+        let sd = t.center_std_mm.norm();
+        println!(
+            "scan {k}: centre error {:.1} µm, standard error {:.1} µm, gate {}",
+            e * 1000.0,
+            sd * 1000.0,
+            t.quality.ok
+        );
+        // Never a silent wrong answer: a centre off by more than 4 of its standard errors
+        // (and more than 20 µm) does not pass the gate.
+        assert!(
+            !t.quality.ok || e <= (4.0 * sd).max(0.020),
+            "scan {k}: {:.1} µm off, standard error {:.1} µm, gate passed",
+            e * 1000.0,
+            sd * 1000.0
+        );
+        errors.push(e * 1000.0);
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    println!("centre error mean {mean:.1} µm ({errors:.1?})");
+    assert!(mean <= 30.0, "mean {mean:.1} µm");
 }

@@ -33,6 +33,7 @@
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
+use super::profile::ROLL_OFF_MAX_MM;
 use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit, Plane};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
@@ -268,9 +269,28 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                 for steps in 1..=MAX_MIXED_ACROSS + 1 {
                     let q = p - w * steps as f64;
                     let found = nodes_tree.within(&[q.x, q.y], match_radius);
-                    if found.iter().all(|&(k, _)| labels[k] == NodeLabel::Behind) {
+                    let nearest = found.iter().map(|&(k, _)| k).min();
+                    let behind_here = found.iter().all(|&(k, _)| labels[k] == NodeLabel::Behind);
+                    // A surface the scanner sees goes on to the next node in: the points there
+                    // lie on it. A veil of mixed pixels along a depth jump, dense enough to pass
+                    // as a surface, is a plane that holds the rays, which the next node's ray
+                    // does not meet near its points: such a node is a mixed pixel. Within the
+                    // roll-off's depth of the face a rounded rim curves away from any plane
+                    // within a pixel, so the test is made below it only.
+                    let veil = behind_here
+                        && nearest.is_some_and(|k| -near[k].2 > ROLL_OFF_MAX_MM)
+                        && nearest
+                            .and_then(|k| surface_of[k].as_ref())
+                            .is_some_and(|surface| {
+                                let next = q - w;
+                                let beyond = nodes_tree.within(&[next.x, next.y], match_radius);
+                                !beyond.is_empty()
+                                    && beyond.iter().all(|&(j, _)| {
+                                        surface.signed_distance(&near[j].1).abs() > band
+                                    })
+                            });
+                    if behind_here && !veil {
                         // The node across: the point found there, or (an empty node) its cell.
-                        let nearest = found.iter().map(|&(k, _)| k).min();
                         let q_id = match nearest {
                             Some(k) => NodeId::Point(k),
                             None => NodeId::Cell(
@@ -295,8 +315,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                         });
                         break;
                     }
-                    // Past mixed pixels only: the edge lies among them.
-                    if !found.iter().all(|&(k, _)| labels[k] == NodeLabel::Mixed) {
+                    // Past mixed pixels (and veils) only: the edge lies among them.
+                    if !veil && !found.iter().all(|&(k, _)| labels[k] == NodeLabel::Mixed) {
                         break;
                     }
                 }
