@@ -86,7 +86,7 @@ fn shipped_session_calibrates_to_its_truth() {
     }
     let sigma_rot = Vector3::from(u.rotation_deg.unwrap()).norm();
     assert!(angle <= 4.0 * sigma_rot, "{angle:.5}° vs σ {sigma_rot:.5}°");
-    // The README's figures for this session: 0.025 mm, 0.0039° and an RMS residual of 0.033 mm
+    // The README's figures for this session: 0.026 mm, 0.0039° and an RMS residual of 0.033 mm
     // (the session is fixed; the bounds leave room only for the seeds of the MSAC plane search).
     assert!(dist <= 0.028, "{dist:.4} mm over the volume");
     assert!(angle <= 0.0045, "{angle:.5}°");
