@@ -98,11 +98,11 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
     // Honest standard errors: never understated (|e|²/Σσ² would average 1 if exact; 13 scans of
     // a 3D Gaussian error put 95 % of such means below 1.5), not much more than twice too large
     // (mean above 0.2), and no scan off by 3 of its σ. Over seeds 1–8 (104 scans) the mean is
-    // 0.16–0.35 and no scan lies beyond 1.5σ: conservative by about 2× here. (It was 0.42 until
+    // 0.14–0.41 and no scan lies beyond 1.2σ: conservative by about 2× here. (It was 0.42 until
     // the pairs' inside ends were moved out over the wall's unlabelled top, which took the
     // centre errors down by a third and the view-direction bias counted in σ from 0.5 to
     // 0.15 σ tan θ; the pair fit's own standard errors, which bound the moiré, did not change.
-    // Noisier scans need that bias: at 40 µm noise and 30° the mean is 0.94, and was 3.3 before
+    // Noisier scans need that bias: at 40 µm noise and 30° the mean is 0.51, and was 3.3 before
     // it was counted.)
     let z_mean = z.iter().sum::<f64>() / z.len() as f64;
     let z_max = z.iter().copied().fold(0.0, f64::max).sqrt();
@@ -114,7 +114,7 @@ fn default_method_meets_the_accuracy_targets_and_beats_the_paper() {
         o_mean > mean,
         "the outer-circle variant should be the less accurate one"
     );
-    // The worst-case target (10 µm): seeds 1–8 give 3.3–5.3 µm (the moiré of the point lattice
+    // The worst-case target (10 µm): seeds 1–8 give 3.3–4.5 µm (the moiré of the point lattice
     // against the edge circle makes the worst scan), asserted on this seed.
     assert!(worst <= 10.0, "worst centre error {worst:.2} µm");
     assert!(

@@ -590,7 +590,7 @@ fn the_top_of_the_wall_just_below_the_face_does_not_pull_the_edge_in() {
     // face node is inside only when the edge lies at least the wall's run to that depth out from
     // it: taking the node for the edge put that side's edge half a run in, and the centre
     // towards the scanner by about σ·tan(tilt). These scans (40 µm noise, tilts to 30°): centre
-    // error mean / worst 4.7 / 20.7 µm and +3.1 µm mean towards the scanner before; 1.8 / 3.8
+    // error mean / worst 4.7 / 20.7 µm and +3.1 µm mean towards the scanner before; 1.7 / 3.8
     // and −1.1 since the pair's inside end is out from the node by that run.
     let noisy = ScannerModel {
         noise_mm: 0.04,
@@ -636,7 +636,7 @@ fn a_veil_of_mixed_pixels_is_not_taken_for_a_surface_behind_the_face() {
     // edge up to half a pixel out, and the centre up to 120 µm towards the scanner with the gate
     // passed. A surface the scanner sees goes on to the next node in; a veil does not. These
     // six scans: 39–109 µm before (the fourth 5.6 of its standard errors off, gate passed);
-    // 9–36 µm since, 22.2 mean, none beyond 2.1 standard errors.
+    // 8–36 µm since, 21.2 mean, none beyond 2.1 standard errors.
     let coarse = ScannerModel {
         spacing_mm: 0.3,
         noise_mm: 0.04,

@@ -39,6 +39,14 @@ use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
 
+/// The least angle (deg) between the face and a surface behind it that rises to the edge for a
+/// pair's inside end to be moved out over the wall's unlabelled top: halfway between a 45°
+/// chamfer and a wall perpendicular to the face. A plane through a roll-off's points near the
+/// edge (a chamfer or a round, which meets the face tangentially) mixes it with the wall below
+/// and misjudges the run: on 0.3 mm rounded rims where the rim profile could not be used the
+/// centres went 12.8 → 26.5 µm mean (docs/TUNING.md).
+const WALL_MIN_ANGLE_DEG: f64 = 67.5;
+
 /// Mixed pixels a pair may span between its face node and its inside node. A depth jump
 /// mixes the pixel that straddles it (a time-of-flight or interpolated depth map may mix one
 /// pixel on each side): the edge lies among them, and the pair across them has its midpoint
@@ -222,6 +230,10 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     // a face node is inside only when the edge lies at least the wall's run to that depth out
     // from it, and the edge is somewhere between the face node and that point, not the node.
     let dead_zone = |p: &Point2<f64>, q: &Point2<f64>, surface: &Plane| -> Option<f64> {
+        // A wall only: a rim's roll-off (a chamfer, a round) is left to the rim profile.
+        if surface.normal.dot(&plane.normal).abs() > WALL_MIN_ANGLE_DEG.to_radians().cos() {
+            return None;
+        }
         let depth_at = |m: &Point2<f64>| {
             surface
                 .intersect_ray(&viewpoint, &frame.to_3d(m))
