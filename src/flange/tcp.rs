@@ -607,7 +607,7 @@ fn with_view_bias(
 /// face points' lateral noise σ tan θ. Where the hole wall is seen (the side away from the
 /// scanner), its points from the face band's floor down to 2σ below the face are left unlabelled
 /// (neither face nor behind), and the pairs' inside ends are moved out over that strip
-/// ([`super::edge::lattice`]); what is left along the view is about 0.13 σ tan θ at 40 µm noise
+/// ([`super::edge::lattice`]); what is left along the view is 0.07–0.13 σ tan θ at 40 µm noise
 /// and tilts to 30° (it was 0.5 before the ends were moved: docs/TUNING.md).
 const LATTICE_VIEW_BIAS: f64 = 0.15;
 

@@ -29,7 +29,13 @@
 //! cannot be told from face points with negative noise), so an inside node next to the edge
 //! there is one at least the wall's run to that depth in from it: such a pair's inside end is
 //! moved out by that run, where the edge may be (taking the node put that side's edge half the
-//! run in, and the centre towards the scanner: docs/TUNING.md).
+//! run in, and the centre towards the scanner: docs/TUNING.md). Only a wall's: a rim's roll-off
+//! is the rim profile's ([`super::profile`]).
+//!
+//! Mixed pixels along a deep jump can lie close enough to pass as a surface: a veil, the plane
+//! through the viewpoint and the edge that holds their rays. A surface the scanner sees goes on
+//! to the next node in; a veil does not, so an inside node whose surface the next node's points
+//! all miss is taken for a mixed pixel.
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
