@@ -223,21 +223,22 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         .collect();
     // The surface each point behind the face lies on, by index into `near`.
     let mut surface_of: Vec<Option<Plane>> = vec![None; near.len()];
-    for (k, &i) in behind.iter().enumerate() {
-        labels[i] = if surfaces[k].is_some() {
+    for (&i, surface) in behind.iter().zip(surfaces) {
+        labels[i] = if surface.is_some() {
             NodeLabel::Behind
         } else {
             NodeLabel::Mixed
         };
-        surface_of[i] = surfaces[k];
+        surface_of[i] = surface;
     }
     // Where the surface behind rises to the face at the edge (a hole wall seen from above), its
     // points less than `behind_depth` below the face are not inside nodes: the node across from
     // a face node is inside only when the edge lies at least the wall's run to that depth out
     // from it, and the edge is somewhere between the face node and that point, not the node.
+    let wall_cos = WALL_MIN_ANGLE_DEG.to_radians().cos();
     let dead_zone = |p: &Point2<f64>, q: &Point2<f64>, surface: &Plane| -> Option<f64> {
         // A wall only: a rim's roll-off (a chamfer, a round) is left to the rim profile.
-        if surface.normal.dot(&plane.normal).abs() > WALL_MIN_ANGLE_DEG.to_radians().cos() {
+        if surface.normal.dot(&plane.normal).abs() > wall_cos {
             return None;
         }
         let depth_at = |m: &Point2<f64>| {
@@ -295,18 +296,17 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                     // does not meet near its points: such a node is a mixed pixel. Within the
                     // roll-off's depth of the face a rounded rim curves away from any plane
                     // within a pixel, so the test is made below it only.
+                    let surface = nearest.and_then(|k| surface_of[k].as_ref());
                     let veil = behind_here
                         && nearest.is_some_and(|k| -near[k].2 > ROLL_OFF_MAX_MM)
-                        && nearest
-                            .and_then(|k| surface_of[k].as_ref())
-                            .is_some_and(|surface| {
-                                let next = q - w;
-                                let beyond = nodes_tree.within(&[next.x, next.y], match_radius);
-                                !beyond.is_empty()
-                                    && beyond.iter().all(|&(j, _)| {
-                                        surface.signed_distance(&near[j].1).abs() > band
-                                    })
-                            });
+                        && surface.is_some_and(|surface| {
+                            let next = q - w;
+                            let beyond = nodes_tree.within(&[next.x, next.y], match_radius);
+                            !beyond.is_empty()
+                                && beyond
+                                    .iter()
+                                    .all(|&(j, _)| surface.signed_distance(&near[j].1).abs() > band)
+                        });
                     if behind_here && !veil {
                         // The node across: the point found there, or (an empty node) its cell.
                         let q_id = match nearest {
@@ -317,9 +317,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                             ),
                         };
                         // The inside end: the node, or out from it by the dead zone.
-                        let run = nearest
-                            .and_then(|k| surface_of[k].as_ref())
-                            .and_then(|surface| dead_zone(&p, &q, surface));
+                        let run = surface.and_then(|surface| dead_zone(&p, &q, surface));
                         let q = match run {
                             Some(run) => q + (p - q).normalize() * run,
                             None => q,
