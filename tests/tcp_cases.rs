@@ -460,21 +460,21 @@ fn lone_flange(
     (p, scene, settings)
 }
 
-/// `n` lone ISO 9409-1-50 flanges at tilts up to `tilt_deg` (poses from `pose_seed`), scanned
-/// by `scanner` (scan seeds from `scan_seed`) and measured by the lattice method: each pose
-/// with its measurement.
+/// `n` lone flanges `m` at tilts up to `tilt_deg` (poses from `pose_seed`), scanned by
+/// `scanner` (scan seeds from `scan_seed`) and measured by the lattice method: each pose with
+/// its measurement.
 fn lattice_measurements(
+    m: &FlangeModel,
     scanner: &ScannerModel,
     pose_seed: u64,
     scan_seed: u64,
     n: u64,
     tilt_deg: f64,
 ) -> Vec<(Isometry3<f64>, flangecal::flange::TcpEstimate)> {
-    let m = flange("ISO 9409-1-50-4-M6");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(pose_seed);
     (0..n)
         .map(|k| {
-            let (p, scene, settings) = lone_flange(&m, &mut rng, tilt_deg);
+            let (p, scene, settings) = lone_flange(m, &mut rng, tilt_deg);
             let t = measure_tcp(
                 &scan(&scene, scanner, scan_seed + k).cloud.points,
                 &settings,
@@ -599,7 +599,7 @@ fn the_top_of_the_wall_just_below_the_face_does_not_pull_the_edge_in() {
         ..issue_scanner()
     };
     let (mut errors, mut towards) = (Vec::new(), Vec::new());
-    for (k, (p, t)) in lattice_measurements(&noisy, 47, 80, 8, 30.0)
+    for (k, (p, t)) in lattice_measurements(&flange("ISO 9409-1-50-4-M6"), &noisy, 47, 80, 8, 30.0)
         .into_iter()
         .enumerate()
     {
@@ -644,7 +644,7 @@ fn a_veil_of_mixed_pixels_is_not_taken_for_a_surface_behind_the_face() {
         ..issue_scanner()
     };
     let mut errors = Vec::new();
-    for (k, (p, t)) in lattice_measurements(&coarse, 53, 90, 6, 20.0)
+    for (k, (p, t)) in lattice_measurements(&flange("ISO 9409-1-50-4-M6"), &coarse, 53, 90, 6, 20.0)
         .into_iter()
         .enumerate()
     {
@@ -669,4 +669,65 @@ fn a_veil_of_mixed_pixels_is_not_taken_for_a_surface_behind_the_face() {
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
     println!("centre error mean {mean:.1} µm ({errors:.1?})");
     assert!(mean <= 30.0, "mean {mean:.1} µm");
+}
+
+#[test]
+fn pairs_across_mixed_pixels_at_a_rolled_off_rim_do_not_pull_the_centre_away_from_the_scanner() {
+    // At 0.25 mm spacing a 0.3 mm chamfer is about a pixel wide. Where the scanner looks over
+    // the edge into the hole, the pairs across its mixed pixels (60 % of them) find the depth
+    // jump at the chamfer's foot; where it sees the wall, the pairs of neighbours find where the
+    // face ends, half a pixel and more out. One circle through both kinds put the centre of
+    // these eight scans 47–113 µm off (82.0 mean, +75.1 away from the scanner), 3–7 standard
+    // errors, every gate passed. With the offset between the two kinds fitted with the circle:
+    // 5.0–21.8 µm, 12.2 mean, −4.3 away, none beyond 1.9 standard errors.
+    let m = FlangeModel {
+        chamfer_mm: 0.3,
+        ..flange("ISO 9409-1-50-4-M6")
+    };
+    let coarse = ScannerModel {
+        spacing_mm: 0.25,
+        flying_probability: 0.6,
+        ..issue_scanner()
+    };
+    let (mut errors, mut away) = (Vec::new(), Vec::new());
+    for (k, (p, t)) in lattice_measurements(&m, &coarse, 59, 100, 8, 20.0)
+        .into_iter()
+        .enumerate()
+    {
+        let truth = Point3::from(p.translation.vector);
+        let e = t.center - truth;
+        let sd = t.center_std_mm.norm();
+        // The face plane's direction away from the scanner (at the origin).
+        let n = p.rotation * Vector3::z();
+        let v = truth.coords.normalize();
+        let u = (v - n * v.dot(&n)).normalize();
+        println!(
+            "scan {k}: centre error {:.1} µm ({:+.1} away from the scanner), standard error {:.1} µm, gate {}, {}",
+            e.norm() * 1000.0,
+            e.dot(&u) * 1000.0,
+            sd * 1000.0,
+            t.quality.ok,
+            t.rim_profile.as_ref().map_or("-", |r| r.reason.as_str())
+        );
+        assert!(
+            !t.quality.ok || e.norm() <= (4.0 * sd).max(0.020),
+            "scan {k}: {:.1} µm off, standard error {:.1} µm, gate passed",
+            e.norm() * 1000.0,
+            sd * 1000.0
+        );
+        errors.push(e.norm() * 1000.0);
+        away.push(e.dot(&u) * 1000.0);
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    println!(
+        "centre error mean {:.1} µm, away from the scanner {:+.1} µm mean",
+        mean(&errors),
+        mean(&away)
+    );
+    assert!(
+        mean(&errors) <= 16.0 && mean(&away).abs() <= 10.0,
+        "mean {:.1} µm, away from the scanner {:+.1} µm",
+        mean(&errors),
+        mean(&away)
+    );
 }

@@ -32,6 +32,14 @@
 //! run in, and the centre towards the scanner: docs/TUNING.md). Only a wall's: a rim's roll-off
 //! is the rim profile's ([`super::profile`]).
 //!
+//! On a rolled-off rim (a chamfer or a round about a pixel wide) the two kinds of pairs find two
+//! edges: pairs of neighbours where the face ends, pairs across mixed pixels the depth jump at
+//! the roll-off's foot, half a pixel and more in. The mixed pixels are where the scanner looks
+//! over the edge, not where it sees the wall, so one circle through both is pulled away from the
+//! scanner (by up to 130 µm at 0.25 mm spacing). Where the two kinds' midpoints lie further
+//! apart than a sharp edge puts them, the offset is fitted with the circle
+//! ([`crate::geometry::offset_circle`]).
+//!
 //! Mixed pixels along a deep jump can lie close enough to pass as a surface: a veil, the plane
 //! through the viewpoint and the edge that holds their rays. A surface the scanner sees goes on
 //! to the next node in; a veil does not, so an inside node whose surface the next node's points
@@ -39,8 +47,11 @@
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
+use super::profile::plane_std;
 use super::profile::ROLL_OFF_MAX_MM;
-use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit, Plane};
+use crate::geometry::{
+    fit_circle_geometric, fit_offset_circle, fit_plane_refs, Circle3, CircleFit, Plane,
+};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
@@ -60,6 +71,16 @@ const WALL_MIN_ANGLE_DEG: f64 = 67.5;
 /// mixed, the few pairs left on that side were those whose mixed pixel happened to crowd with
 /// others into a "surface": midpoints half a pixel out (docs/TUNING.md).
 const MAX_MIXED_ACROSS: usize = 2;
+
+/// Pairs of each kind (neighbours, across mixed pixels) needed to fit how far apart their
+/// midpoints lie: as many as a circle needs, and a tenth of the pairs.
+const MIN_PAIRS_PER_KIND: usize = 20;
+
+/// The least offset between the two kinds' pair midpoints that is kept (in spacings; and more
+/// than three of its standard errors): on sharp edges it was −0.31 to +0.17 spacings (the
+/// most with 90 % of the pixels mixed at 0.3 mm and 40 µm noise), where the rim rolls off −0.44
+/// to −1.05 (docs/TUNING.md).
+const OFFSET_MIN_SPACINGS: f64 = 0.4;
 
 /// How far (in the pair circle's standard errors: its centre's and its radius's) a sector's
 /// interval may miss the pair circle and still be used.
@@ -108,6 +129,10 @@ pub struct Edge {
     /// The circle of the pair midpoints alone, before the sector refinement: the distance of its
     /// centre from the final one measures how much the lattice's moiré moves the estimate.
     pub pairs_circle: Circle3,
+    /// How much farther out the midpoints of pairs across mixed pixels lie than those of
+    /// neighbours (mm; fitted with the pairs' circle, 0 where either kind is too few): about 0
+    /// at a sharp edge, negative where the rim rolls off (the jump lies below the face's end).
+    pub span_offset_mm: f64,
 }
 
 /// What a point says about the lattice node its ray crosses the face plane at.
@@ -346,44 +371,68 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         normal: plane.normal,
         radius_mm: r0,
     };
+    let mut offset = 0.0;
     let mut last: Option<Edge> = None;
     for it in 0..15 {
         let c2 = frame.to_2d(&circle.center);
         let r = circle.radius_mm;
         // Pairs consistent with the current circle: the face node not inside it, the node
         // across not outside it (drops sporadic gaps in the face away from the edge).
-        let mids: Vec<Point3<f64>> = pairs
+        let chosen: Vec<&EdgePair> = pairs
             .iter()
-            .filter(|e| (e.p - c2).norm() >= r - consistent && (e.q - c2).norm() <= r + consistent)
-            .map(|e| frame.to_3d(&nalgebra::center(&e.p, &e.q)))
+            .filter(|e| {
+                let r = r + if e.spans_mixed { offset } else { 0.0 };
+                (e.p - c2).norm() >= r - consistent && (e.q - c2).norm() <= r + consistent
+            })
             .collect();
-        if mids.len() < 20 {
+        if chosen.len() < 20 {
             return Err(TcpError::TooFewEdgeSamples {
                 method: EdgeMethod::Lattice,
                 what: EdgeSamples::StraddlingPairs,
-                found: mids.len(),
+                found: chosen.len(),
                 needed: 20,
             });
         }
-        let fit = fit_circle_geometric(&mids, Some(circle), Some(0.3 * s)).ok_or(
-            TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Pairs)),
-        )?;
+        let mids: Vec<Point2<f64>> = chosen
+            .iter()
+            .map(|e| nalgebra::center(&e.p, &e.q))
+            .collect();
+        let kinds: Vec<bool> = chosen.iter().map(|e| e.spans_mixed).collect();
+        let (fit, new_offset) = fit_pairs(&mids, &kinds, &circle, offset, &frame, s)?;
         let moved = (fit.circle.center - circle.center).norm()
-            + (fit.circle.radius_mm - circle.radius_mm).abs();
+            + (fit.circle.radius_mm - circle.radius_mm).abs()
+            + (new_offset - offset).abs();
+        offset = new_offset;
         // Keep the normal of the face plane: midpoints lie in it by construction.
         circle = Circle3 {
             center: fit.circle.center,
             normal: plane.normal,
             radius_mm: fit.circle.radius_mm,
         };
+        // The midpoints as samples of the neighbours' edge: those across mixed pixels moved
+        // radially by the offset.
+        let c2 = frame.to_2d(&circle.center);
+        let midpoints = mids
+            .iter()
+            .zip(&kinds)
+            .map(|(m, &k)| {
+                let v = m - c2;
+                if k && offset != 0.0 {
+                    frame.to_3d(&(c2 + v * ((v.norm() - offset) / v.norm())))
+                } else {
+                    frame.to_3d(m)
+                }
+            })
+            .collect();
         let done = moved < 1e-5 && it > 0;
         last = Some(Edge {
             fit,
-            midpoints: mids,
+            midpoints,
             outside_samples: face.len(),
             inside_samples: inside_count,
             iterations: it + 1,
             pairs_circle: circle,
+            span_offset_mm: offset,
         });
         if done {
             break;
@@ -426,6 +475,47 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     Ok(edge)
 }
 
+/// The circle of the pair midpoints `mids` (plane coordinates; `kinds[i]` where pair i spans
+/// mixed pixels) from `circle` and `offset`, and how much farther out those across mixed pixels
+/// lie (mm). The offset is fitted where both kinds are many and kept where it is more than a
+/// sharp edge gives; there both kinds find the edge, and fitting it only loosened the centre
+/// where the kinds keep to opposite sides. Else one circle through all (offset 0).
+fn fit_pairs(
+    mids: &[Point2<f64>],
+    kinds: &[bool],
+    circle: &Circle3,
+    offset: f64,
+    frame: &PlaneFrame,
+    s: f64,
+) -> Result<(CircleFit, f64), TcpError> {
+    let spanning = kinds.iter().filter(|k| **k).count();
+    let fewer = spanning.min(kinds.len() - spanning);
+    let start = (frame.to_2d(&circle.center), circle.radius_mm, offset);
+    let apart = (fewer >= MIN_PAIRS_PER_KIND.max(kinds.len() / 10))
+        .then(|| fit_offset_circle(mids, kinds, start, 0.3 * s))
+        .flatten()
+        .filter(|f| f.offset_mm.abs() > (OFFSET_MIN_SPACINGS * s).max(3.0 * f.offset_std_mm));
+    if let Some(f) = apart {
+        let fit = CircleFit {
+            circle: Circle3 {
+                center: frame.to_3d(&f.center),
+                normal: frame.plane.normal,
+                radius_mm: f.radius_mm,
+            },
+            rms_mm: f.rms_mm,
+            center_std_mm: plane_std(frame, &f.center_cov),
+            radius_std_mm: f.radius_std_mm,
+            iterations: f.iterations,
+        };
+        return Ok((fit, f.offset_mm));
+    }
+    let mids: Vec<Point3<f64>> = mids.iter().map(|m| frame.to_3d(m)).collect();
+    let fit = fit_circle_geometric(&mids, Some(*circle), Some(0.3 * s)).ok_or(
+        TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Pairs)),
+    )?;
+    Ok((fit, 0.0))
+}
+
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the
 /// outermost inside node and inside the innermost face node, an interval much narrower than a
 /// pair; its middle is less prone to the moiré of the lattice than the pair midpoints. Sectors
@@ -450,6 +540,7 @@ fn refine_by_sectors(
     let pairs_c = frame.to_2d(&edge.pairs_circle.center);
     let pairs_r = edge.pairs_circle.radius_mm;
     let agreement = SECTOR_AGREEMENT * (edge.fit.center_std_mm.norm() + edge.fit.radius_std_mm);
+    let offset = edge.span_offset_mm;
     for _ in 0..4 {
         let c = frame.to_2d(&edge.fit.circle.center);
         let r = edge.fit.circle.radius_mm;
@@ -467,8 +558,9 @@ fn refine_by_sectors(
         let mut midpoints = vec![SectorMidpoints::default(); SECTORS];
         for e in pairs {
             let m = nalgebra::center(&e.p, &e.q);
-            if ((m - c).norm() - r).abs() <= 0.75 * s {
-                midpoints[sector(&m)].add(&(m - c), e.spans_mixed);
+            let shift = if e.spans_mixed { offset } else { 0.0 };
+            if ((m - c).norm() - shift - r).abs() <= 0.75 * s {
+                midpoints[sector(&m)].add(&(m - c), shift, e.spans_mixed);
             }
             let (p, q) = (&e.p, &e.q);
             let (rp, rq) = ((p - c).norm(), (q - c).norm());
@@ -551,11 +643,12 @@ struct SectorMidpoints {
 }
 
 impl SectorMidpoints {
-    fn add(&mut self, v: &Vector2<f64>, spans_mixed: bool) {
+    /// Adds the midpoint `v`, its radius taken `shift` (mm) in.
+    fn add(&mut self, v: &Vector2<f64>, shift: f64, spans_mixed: bool) {
         self.count += 1;
         self.spanning += usize::from(spans_mixed);
         self.directions += v.normalize();
-        self.radii_mm += v.norm();
+        self.radii_mm += v.norm() - shift;
     }
 
     /// The mean midpoint: the mean radius along the mean direction (`None` for none).
