@@ -636,7 +636,8 @@ fn a_veil_of_mixed_pixels_is_not_taken_for_a_surface_behind_the_face() {
     // edge up to half a pixel out, and the centre up to 120 µm towards the scanner with the gate
     // passed. A surface the scanner sees goes on to the next node in; a veil does not. These
     // six scans: 39–109 µm before (the fourth 5.6 of its standard errors off, gate passed);
-    // 8–36 µm since, 21.2 mean, none beyond 2.1 standard errors.
+    // 8–36 µm since, 21.2 mean, none beyond 2.1 standard errors (1.1 with the offset between
+    // the two kinds of pairs in them).
     let coarse = ScannerModel {
         spacing_mm: 0.3,
         noise_mm: 0.04,
@@ -679,7 +680,7 @@ fn pairs_across_mixed_pixels_at_a_rolled_off_rim_do_not_pull_the_centre_away_fro
     // face ends, half a pixel and more out. One circle through both kinds put the centre of
     // these eight scans 47–113 µm off (82.0 mean, +75.1 away from the scanner), 3–7 standard
     // errors, every gate passed. With the offset between the two kinds fitted with the circle:
-    // 5.0–21.8 µm, 12.2 mean, −4.3 away, none beyond 1.9 standard errors.
+    // 5.0–21.8 µm, 12.2 mean, −4.3 away, none beyond 1.6 standard errors.
     let m = FlangeModel {
         chamfer_mm: 0.3,
         ..flange("ISO 9409-1-50-4-M6")
@@ -730,4 +731,45 @@ fn pairs_across_mixed_pixels_at_a_rolled_off_rim_do_not_pull_the_centre_away_fro
         mean(&errors),
         mean(&away)
     );
+}
+
+#[test]
+fn a_rim_rounded_over_less_than_a_pixel_is_measured_within_its_standard_errors() {
+    // A 0.2 mm round at 0.12 mm spacing puts the pairs across mixed pixels about a quarter of a
+    // pixel inside the pairs of neighbours: too little to be told from the lattice's moiré, so
+    // no offset is kept, and the one circle through both is pulled away from the scanner. On two
+    // of these 16 scans the rim profile's axis, right, disagreed with that circle by more than
+    // their standard errors allowed and was refused: 36.8 and 26.1 µm off at 7.2 and 5.4
+    // standard errors with the gate passed (7.5 µm mean). How far fitting the offset would move
+    // the centre is now in the edge circle's standard errors: the rim profile is used on all 16,
+    // 1.9–8.1 µm, 4.2 mean.
+    let m = FlangeModel {
+        round_mm: 0.2,
+        ..flange("ISO 9409-1-50-4-M6")
+    };
+    let mut errors = Vec::new();
+    for (k, (p, t)) in lattice_measurements(&m, &issue_scanner(), 61, 110, 16, 20.0)
+        .into_iter()
+        .enumerate()
+    {
+        let e = (t.center - Point3::from(p.translation.vector)).norm();
+        let sd = t.center_std_mm.norm();
+        println!(
+            "scan {k}: centre error {:.1} µm, standard error {:.1} µm, gate {}, rim profile {}",
+            e * 1000.0,
+            sd * 1000.0,
+            t.quality.ok,
+            t.rim_profile.as_ref().is_some_and(|r| r.used)
+        );
+        assert!(
+            !t.quality.ok || e <= (4.0 * sd).max(0.010),
+            "scan {k}: {:.1} µm off, standard error {:.1} µm, gate passed",
+            e * 1000.0,
+            sd * 1000.0
+        );
+        errors.push(e * 1000.0);
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    println!("centre error mean {mean:.1} µm");
+    assert!(mean <= 6.0, "mean {mean:.1} µm");
 }

@@ -82,6 +82,11 @@ const MIN_PAIRS_PER_KIND: usize = 20;
 /// to −1.05 (docs/TUNING.md).
 const OFFSET_MIN_SPACINGS: f64 = 0.4;
 
+/// From this offset (in spacings) on, the two kinds may find two edges (a roll-off narrower
+/// than a pixel gave −0.29, sharp edges up to 0.17 and, once, −0.31): how far fitting the offset
+/// moves the centre is added to its standard errors.
+const OFFSET_AMBIGUOUS_SPACINGS: f64 = 0.2;
+
 /// How far (in the pair circle's standard errors: its centre's and its radius's) a sector's
 /// interval may miss the pair circle and still be used.
 const SECTOR_AGREEMENT: f64 = 2.0;
@@ -372,6 +377,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         radius_mm: r0,
     };
     let mut offset = 0.0;
+    let mut model_shift = Vector3::zeros();
     let mut last: Option<Edge> = None;
     for it in 0..15 {
         let c2 = frame.to_2d(&circle.center);
@@ -398,7 +404,12 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             .map(|e| nalgebra::center(&e.p, &e.q))
             .collect();
         let kinds: Vec<bool> = chosen.iter().map(|e| e.spans_mixed).collect();
-        let (fit, new_offset) = fit_pairs(&mids, &kinds, &circle, offset, &frame, s)?;
+        let PairsFit {
+            fit,
+            offset: new_offset,
+            model_shift: shift,
+        } = fit_pairs(&mids, &kinds, &circle, offset, &frame, s)?;
+        model_shift = shift;
         let moved = (fit.circle.center - circle.center).norm()
             + (fit.circle.radius_mm - circle.radius_mm).abs()
             + (new_offset - offset).abs();
@@ -459,8 +470,14 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     // Standard errors: the sector fit's own (the scatter of its 24 points) understates the
     // error, which is mostly the lattice's moiré; the pair-midpoint fit's, from the scatter of
     // hundreds of edge samples that carries the lattice phase, bound it (tests/tcp_accuracy.rs
-    // checks them; the comparison is in docs/TUNING.md).
-    let center_std_mm = edge.fit.center_std_mm;
+    // checks them; the comparison is in docs/TUNING.md). To them is added, in quadrature, what
+    // the centre owes to the offset between the two kinds of pairs where it is more than moiré:
+    // kept, that the two kinds' circles are concentric is not known (against the neighbours'
+    // pairs alone); left out, it may be a roll-off narrower than a pixel (docs/TUNING.md).
+    let center_std_mm = edge
+        .fit
+        .center_std_mm
+        .zip_map(&model_shift, |s, d| s.hypot(d));
     let radius_std_mm = edge.fit.radius_std_mm;
     edge.fit = CircleFit {
         circle: Circle3 {
@@ -475,11 +492,23 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     Ok(edge)
 }
 
+/// The pairs' circle and what the offset between their two kinds does to it.
+struct PairsFit {
+    /// The circle (with the offset where it is kept).
+    fit: CircleFit,
+    /// How much farther out the midpoints across mixed pixels lie (mm; 0 where not kept).
+    offset: f64,
+    /// How far the offset moves the centre (scanner frame, mm): kept, its centre less that of
+    /// the neighbours' pairs alone; left out, the centre it would give less that of one circle
+    /// through all where it is at least [`OFFSET_AMBIGUOUS_SPACINGS`]; else zero.
+    model_shift: Vector3<f64>,
+}
+
 /// The circle of the pair midpoints `mids` (plane coordinates; `kinds[i]` where pair i spans
-/// mixed pixels) from `circle` and `offset`, and how much farther out those across mixed pixels
-/// lie (mm). The offset is fitted where both kinds are many and kept where it is more than a
-/// sharp edge gives; there both kinds find the edge, and fitting it only loosened the centre
-/// where the kinds keep to opposite sides. Else one circle through all (offset 0).
+/// mixed pixels) from `circle` and `offset`. The offset between the kinds is fitted where both
+/// are many and kept where it is more than a sharp edge gives; there both kinds find the edge,
+/// and fitting it only loosened the centre where the kinds keep to opposite sides. Else one
+/// circle through all (offset 0).
 fn fit_pairs(
     mids: &[Point2<f64>],
     kinds: &[bool],
@@ -487,33 +516,61 @@ fn fit_pairs(
     offset: f64,
     frame: &PlaneFrame,
     s: f64,
-) -> Result<(CircleFit, f64), TcpError> {
+) -> Result<PairsFit, TcpError> {
     let spanning = kinds.iter().filter(|k| **k).count();
     let fewer = spanning.min(kinds.len() - spanning);
     let start = (frame.to_2d(&circle.center), circle.radius_mm, offset);
     let apart = (fewer >= MIN_PAIRS_PER_KIND.max(kinds.len() / 10))
         .then(|| fit_offset_circle(mids, kinds, start, 0.3 * s))
-        .flatten()
-        .filter(|f| f.offset_mm.abs() > (OFFSET_MIN_SPACINGS * s).max(3.0 * f.offset_std_mm));
-    if let Some(f) = apart {
-        let fit = CircleFit {
-            circle: Circle3 {
-                center: frame.to_3d(&f.center),
-                normal: frame.plane.normal,
-                radius_mm: f.radius_mm,
-            },
-            rms_mm: f.rms_mm,
-            center_std_mm: plane_std(frame, &f.center_cov),
-            radius_std_mm: f.radius_std_mm,
-            iterations: f.iterations,
-        };
-        return Ok((fit, f.offset_mm));
-    }
+        .flatten();
     let mids: Vec<Point3<f64>> = mids.iter().map(|m| frame.to_3d(m)).collect();
-    let fit = fit_circle_geometric(&mids, Some(*circle), Some(0.3 * s)).ok_or(
+    let one = fit_circle_geometric(&mids, Some(*circle), Some(0.3 * s)).ok_or(
         TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Pairs)),
     )?;
-    Ok((fit, 0.0))
+    let kept =
+        apart.filter(|f| f.offset_mm.abs() > (OFFSET_MIN_SPACINGS * s).max(3.0 * f.offset_std_mm));
+    // What the centre owes to the offset: kept, against the circle of the neighbours alone
+    // (which does not rest on the two kinds' circles being concentric); left out but more than
+    // moiré, against the circle with it.
+    let model_shift = match (kept, apart) {
+        (Some(f), _) => {
+            let neighbours: Vec<Point3<f64>> = mids
+                .iter()
+                .zip(kinds)
+                .filter(|(_, k)| !**k)
+                .map(|(m, _)| *m)
+                .collect();
+            let alone =
+                fit_circle_geometric(&neighbours, Some(*circle), Some(0.3 * s)).unwrap_or(one);
+            frame.to_3d(&f.center) - alone.circle.center
+        }
+        (None, Some(f)) if f.offset_mm.abs() > OFFSET_AMBIGUOUS_SPACINGS * s => {
+            frame.to_3d(&f.center) - one.circle.center
+        }
+        _ => Vector3::zeros(),
+    };
+    Ok(match kept {
+        Some(f) => PairsFit {
+            fit: CircleFit {
+                circle: Circle3 {
+                    center: frame.to_3d(&f.center),
+                    normal: frame.plane.normal,
+                    radius_mm: f.radius_mm,
+                },
+                rms_mm: f.rms_mm,
+                center_std_mm: plane_std(frame, &f.center_cov),
+                radius_std_mm: f.radius_std_mm,
+                iterations: f.iterations,
+            },
+            offset: f.offset_mm,
+            model_shift,
+        },
+        None => PairsFit {
+            fit: one,
+            offset: 0.0,
+            model_shift,
+        },
+    })
 }
 
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the
