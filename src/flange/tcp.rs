@@ -592,9 +592,9 @@ impl Located {
 
 /// An edge method's standard errors `std` (mm, scanner axes) with its systematic error along the
 /// in-plane view direction (`frame.e1`), `bias_mm`, added in quadrature; the fit's own
-/// statistics leave it out. The boundary method's is about the face points' lateral noise
-/// σ tan θ (what its centres are measured to be off by along that direction: README,
-/// docs/TUNING.md); the lattice method's [`LATTICE_VIEW_BIAS`] of it.
+/// statistics leave it out. The boundary method's and the rim profile's is about the points'
+/// lateral noise σ tan θ (what their centres are measured to be off by along that direction:
+/// README, docs/TUNING.md); the lattice method's [`LATTICE_VIEW_BIAS`] of it.
 fn with_view_bias(
     std: Vector3<f64>,
     frame: &super::hole::PlaneFrame,
@@ -970,7 +970,15 @@ fn measure_valid(
         },
     });
     let center_std_mm = match &refined {
-        Some(r) => plane_std(&frame, &r.center_cov),
+        // The roll-off's points are orthogonal projections, as the boundary method's face
+        // points are: their lateral noise σ tan θ lies along the view, and the axis was measured
+        // 0.8–2 σ tan θ towards the scanner at 15–30 µm noise, tilts to 30° and 0–90 % mixed
+        // pixels, none without noise (docs/TUNING.md).
+        Some(r) => with_view_bias(
+            plane_std(&frame, &r.center_cov),
+            &frame,
+            face_noise * tan_view,
+        ),
         None if located.used.name == EdgeMethod::Boundary => {
             with_view_bias(located.fit.center_std_mm, &frame, located.lateral_noise_mm)
         }
