@@ -36,9 +36,9 @@ pub struct OffsetCircle {
 }
 
 /// Fits the circle to `points`, those with `second[i]` set lying `offset` farther out, from
-/// `start` (centre, radius, offset), with Huber weights of threshold `huber_k_mm`. Stops when a step moves the parameters by
-/// less than 1e-10 mm, after at most 100 iterations. `None` for fewer than 4 points, a singular
-/// system (no point of one kind) or a non-finite result.
+/// `start` (centre, radius, offset), with Huber weights of threshold `huber_k_mm`. Stops when a
+/// step moves the parameters by less than 1e-10 mm, after at most 100 iterations. `None` for
+/// fewer than 4 points, a singular system (no point of one kind) or a non-finite result.
 pub fn fit_offset_circle(
     points: &[Point2<f64>],
     second: &[bool],

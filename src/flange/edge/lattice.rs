@@ -38,7 +38,9 @@
 //! over the edge, not where it sees the wall, so one circle through both is pulled away from the
 //! scanner (by up to 130 µm at 0.25 mm spacing). Where the two kinds' midpoints lie further
 //! apart than a sharp edge puts them, the offset is fitted with the circle
-//! ([`crate::geometry::offset_circle`]).
+//! ([`crate::geometry::offset_circle`]), and what the centre owes to it (against the circle of
+//! the neighbours' pairs alone; where it is too small to keep, against the circle without it) is
+//! added to the standard errors.
 //!
 //! Mixed pixels along a deep jump can lie close enough to pass as a surface: a veil, the plane
 //! through the viewpoint and the edge that holds their rays. A surface the scanner sees goes on
@@ -135,8 +137,9 @@ pub struct Edge {
     /// centre from the final one measures how much the lattice's moiré moves the estimate.
     pub pairs_circle: Circle3,
     /// How much farther out the midpoints of pairs across mixed pixels lie than those of
-    /// neighbours (mm; fitted with the pairs' circle, 0 where either kind is too few): about 0
-    /// at a sharp edge, negative where the rim rolls off (the jump lies below the face's end).
+    /// neighbours (mm; fitted with the pairs' circle; 0 where either kind is too few or it is no
+    /// more than a sharp edge gives): negative where the rim rolls off (the jump lies inside
+    /// where the face ends).
     pub span_offset_mm: f64,
 }
 
