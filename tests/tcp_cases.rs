@@ -460,6 +460,18 @@ fn lone_flange(
     (p, scene, settings)
 }
 
+/// Never a silent wrong answer: scan `k`'s centre, `error_mm` off with standard error `std_mm`,
+/// does not pass the gate (`gate_ok`) when it is off by more than 4 of them and more than
+/// `floor_mm`.
+fn assert_not_silently_wrong(k: usize, error_mm: f64, std_mm: f64, gate_ok: bool, floor_mm: f64) {
+    assert!(
+        !gate_ok || error_mm <= (4.0 * std_mm).max(floor_mm),
+        "scan {k}: {:.1} µm off, standard error {:.1} µm, gate passed",
+        error_mm * 1000.0,
+        std_mm * 1000.0
+    );
+}
+
 /// `n` lone flanges `m` at tilts up to `tilt_deg` (poses from `pose_seed`), scanned by
 /// `scanner` (scan seeds from `scan_seed`) and measured by the lattice method: each pose with
 /// its measurement.
@@ -657,14 +669,7 @@ fn a_veil_of_mixed_pixels_is_not_taken_for_a_surface_behind_the_face() {
             sd * 1000.0,
             t.quality.ok
         );
-        // Never a silent wrong answer: a centre off by more than 4 of its standard errors
-        // (and more than 20 µm) does not pass the gate.
-        assert!(
-            !t.quality.ok || e <= (4.0 * sd).max(0.020),
-            "scan {k}: {:.1} µm off, standard error {:.1} µm, gate passed",
-            e * 1000.0,
-            sd * 1000.0
-        );
+        assert_not_silently_wrong(k, e, sd, t.quality.ok, 0.020);
         errors.push(e * 1000.0);
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
@@ -710,12 +715,7 @@ fn pairs_across_mixed_pixels_at_a_rolled_off_rim_do_not_pull_the_centre_away_fro
             t.quality.ok,
             t.rim_profile.as_ref().map_or("-", |r| r.reason.as_str())
         );
-        assert!(
-            !t.quality.ok || e.norm() <= (4.0 * sd).max(0.020),
-            "scan {k}: {:.1} µm off, standard error {:.1} µm, gate passed",
-            e.norm() * 1000.0,
-            sd * 1000.0
-        );
+        assert_not_silently_wrong(k, e.norm(), sd, t.quality.ok, 0.020);
         errors.push(e.norm() * 1000.0);
         away.push(e.dot(&u) * 1000.0);
     }
@@ -761,12 +761,7 @@ fn a_rim_rounded_over_less_than_a_pixel_is_measured_within_its_standard_errors()
             t.quality.ok,
             t.rim_profile.as_ref().is_some_and(|r| r.used)
         );
-        assert!(
-            !t.quality.ok || e <= (4.0 * sd).max(0.010),
-            "scan {k}: {:.1} µm off, standard error {:.1} µm, gate passed",
-            e * 1000.0,
-            sd * 1000.0
-        );
+        assert_not_silently_wrong(k, e, sd, t.quality.ok, 0.010);
         errors.push(e * 1000.0);
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
