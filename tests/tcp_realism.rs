@@ -42,8 +42,9 @@ fn sensor(spacing_mm: f64, noise_mm: f64) -> ScannerModel {
     }
 }
 
-/// Centre errors (µm) of every position and whether each passed its gate.
-fn measure(case: &Case) -> Vec<(f64, bool, &'static str)> {
+/// Centre errors (µm) of every position, whether each passed its gate, its edge method and the
+/// centre's standard error (µm, the norm of the three).
+fn measure(case: &Case) -> Vec<(f64, bool, &'static str, f64)> {
     let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
         part: Part::Flange(case.flange.clone()),
@@ -73,7 +74,12 @@ fn measure(case: &Case) -> Vec<(f64, bool, &'static str)> {
             )
             .unwrap_or_else(|e| panic!("{} {}: {e}", case.name, p.name));
             let e = (t.center - Point3::from(p.tcp_scanner)).norm() * 1000.0;
-            (e, t.quality.ok, t.edge.name.name())
+            (
+                e,
+                t.quality.ok,
+                t.edge.name.name(),
+                t.center_std_mm.norm() * 1000.0,
+            )
         })
         .collect()
 }
@@ -228,4 +234,43 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn a_face_only_export_of_an_interpolated_depth_map_states_its_doubt() {
+    // Every pixel at a depth jump mixed (an interpolated depth map), exported face-only: the half
+    // of the hole nearer the scanner loses its edge pixels, the far half, where the wall is
+    // seen, keeps them, and the centre moves towards the scanner by up to half a pixel. With
+    // standard errors from the samples' scatter alone these eight scans were 53–68 µm off at
+    // 5.5–8.5 standard errors (mean |e|²/σ² 52), every gate passed. How far a radius of its own
+    // for the near half would move the centre is now in the standard errors: mean |e|²/σ² 7.4
+    // here (and over seeds 5 and 6), the centres unchanged, two scans still at 3.2 and 5.4
+    // standard errors. The target, |e|²/σ² about 1 and centres within 5 µm, is not met; the
+    // bound is a guard at about 1.5 × the figure measured.
+    let case = Case {
+        name: "face-only export, every pixel at a depth jump mixed",
+        flange: flange(),
+        scanner: ScannerModel {
+            flying_probability: 1.0,
+            ..sensor(0.12, 0.015)
+        },
+        export: Export {
+            face_only_mm: Some(1.0),
+            ..Export::default()
+        },
+        bounds: (0.0, 0.0),
+        target: false,
+    };
+    let r = measure(&case);
+    let z: Vec<f64> = r.iter().map(|x| (x.0 / x.3).powi(2)).collect();
+    for (k, (x, z)) in r.iter().zip(&z).enumerate() {
+        println!(
+            "scan {k}: centre error {:.1} µm, standard error {:.1} µm, |e|²/σ² {z:.1}, gate {}, edge {}",
+            x.0, x.3, x.1, x.2
+        );
+    }
+    let mean = z.iter().sum::<f64>() / z.len() as f64;
+    println!("mean |e|²/σ² {mean:.2}");
+    assert!(r.iter().all(|x| x.2 == "boundary"), "a face-only export");
+    assert!(mean <= 11.0, "mean |e|²/σ² {mean:.2}");
 }

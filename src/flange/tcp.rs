@@ -835,6 +835,10 @@ fn measure_valid(
                     coarse: (coarse_center, hole.radius_mm),
                     // Orthogonal projection moves each face point by its depth noise × tan θ.
                     lateral_noise_mm: face_noise * tan_view,
+                    viewpoint: match evidence {
+                        Some(ev) if ev.viewpoint == ViewpointCheck::Contradicted => None,
+                        _ => Some(viewpoint),
+                    },
                 };
                 let edge = locate_boundary(pts, &setup)?;
                 Located {

@@ -35,13 +35,31 @@
 //! other sample is moved in by the gap before the fit. (Correcting every sample alike, as this
 //! method once did, put the two sides a gap apart and moved the centre half a gap towards the
 //! scanner: docs/TUNING.md.)
+//!
+//! The two halves of the hole, split across the in-plane direction to the scanner, are sampled
+//! differently, and not only by the gap. Where the scanner mixes the pixels that straddle a
+//! depth jump (a time-of-flight camera, an interpolated depth map), the half nearer the scanner,
+//! where it looks over the edge into the hole, loses its edge pixels and lies up to a pixel
+//! further out; the far half, where the wall is seen, has no jump and keeps them: the centre
+//! moved towards the scanner by up to half a pixel (face-only exports at 0.12 mm with every
+//! such pixel mixed: 61 µm, with standard errors of 9 µm). The real face-only exports show the
+//! opposite: near the edge on the side nearer the scanner the points rise 1–2 σ above the face,
+//! and that half lies 0.1–0.5 mm further in. Which half is right cannot be told from the scan,
+//! so where the viewpoint is known each partition is also fitted with a radius offset between
+//! the halves ([`fit_two_kinds`], [`OffsetPolicy::Report`]), and from 0.2 spacings on how far
+//! that would move the centre is added to its standard errors; the centre stays the one circle
+//! through all. On the real scans that took the in-plane standard errors from two thirds of the
+//! centres' scatter about the robot's positions to about all of it (mean |e|²/σ² 2.16 → 1.04,
+//! leave-one-out, affine); moving the centre to the offset circle's instead made the rigid RMS
+//! residual 0.302 → 0.321 mm and took a third of the simulated error away (docs/TUNING.md).
 
-use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
+use super::super::error::{CircleSamples, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
-use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
+use super::two_kinds::{fit_two_kinds, OffsetPolicy, TwoKinds};
+use crate::geometry::{Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
-use nalgebra::{Point2, Point3};
+use nalgebra::{Point2, Point3, Vector2, Vector3};
 
 /// What the boundary method needs.
 #[derive(Debug, Clone, Copy)]
@@ -56,6 +74,10 @@ pub struct BoundarySetup {
     pub coarse: (Point2<f64>, f64),
     /// In-plane scatter of the face points from their depth noise (mm).
     pub lateral_noise_mm: f64,
+    /// The scanner's position (scanner frame), where the scan does not contradict it: what a
+    /// radius of its own for the half of the hole nearer it would do to the centre is added to
+    /// the centre's standard errors (see the module docs).
+    pub viewpoint: Option<Point3<f64>>,
 }
 
 /// The located edge.
@@ -90,6 +112,7 @@ pub fn locate_boundary(
         spacing_mm: s,
         coarse: (c0, r0),
         lateral_noise_mm: lateral,
+        viewpoint,
     } = *setup;
     // The coarse hole is good to about a grid cell (two spacings); look well beyond that.
     let window = 6.0 * s;
@@ -130,12 +153,23 @@ pub fn locate_boundary(
     let mut last: Option<(CircleFit, Vec<Point3<f64>>, usize)> = None;
     let mut gap_mm = 0.0;
     let mut iterations = 0;
+    // How far the centre would move if the half of the hole nearer the scanner had a radius of
+    // its own ([`fit_two_kinds`]; see the module docs).
+    let mut model_shift = Vector3::zeros();
     for it in 0..8 {
         iterations = it + 1;
         let c = frame.to_2d(&circle.center);
         let r = circle.radius_mm;
         let bins = bin_count(r, s, lateral);
         gap_mm = sampling_gap(&face, &c, r, s, bins);
+        // The half of the hole nearer the scanner, where it looks over the edge into the hole.
+        let towards_scanner = viewpoint.map(|o| {
+            let d = o - circle.center;
+            Vector2::new(d.dot(&frame.e1), d.dot(&frame.e2))
+        });
+        let near_side = |q: &Point2<f64>, c: &Point2<f64>| {
+            towards_scanner.is_some_and(|t| (q - c).dot(&t) > 0.0)
+        };
         // A sample where the edge hides what lies beyond it, moved in by the gap; one with the
         // wall seen just below it, as it is.
         let corrected = |q: &Point2<f64>| -> (Point2<f64>, bool) {
@@ -162,31 +196,40 @@ pub fn locate_boundary(
                 bins,
                 phase as f64 / PHASES as f64,
             );
-            let samples: Vec<Point3<f64>> = inner
+            let flat: Vec<Point2<f64>> = inner
                 .iter()
-                .map(|&i| frame.to_3d(&taken[i].get_or_insert_with(|| corrected(&face[i])).0))
+                .map(|&i| taken[i].get_or_insert_with(|| corrected(&face[i])).0)
                 .collect();
-            if samples.len() < 12 {
+            let near: Vec<bool> = flat.iter().map(|q| near_side(q, &c)).collect();
+            if flat.len() < 12 {
                 return Err(TcpError::TooFewEdgeSamples {
                     method: EdgeMethod::Boundary,
                     what: EdgeSamples::BoundarySamples,
-                    found: samples.len(),
+                    found: flat.len(),
                     needed: 12,
                 });
             }
-            fits.push(
-                fit_circle_geometric(&samples, Some(circle), Some(0.3 * s)).ok_or(
-                    TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Boundary)),
-                )?,
-            );
+            // The samples of the far half and those of the half nearer the scanner.
+            fits.push(fit_two_kinds(
+                &TwoKinds {
+                    points: &flat,
+                    second: &near,
+                },
+                (&circle, 0.0),
+                &frame,
+                s,
+                CircleSamples::Boundary,
+                OffsetPolicy::Report,
+            )?);
         }
         let n = fits.len() as f64;
         let center = Point3::from(
-            fits.iter().fold(nalgebra::Vector3::zeros(), |a, f| {
-                a + f.circle.center.coords
-            }) / n,
+            fits.iter()
+                .fold(Vector3::zeros(), |a, f| a + f.fit.circle.center.coords)
+                / n,
         );
-        let radius_mm = fits.iter().map(|f| f.circle.radius_mm).sum::<f64>() / n;
+        let radius_mm = fits.iter().map(|f| f.fit.circle.radius_mm).sum::<f64>() / n;
+        model_shift = fits.iter().fold(Vector3::zeros(), |a, f| a + f.model_shift) / n;
         let moved = (center - circle.center).norm() + (radius_mm - circle.radius_mm).abs();
         circle = Circle3 {
             center,
@@ -200,12 +243,20 @@ pub fn locate_boundary(
             .flatten()
             .map(|(q, _)| frame.to_3d(q))
             .collect();
-        last = Some((CircleFit { circle, ..fits[0] }, samples, wall_samples));
+        last = Some((
+            CircleFit {
+                circle,
+                ..fits[0].fit
+            },
+            samples,
+            wall_samples,
+        ));
         if moved < 1e-4 * s {
             break;
         }
     }
-    let (fit, samples, wall_samples) = last.expect("the loop runs at least once");
+    let (mut fit, samples, wall_samples) = last.expect("the loop runs at least once");
+    fit.center_std_mm = fit.center_std_mm.zip_map(&model_shift, |s, d| s.hypot(d));
     Ok(BoundaryEdge {
         fit,
         samples,
@@ -325,6 +376,7 @@ mod tests {
             spacing_mm: a,
             coarse: (frame.to_2d(&Point3::new(x, y, 500.0)), r),
             lateral_noise_mm: 0.0,
+            viewpoint: None,
         }
     }
 

@@ -49,11 +49,9 @@
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
-use super::profile::plane_std;
 use super::profile::ROLL_OFF_MAX_MM;
-use crate::geometry::{
-    fit_circle_geometric, fit_offset_circle, fit_plane_refs, Circle3, CircleFit, Plane,
-};
+use super::two_kinds::{fit_two_kinds, OffsetPolicy, TwoKindFit, TwoKinds};
+use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit, Plane};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
@@ -73,21 +71,6 @@ const WALL_MIN_ANGLE_DEG: f64 = 67.5;
 /// mixed, the few pairs left on that side were those whose mixed pixel happened to crowd with
 /// others into a "surface": midpoints half a pixel out (docs/TUNING.md).
 const MAX_MIXED_ACROSS: usize = 2;
-
-/// Pairs of each kind (neighbours, across mixed pixels) needed to fit how far apart their
-/// midpoints lie: as many as a circle needs, and a tenth of the pairs.
-const MIN_PAIRS_PER_KIND: usize = 20;
-
-/// The least offset between the two kinds' pair midpoints that is kept (in spacings; and more
-/// than three of its standard errors): on sharp edges it was −0.31 to +0.17 spacings (the
-/// most with 90 % of the pixels mixed at 0.3 mm and 40 µm noise), where the rim rolls off −0.44
-/// to −1.05 (docs/TUNING.md).
-const OFFSET_MIN_SPACINGS: f64 = 0.4;
-
-/// From this offset (in spacings) on, the two kinds may find two edges (a roll-off narrower
-/// than a pixel gave −0.29, sharp edges up to 0.17 and, once, −0.31): how far fitting the offset
-/// moves the centre is added to its standard errors.
-const OFFSET_AMBIGUOUS_SPACINGS: f64 = 0.2;
 
 /// How far (in the pair circle's standard errors: its centre's and its radius's) a sector's
 /// interval may miss the pair circle and still be used.
@@ -407,11 +390,21 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             .map(|e| nalgebra::center(&e.p, &e.q))
             .collect();
         let kinds: Vec<bool> = chosen.iter().map(|e| e.spans_mixed).collect();
-        let PairsFit {
+        let TwoKindFit {
             fit,
             offset: new_offset,
             model_shift: shift,
-        } = fit_pairs(&mids, &kinds, &circle, offset, &frame, s)?;
+        } = fit_two_kinds(
+            &TwoKinds {
+                points: &mids,
+                second: &kinds,
+            },
+            (&circle, offset),
+            &frame,
+            s,
+            CircleSamples::Pairs,
+            OffsetPolicy::KeepWhereClear,
+        )?;
         model_shift = shift;
         let moved = (fit.circle.center - circle.center).norm()
             + (fit.circle.radius_mm - circle.radius_mm).abs()
@@ -493,87 +486,6 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         ..refined[0]
     };
     Ok(edge)
-}
-
-/// The pairs' circle and what the offset between their two kinds does to it.
-struct PairsFit {
-    /// The circle (with the offset where it is kept).
-    fit: CircleFit,
-    /// How much farther out the midpoints across mixed pixels lie (mm; 0 where not kept).
-    offset: f64,
-    /// How far the offset moves the centre (scanner frame, mm): kept, its centre less that of
-    /// the neighbours' pairs alone; left out, the centre it would give less that of one circle
-    /// through all where it is at least [`OFFSET_AMBIGUOUS_SPACINGS`]; else zero.
-    model_shift: Vector3<f64>,
-}
-
-/// The circle of the pair midpoints `mids` (plane coordinates; `kinds[i]` where pair i spans
-/// mixed pixels) from `circle` and `offset`. The offset between the kinds is fitted where both
-/// are many and kept where it is more than a sharp edge gives; there both kinds find the edge,
-/// and fitting it only loosened the centre where the kinds keep to opposite sides. Else one
-/// circle through all (offset 0).
-fn fit_pairs(
-    mids: &[Point2<f64>],
-    kinds: &[bool],
-    circle: &Circle3,
-    offset: f64,
-    frame: &PlaneFrame,
-    s: f64,
-) -> Result<PairsFit, TcpError> {
-    let spanning = kinds.iter().filter(|k| **k).count();
-    let fewer = spanning.min(kinds.len() - spanning);
-    let start = (frame.to_2d(&circle.center), circle.radius_mm, offset);
-    let apart = (fewer >= MIN_PAIRS_PER_KIND.max(kinds.len() / 10))
-        .then(|| fit_offset_circle(mids, kinds, start, 0.3 * s))
-        .flatten();
-    let mids: Vec<Point3<f64>> = mids.iter().map(|m| frame.to_3d(m)).collect();
-    let one = fit_circle_geometric(&mids, Some(*circle), Some(0.3 * s)).ok_or(
-        TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Pairs)),
-    )?;
-    let kept =
-        apart.filter(|f| f.offset_mm.abs() > (OFFSET_MIN_SPACINGS * s).max(3.0 * f.offset_std_mm));
-    // What the centre owes to the offset: kept, against the circle of the neighbours alone
-    // (which does not rest on the two kinds' circles being concentric); left out but more than
-    // moiré, against the circle with it.
-    let model_shift = match (kept, apart) {
-        (Some(f), _) => {
-            let neighbours: Vec<Point3<f64>> = mids
-                .iter()
-                .zip(kinds)
-                .filter(|(_, k)| !**k)
-                .map(|(m, _)| *m)
-                .collect();
-            let alone =
-                fit_circle_geometric(&neighbours, Some(*circle), Some(0.3 * s)).unwrap_or(one);
-            frame.to_3d(&f.center) - alone.circle.center
-        }
-        (None, Some(f)) if f.offset_mm.abs() > OFFSET_AMBIGUOUS_SPACINGS * s => {
-            frame.to_3d(&f.center) - one.circle.center
-        }
-        _ => Vector3::zeros(),
-    };
-    Ok(match kept {
-        Some(f) => PairsFit {
-            fit: CircleFit {
-                circle: Circle3 {
-                    center: frame.to_3d(&f.center),
-                    normal: frame.plane.normal,
-                    radius_mm: f.radius_mm,
-                },
-                rms_mm: f.rms_mm,
-                center_std_mm: plane_std(frame, &f.center_cov),
-                radius_std_mm: f.radius_std_mm,
-                iterations: f.iterations,
-            },
-            offset: f.offset_mm,
-            model_shift,
-        },
-        None => PairsFit {
-            fit: one,
-            offset: 0.0,
-            model_shift,
-        },
-    })
 }
 
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the

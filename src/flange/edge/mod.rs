@@ -7,6 +7,8 @@
 //!   clouds without a lattice or a viewpoint (resampled, merged, face-only exports).
 //! - [`paper`]: the published pipeline of Đalić, Jovanović and Marić (2024), for comparison.
 //! - [`outer`]: the earlier published variant that fits the outer circle of known radius.
+//! - [`two_kinds`]: what both do where the edge is sampled two ways (one circle, and what a
+//!   radius offset between the kinds does to it).
 //! - [`profile`]: not an edge method but a refinement of the centre that follows either of the
 //!   first two where the rim rolls off (rounded or chamfered) and the roll-off is seen all round.
 //!
@@ -17,6 +19,7 @@ pub mod lattice;
 pub mod outer;
 pub mod paper;
 pub mod profile;
+pub mod two_kinds;
 
 use crate::geometry::{Circle3, Plane};
 use nalgebra::Point3;
