@@ -258,7 +258,8 @@ fn a_face_only_export_of_an_interpolated_depth_map_states_its_doubt() {
             face_only_mm: Some(1.0),
             ..Export::default()
         },
-        bounds: (0.0, 0.0),
+        // Not used here: this case is judged by its standard errors, below.
+        bounds: (f64::INFINITY, f64::INFINITY),
         target: false,
     };
     let r = measure(&case);
