@@ -43,14 +43,19 @@ fn sensor(spacing_mm: f64, noise_mm: f64) -> ScannerModel {
 }
 
 /// Centre errors (µm) of every position, whether each passed its gate, its edge method and the
-/// centre's standard error (µm, the norm of the three).
+/// centre's standard error (µm, the norm of the three), at tilts up to 20°.
 fn measure(case: &Case) -> Vec<(f64, bool, &'static str, f64)> {
+    measure_at(case, 20.0)
+}
+
+/// [`measure`] at tilts up to `tilt_deg`.
+fn measure_at(case: &Case, tilt_deg: f64) -> Vec<(f64, bool, &'static str, f64)> {
     let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
         part: Part::Flange(case.flange.clone()),
         positions: 8,
         scanner: case.scanner.clone(),
-        tilt_deg: 20.0,
+        tilt_deg,
         robot_noise_mm: 0.02,
         robot_axis_noise_deg: 0.0,
         robot_error: RobotError::None,
@@ -82,6 +87,20 @@ fn measure(case: &Case) -> Vec<(f64, bool, &'static str, f64)> {
             )
         })
         .collect()
+}
+
+/// The mean of |e|²/σ² over the positions `r` of [`measure`], each printed.
+fn mean_squared_z(r: &[(f64, bool, &'static str, f64)]) -> f64 {
+    let z: Vec<f64> = r.iter().map(|x| (x.0 / x.3).powi(2)).collect();
+    for (k, (x, z)) in r.iter().zip(&z).enumerate() {
+        println!(
+            "scan {k}: centre error {:.1} µm, standard error {:.1} µm, |e|²/σ² {z:.1}, gate {}, edge {}",
+            x.0, x.3, x.1, x.2
+        );
+    }
+    let mean = z.iter().sum::<f64>() / z.len() as f64;
+    println!("mean |e|²/σ² {mean:.2}");
+    mean
 }
 
 #[test]
@@ -263,15 +282,34 @@ fn a_face_only_export_of_an_interpolated_depth_map_states_its_doubt() {
         target: false,
     };
     let r = measure(&case);
-    let z: Vec<f64> = r.iter().map(|x| (x.0 / x.3).powi(2)).collect();
-    for (k, (x, z)) in r.iter().zip(&z).enumerate() {
-        println!(
-            "scan {k}: centre error {:.1} µm, standard error {:.1} µm, |e|²/σ² {z:.1}, gate {}, edge {}",
-            x.0, x.3, x.1, x.2
-        );
-    }
-    let mean = z.iter().sum::<f64>() / z.len() as f64;
-    println!("mean |e|²/σ² {mean:.2}");
+    let mean = mean_squared_z(&r);
     assert!(r.iter().all(|x| x.2 == "boundary"), "a face-only export");
     assert!(mean <= 11.0, "mean |e|²/σ² {mean:.2}");
+}
+
+#[test]
+fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
+    // 0.4 mm spacing, 80 µm noise, 90 % of the pixels at depth jumps mixed, tilts up to 35° (an
+    // RGB-D-like sensor close up; lattice method): at this noise mixed pixels pass for surfaces
+    // on the half of the hole nearer the scanner, and the centres lie 42–232 µm off along the
+    // view. With the lattice pairs' standard errors alone mean |e|²/σ² was 6.46 here; what a
+    // radius of its own for the near half would do to the centre is now added: 4.10, the
+    // centres unchanged, one scan still at 3.7 standard errors. The target (about 1) is not
+    // met; the bound is a guard at about 1.5 × the figure measured.
+    let case = Case {
+        name: "0.4 mm, 80 µm noise, 90 % mixed, tilts to 35°",
+        flange: flange(),
+        scanner: ScannerModel {
+            flying_probability: 0.9,
+            ..sensor(0.4, 0.08)
+        },
+        export: Export::default(),
+        // Not used here: this case is judged by its standard errors, below.
+        bounds: (f64::INFINITY, f64::INFINITY),
+        target: false,
+    };
+    let r = measure_at(&case, 35.0);
+    let mean = mean_squared_z(&r);
+    assert!(r.iter().all(|x| x.2 == "lattice"), "a full scan");
+    assert!(mean <= 6.0, "mean |e|²/σ² {mean:.2}");
 }

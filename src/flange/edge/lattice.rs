@@ -42,6 +42,14 @@
 //! the neighbours' pairs alone; where it is too small to keep, against the circle without it) is
 //! added to the standard errors.
 //!
+//! The two halves of the hole, split across the in-plane direction to the scanner, are sampled
+//! differently where the pixels straddling the edge are mixed: at high noise relative to the
+//! spacing (0.3–0.4 mm with 40–80 µm) mixed pixels on the near half pass for surfaces and the
+//! centre moves towards the scanner by up to a fifth of a millimetre. As in the boundary method,
+//! how far a radius of its own for the near half would move the centre of the final midpoints
+//! ([`super::two_kinds::OffsetPolicy::Report`]) is added to the standard errors; the centre is
+//! unchanged.
+//!
 //! Mixed pixels along a deep jump can lie close enough to pass as a surface: a veil, the plane
 //! through the viewpoint and the edge that holds their rays. A surface the scanner sees goes on
 //! to the next node in; a veil does not, so an inside node whose surface the next node's points
@@ -470,10 +478,14 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     // the centre owes to the offset between the two kinds of pairs where it is more than moiré:
     // kept, that the two kinds' circles are concentric is not known (against the neighbours'
     // pairs alone); left out, it may be a roll-off narrower than a pixel (docs/TUNING.md).
+    // And what a radius of its own for the half of the hole nearer the scanner would do to the
+    // centre (see the module docs).
+    let halves_shift = halves_model_shift(&edge, &frame, &setup.viewpoint, s);
     let center_std_mm = edge
         .fit
         .center_std_mm
-        .zip_map(&model_shift, |s, d| s.hypot(d));
+        .zip_map(&model_shift, |s, d| s.hypot(d))
+        .zip_map(&halves_shift, |s, d| s.hypot(d));
     let radius_std_mm = edge.fit.radius_std_mm;
     edge.fit = CircleFit {
         circle: Circle3 {
@@ -486,6 +498,33 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         ..refined[0]
     };
     Ok(edge)
+}
+
+/// How far the centre of `edge`'s midpoints would move if those on the half of the hole nearer
+/// `viewpoint` had a radius of their own ([`OffsetPolicy::Report`]; zero below 0.2 spacings).
+fn halves_model_shift(
+    edge: &Edge,
+    frame: &PlaneFrame,
+    viewpoint: &Point3<f64>,
+    s: f64,
+) -> Vector3<f64> {
+    let c = frame.to_2d(&edge.fit.circle.center);
+    let d = viewpoint - edge.fit.circle.center;
+    let towards = Vector2::new(d.dot(&frame.e1), d.dot(&frame.e2));
+    let mids: Vec<Point2<f64>> = edge.midpoints.iter().map(|m| frame.to_2d(m)).collect();
+    let near: Vec<bool> = mids.iter().map(|q| (q - c).dot(&towards) > 0.0).collect();
+    fit_two_kinds(
+        &TwoKinds {
+            points: &mids,
+            second: &near,
+        },
+        (&edge.fit.circle, 0.0),
+        frame,
+        s,
+        CircleSamples::Pairs,
+        OffsetPolicy::Report,
+    )
+    .map_or(Vector3::zeros(), |h| h.model_shift)
 }
 
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the
