@@ -46,7 +46,7 @@
 //! opposite: near the edge on the side nearer the scanner the points rise 1–2 σ above the face,
 //! and that half lies 0.1–0.5 mm further in. Which half is right cannot be told from the scan,
 //! so where the viewpoint is known each partition is also fitted with a radius offset between
-//! the halves ([`fit_two_kinds`], [`OffsetPolicy::Report`]), and from 0.2 spacings on how far
+//! the halves ([`fit_halves`]), and from 0.2 spacings on how far
 //! that would move the centre is added to its standard errors; the centre stays the one circle
 //! through all. On the real scans that took the in-plane standard errors from two thirds of the
 //! centres' scatter about the robot's positions to about all of it (mean |e|²/σ² 2.16 → 1.04,
@@ -56,10 +56,10 @@
 use super::super::error::{CircleSamples, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
-use super::two_kinds::{fit_two_kinds, OffsetPolicy, TwoKinds};
+use super::two_kinds::fit_halves;
 use crate::geometry::{Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
-use nalgebra::{Point2, Point3, Vector2, Vector3};
+use nalgebra::{Point2, Point3, Vector3};
 
 /// What the boundary method needs.
 #[derive(Debug, Clone, Copy)]
@@ -154,7 +154,7 @@ pub fn locate_boundary(
     let mut gap_mm = 0.0;
     let mut iterations = 0;
     // How far the centre would move if the half of the hole nearer the scanner had a radius of
-    // its own ([`fit_two_kinds`]; see the module docs).
+    // its own ([`fit_halves`]; see the module docs).
     let mut model_shift = Vector3::zeros();
     for it in 0..8 {
         iterations = it + 1;
@@ -162,14 +162,6 @@ pub fn locate_boundary(
         let r = circle.radius_mm;
         let bins = bin_count(r, s, lateral);
         gap_mm = sampling_gap(&face, &c, r, s, bins);
-        // The half of the hole nearer the scanner, where it looks over the edge into the hole.
-        let towards_scanner = viewpoint.map(|o| {
-            let d = o - circle.center;
-            Vector2::new(d.dot(&frame.e1), d.dot(&frame.e2))
-        });
-        let near_side = |q: &Point2<f64>, c: &Point2<f64>| {
-            towards_scanner.is_some_and(|t| (q - c).dot(&t) > 0.0)
-        };
         // A sample where the edge hides what lies beyond it, moved in by the gap; one with the
         // wall seen just below it, as it is.
         let corrected = |q: &Point2<f64>| -> (Point2<f64>, bool) {
@@ -200,7 +192,6 @@ pub fn locate_boundary(
                 .iter()
                 .map(|&i| taken[i].get_or_insert_with(|| corrected(&face[i])).0)
                 .collect();
-            let near: Vec<bool> = flat.iter().map(|q| near_side(q, &c)).collect();
             if flat.len() < 12 {
                 return Err(TcpError::TooFewEdgeSamples {
                     method: EdgeMethod::Boundary,
@@ -209,17 +200,15 @@ pub fn locate_boundary(
                     needed: 12,
                 });
             }
-            // The samples of the far half and those of the half nearer the scanner.
-            fits.push(fit_two_kinds(
-                &TwoKinds {
-                    points: &flat,
-                    second: &near,
-                },
-                (&circle, 0.0),
+            // The half of the hole nearer the scanner, where it looks over the edge into the
+            // hole, against the far half.
+            fits.push(fit_halves(
+                &flat,
+                &circle,
                 &frame,
+                viewpoint.as_ref(),
                 s,
                 CircleSamples::Boundary,
-                OffsetPolicy::Report,
             )?);
         }
         let n = fits.len() as f64;

@@ -47,7 +47,7 @@
 //! spacing (0.3–0.4 mm with 40–80 µm) mixed pixels on the near half pass for surfaces and the
 //! centre moves towards the scanner by up to a fifth of a millimetre. As in the boundary method,
 //! how far a radius of its own for the near half would move the centre of the final midpoints
-//! ([`super::two_kinds::OffsetPolicy::Report`]) is added to the standard errors; the centre is
+//! ([`super::two_kinds::fit_halves`]) is added to the standard errors; the centre is
 //! unchanged.
 //!
 //! Mixed pixels along a deep jump can lie close enough to pass as a surface: a veil, the plane
@@ -58,7 +58,7 @@
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
-use super::two_kinds::{fit_two_kinds, OffsetPolicy, TwoKindFit, TwoKinds};
+use super::two_kinds::{fit_halves, fit_two_kinds, OffsetPolicy, TwoKindFit, TwoKinds};
 use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit, Plane};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
@@ -480,7 +480,16 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     // pairs alone); left out, it may be a roll-off narrower than a pixel (docs/TUNING.md).
     // And what a radius of its own for the half of the hole nearer the scanner would do to the
     // centre (see the module docs).
-    let halves_shift = halves_model_shift(&edge, &frame, &setup.viewpoint, s);
+    let mids: Vec<Point2<f64>> = edge.midpoints.iter().map(|m| frame.to_2d(m)).collect();
+    let halves_shift = fit_halves(
+        &mids,
+        &edge.fit.circle,
+        &frame,
+        Some(&setup.viewpoint),
+        s,
+        CircleSamples::Pairs,
+    )
+    .map_or(Vector3::zeros(), |h| h.model_shift);
     let center_std_mm = edge
         .fit
         .center_std_mm
@@ -498,33 +507,6 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         ..refined[0]
     };
     Ok(edge)
-}
-
-/// How far the centre of `edge`'s midpoints would move if those on the half of the hole nearer
-/// `viewpoint` had a radius of their own ([`OffsetPolicy::Report`]; zero below 0.2 spacings).
-fn halves_model_shift(
-    edge: &Edge,
-    frame: &PlaneFrame,
-    viewpoint: &Point3<f64>,
-    s: f64,
-) -> Vector3<f64> {
-    let c = frame.to_2d(&edge.fit.circle.center);
-    let d = viewpoint - edge.fit.circle.center;
-    let towards = Vector2::new(d.dot(&frame.e1), d.dot(&frame.e2));
-    let mids: Vec<Point2<f64>> = edge.midpoints.iter().map(|m| frame.to_2d(m)).collect();
-    let near: Vec<bool> = mids.iter().map(|q| (q - c).dot(&towards) > 0.0).collect();
-    fit_two_kinds(
-        &TwoKinds {
-            points: &mids,
-            second: &near,
-        },
-        (&edge.fit.circle, 0.0),
-        frame,
-        s,
-        CircleSamples::Pairs,
-        OffsetPolicy::Report,
-    )
-    .map_or(Vector3::zeros(), |h| h.model_shift)
 }
 
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the

@@ -17,7 +17,7 @@ use super::super::error::{CircleSamples, Degeneracy, TcpError};
 use super::super::hole::PlaneFrame;
 use super::profile::plane_std;
 use crate::geometry::{fit_circle_geometric, fit_offset_circle, Circle3, CircleFit};
-use nalgebra::{Point2, Point3, Vector3};
+use nalgebra::{Point2, Point3, Vector2, Vector3};
 
 /// Samples of each kind needed to fit how far apart the kinds lie: as many as a circle needs,
 /// and a tenth of the samples.
@@ -136,6 +136,40 @@ pub fn fit_two_kinds(
             model_shift,
         },
     })
+}
+
+/// The circle of the edge samples `points` (plane coordinates) from `circle`, and what a radius
+/// of its own for those on the half of the hole nearer `viewpoint` (across the in-plane
+/// direction from the circle's centre to it) would do to its centre ([`OffsetPolicy::Report`]).
+/// Without a viewpoint, or seen along the normal, there is no near half: one circle.
+pub fn fit_halves(
+    points: &[Point2<f64>],
+    circle: &Circle3,
+    frame: &PlaneFrame,
+    viewpoint: Option<&Point3<f64>>,
+    spacing: f64,
+    what: CircleSamples,
+) -> Result<TwoKindFit, TcpError> {
+    let c = frame.to_2d(&circle.center);
+    let towards = viewpoint.map(|o| {
+        let d = o - circle.center;
+        Vector2::new(d.dot(&frame.e1), d.dot(&frame.e2))
+    });
+    let near: Vec<bool> = points
+        .iter()
+        .map(|q| towards.is_some_and(|t| (q - c).dot(&t) > 0.0))
+        .collect();
+    fit_two_kinds(
+        &TwoKinds {
+            points,
+            second: &near,
+        },
+        (circle, 0.0),
+        frame,
+        spacing,
+        what,
+        OffsetPolicy::Report,
+    )
 }
 
 #[cfg(test)]
