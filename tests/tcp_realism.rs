@@ -12,7 +12,7 @@
 //! set, and the case says so. (Four positions of one seed were once used here: their figures
 //! moved by up to a factor of two with the simulator's seeds, so they said little.)
 
-use flangecal::flange::{measure_tcp, FlangeSpec, TcpSettings};
+use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpSettings};
 use flangecal::io::{read_cloud, Format, ReadOptions};
 use flangecal::sim::{generate, Export, FlangeModel, Part, RobotError, ScannerModel, SessionSpec};
 use nalgebra::Point3;
@@ -312,4 +312,84 @@ fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     let mean = mean_squared_z(&r);
     assert!(r.iter().all(|x| x.2 == "lattice"), "a full scan");
     assert!(mean <= 6.0, "mean |e|²/σ² {mean:.2}");
+}
+
+#[test]
+fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan() {
+    // Found by a random sweep of the realism options (2026-12-17): a 0.25 mm scan merged with
+    // a second camera 80 mm along x, shuffled, a 0.4 mm rounded rim, a table behind. On its third
+    // position the first camera's lattice is clear (the evidence chooses the lattice method),
+    // but the second camera's face points sit between its nodes and no pair across the edge is
+    // found: `tcp` used to fail with "only 0 point pairs straddle the hole edge". The boundary
+    // method needs no lattice and measures it (17.8 µm off, standard error 10.4 µm).
+    let dir = tempfile::tempdir().unwrap();
+    let model = FlangeModel {
+        round_mm: 0.4,
+        ..flange()
+    };
+    let spec = SessionSpec {
+        part: Part::Flange(model.clone()),
+        positions: 4,
+        scanner: ScannerModel {
+            spacing_mm: 0.25,
+            noise_mm: 0.01,
+            flying_probability: 0.0,
+            baseline_mm: Some(80.0),
+            ..ScannerModel::default()
+        },
+        tilt_deg: 10.0,
+        robot_noise_mm: 0.02,
+        robot_axis_noise_deg: 0.0,
+        robot_error: RobotError::None,
+        background: true,
+        format: Format::Ply,
+        export: Export {
+            shuffle: true,
+            ..Export::default()
+        },
+        seed: 328,
+    };
+    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
+    let p = &truth.positions[2];
+    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
+    let settings = TcpSettings {
+        flange: Some(model.spec.clone()),
+        ..TcpSettings::default()
+    };
+    let t = measure_tcp(&cloud.cloud.points, &settings).unwrap();
+    let e = (t.center - Point3::from(p.tcp_scanner)).norm();
+    println!(
+        "{}: {:.1} µm off, standard error {:.1} µm, edge {} ({})",
+        p.name,
+        e * 1000.0,
+        t.center_std_mm.norm() * 1000.0,
+        t.edge.name.name(),
+        t.edge.reason
+    );
+    assert_eq!(t.edge.name.name(), "boundary");
+    assert!(
+        t.edge
+            .reason
+            .contains("lattice method found too few samples"),
+        "{}",
+        t.edge.reason
+    );
+    assert!(t
+        .warnings
+        .iter()
+        .any(|w| w.contains("lattice method failed")));
+    assert!(t.quality.ok, "{:?}", t.quality.reasons);
+    assert!(e <= 4.0 * t.center_std_mm.norm(), "{e} mm off");
+    // Asked for, the lattice method's error stands.
+    let asked = measure_tcp(
+        &cloud.cloud.points,
+        &TcpSettings {
+            edge: flangecal::flange::EdgeChoice::Lattice,
+            ..settings
+        },
+    );
+    assert!(
+        matches!(asked, Err(TcpError::TooFewEdgeSamples { found: 0, .. })),
+        "{asked:?}"
+    );
 }

@@ -808,26 +808,7 @@ fn measure_valid(
                 .max(30.0) as usize;
             let rounding = hiding_rounding.map(|q| (q, face.lattice_step_mm));
             let used = choose_edge(settings.edge, &ev, expected_inside, rounding);
-            if used.name == EdgeMethod::Lattice {
-                let setup = EdgeSetup {
-                    frame,
-                    viewpoint,
-                    face_band_mm: band,
-                    spacing_mm: spacing,
-                    face_spacing_mm: face.lattice_step_mm,
-                    coarse: (coarse_center, hole.radius_mm),
-                };
-                let edge = locate_edge(pts, &setup)?;
-                Located {
-                    fit: edge.fit,
-                    samples: edge.midpoints,
-                    lateral_noise_mm: 0.0,
-                    expected_samples: circumference_spacings,
-                    spacing_mm: spacing,
-                    sample_arc_mm: spacing,
-                    used,
-                }
-            } else {
+            let boundary = |used: EdgeUsed| -> Result<Located, TcpError> {
                 let setup = BoundarySetup {
                     frame,
                     face_band_mm: band,
@@ -835,13 +816,10 @@ fn measure_valid(
                     coarse: (coarse_center, hole.radius_mm),
                     // Orthogonal projection moves each face point by its depth noise × tan θ.
                     lateral_noise_mm: face_noise * tan_view,
-                    viewpoint: match evidence {
-                        Some(ev) if ev.viewpoint == ViewpointCheck::Contradicted => None,
-                        _ => Some(viewpoint),
-                    },
+                    viewpoint: (ev.viewpoint != ViewpointCheck::Contradicted).then_some(viewpoint),
                 };
                 let edge = locate_boundary(pts, &setup)?;
-                Located {
+                Ok(Located {
                     fit: edge.fit,
                     samples: edge.samples,
                     lateral_noise_mm: setup.lateral_noise_mm,
@@ -851,7 +829,49 @@ fn measure_valid(
                     sample_arc_mm: std::f64::consts::TAU * edge.fit.circle.radius_mm
                         / edge.bins as f64,
                     used,
+                })
+            };
+            if used.name == EdgeMethod::Lattice {
+                let setup = EdgeSetup {
+                    frame,
+                    viewpoint,
+                    face_band_mm: band,
+                    spacing_mm: spacing,
+                    face_spacing_mm: face.lattice_step_mm,
+                    coarse: (coarse_center, hole.radius_mm),
+                };
+                match locate_edge(pts, &setup) {
+                    Ok(edge) => Located {
+                        fit: edge.fit,
+                        samples: edge.midpoints,
+                        lateral_noise_mm: 0.0,
+                        expected_samples: circumference_spacings,
+                        spacing_mm: spacing,
+                        sample_arc_mm: spacing,
+                        used,
+                    },
+                    // Chosen by the evidence, the lattice method may still find too few
+                    // samples of the edge (a merged cloud whose second camera's points sit
+                    // between the first's lattice nodes): the boundary method needs no
+                    // lattice. Asked for, its error stands.
+                    Err(e @ TcpError::TooFewEdgeSamples { .. })
+                        if settings.edge == EdgeChoice::Auto =>
+                    {
+                        warnings.push(format!(
+                            "the lattice method failed ({e}); the boundary method was used instead"
+                        ));
+                        boundary(EdgeUsed {
+                            name: EdgeMethod::Boundary,
+                            reason: format!(
+                                "{}, but the lattice method found too few samples of the edge ({e})",
+                                used.reason
+                            ),
+                        })?
+                    }
+                    Err(e) => return Err(e),
                 }
+            } else {
+                boundary(used)?
             }
         }
         Method::Paper => {
