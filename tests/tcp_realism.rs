@@ -263,9 +263,11 @@ fn a_face_only_export_of_an_interpolated_depth_map_states_its_doubt() {
     // standard errors from the samples' scatter alone these eight scans were 53–68 µm off at
     // 5.5–8.5 standard errors (mean |e|²/σ² 52), every gate passed. How far a radius of its own
     // for the near half would move the centre is now in the standard errors: mean |e|²/σ² 7.4
-    // here (and over seeds 5 and 6), the centres unchanged, two scans still at 3.2 and 5.4
-    // standard errors. The target, |e|²/σ² about 1 and centres within 5 µm, is not met; the
-    // bound is a guard at about 1.5 × the figure measured.
+    // with the halves fitted per partition of the boundary bins, 2.87 since they are fitted to
+    // every partition's samples together (at 15 µm noise the bins are widest and one partition
+    // held fewer than the 20 samples per half a fit needs), the centres unchanged, no scan
+    // beyond 2.2 standard errors. The target, |e|²/σ² about 1 and centres within 5 µm, is not
+    // met; the bound is a guard at about 1.5 × the figure measured.
     let case = Case {
         name: "face-only export, every pixel at a depth jump mixed",
         flange: flange(),
@@ -284,7 +286,7 @@ fn a_face_only_export_of_an_interpolated_depth_map_states_its_doubt() {
     let r = measure(&case);
     let mean = mean_squared_z(&r);
     assert!(r.iter().all(|x| x.2 == "boundary"), "a face-only export");
-    assert!(mean <= 11.0, "mean |e|²/σ² {mean:.2}");
+    assert!(mean <= 4.5, "mean |e|²/σ² {mean:.2}");
 }
 
 #[test]

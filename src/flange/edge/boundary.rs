@@ -45,19 +45,20 @@
 //! such pixel mixed: 61 µm, with standard errors of 9 µm). The real face-only exports show the
 //! opposite: near the edge on the side nearer the scanner the points rise 1–2 σ above the face,
 //! and that half lies 0.1–0.5 mm further in. Which half is right cannot be told from the scan,
-//! so where the viewpoint is known each partition is also fitted with a radius offset between
-//! the halves ([`fit_halves`]), and from 0.2 spacings on how far
-//! that would move the centre is added to its standard errors; the centre stays the one circle
-//! through all. On the real scans that took the in-plane standard errors from two thirds of the
+//! so where the viewpoint is known the samples of every partition together are also fitted
+//! with a radius offset between the halves ([`fit_halves`]; one partition of the widest bins,
+//! 36, holds fewer than the 20 samples per half such a fit needs), and from 0.2 spacings on how
+//! far that would move the centre is added to its standard errors; the centre stays the one
+//! circle through all. On the real scans that took the in-plane standard errors from two thirds of the
 //! centres' scatter about the robot's positions to about all of it (mean |e|²/σ² 2.16 → 1.04,
 //! leave-one-out, affine); moving the centre to the offset circle's instead made the rigid RMS
 //! residual 0.302 → 0.321 mm and took a third of the simulated error away (docs/TUNING.md).
 
-use super::super::error::{CircleSamples, EdgeMethod, EdgeSamples, TcpError};
+use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
 use super::two_kinds::fit_halves;
-use crate::geometry::{Circle3, CircleFit};
+use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
 use nalgebra::{Point2, Point3, Vector3};
 
@@ -200,25 +201,37 @@ pub fn locate_boundary(
                     needed: 12,
                 });
             }
-            // The half of the hole nearer the scanner, where it looks over the edge into the
-            // hole, against the far half.
-            fits.push(fit_halves(
-                &flat,
-                &circle,
-                &frame,
-                viewpoint.as_ref(),
-                s,
-                CircleSamples::Boundary,
-            )?);
+            let flat: Vec<Point3<f64>> = flat.iter().map(|q| frame.to_3d(q)).collect();
+            fits.push(
+                fit_circle_geometric(&flat, Some(circle), Some(0.3 * s)).ok_or(
+                    TcpError::Degenerate(Degeneracy::NoCircle(CircleSamples::Boundary)),
+                )?,
+            );
         }
         let n = fits.len() as f64;
         let center = Point3::from(
             fits.iter()
-                .fold(Vector3::zeros(), |a, f| a + f.fit.circle.center.coords)
+                .fold(Vector3::zeros(), |a, f| a + f.circle.center.coords)
                 / n,
         );
-        let radius_mm = fits.iter().map(|f| f.fit.circle.radius_mm).sum::<f64>() / n;
-        model_shift = fits.iter().fold(Vector3::zeros(), |a, f| a + f.model_shift) / n;
+        let radius_mm = fits.iter().map(|f| f.circle.radius_mm).sum::<f64>() / n;
+        // The half of the hole nearer the scanner, where it looks over the edge into the hole,
+        // against the far half, from every partition's samples together: where the bins are
+        // widest (36, at low noise) one partition holds fewer than the 20 per half a fit needs.
+        let pooled: Vec<Point2<f64>> = taken.iter().flatten().map(|(q, _)| *q).collect();
+        model_shift = fit_halves(
+            &pooled,
+            &Circle3 {
+                center,
+                normal: frame.plane.normal,
+                radius_mm,
+            },
+            &frame,
+            viewpoint.as_ref(),
+            s,
+            CircleSamples::Boundary,
+        )?
+        .model_shift;
         let moved = (center - circle.center).norm() + (radius_mm - circle.radius_mm).abs();
         circle = Circle3 {
             center,
@@ -232,14 +245,7 @@ pub fn locate_boundary(
             .flatten()
             .map(|(q, _)| frame.to_3d(q))
             .collect();
-        last = Some((
-            CircleFit {
-                circle,
-                ..fits[0].fit
-            },
-            samples,
-            wall_samples,
-        ));
+        last = Some((CircleFit { circle, ..fits[0] }, samples, wall_samples));
         if moved < 1e-4 * s {
             break;
         }
