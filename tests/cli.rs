@@ -169,6 +169,27 @@ fn usage_errors_exit_2_and_help_has_examples() {
     );
     let help = flangecal(&["info", "--help"]);
     assert!(String::from_utf8_lossy(&help.stdout).contains("Examples:"));
+    // A negative number reaches the option's own check, which names it (it was once taken for
+    // a flag: "unexpected argument '-0' found").
+    for (args, option) in [
+        (
+            &["simulate", "--out", "x", "--spacing", "-0.1"][..],
+            "--spacing",
+        ),
+        (
+            &["simulate", "--out", "x", "--second-camera", "-150"][..],
+            "--second-camera",
+        ),
+        (&["ring", "x.ply", "--nominal", "-40"][..], "--nominal"),
+    ] {
+        let out = flangecal(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = stderr(&out);
+        assert!(
+            err.contains(option) && err.contains("expected a positive number"),
+            "{args:?}: {err}"
+        );
+    }
 }
 
 #[test]

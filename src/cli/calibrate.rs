@@ -16,7 +16,7 @@ pub struct CalibrateArgs {
     pub flange: Option<String>,
     /// σ per axis of the robot's reported TCP (mm): its repeatability, or its absolute accuracy
     /// over the volume where that is worse. Sets the outlier threshold and the consistency check.
-    #[arg(long, default_value_t = 0.02, value_parser = positive_mm)]
+    #[arg(long, default_value_t = 0.02, value_parser = positive_mm, allow_negative_numbers = true)]
     pub robot_repeatability: f64,
     /// Keep every measured position (no outlier rejection).
     #[arg(long)]
@@ -42,7 +42,7 @@ pub struct CalibrateArgs {
     pub orientation: Orientation,
     /// σ of a normal's angle to the robot's z axis per component (deg), the directions'
     /// weight [default: estimated from the directions' residuals].
-    #[arg(long, value_parser = positive_mm)]
+    #[arg(long, value_parser = positive_mm, allow_negative_numbers = true)]
     pub orientation_sigma: Option<f64>,
     /// Also solve the pose-based hand-eye methods (tsai, park, horaud, andreff, daniilidis,
     /// shah, li, a comma list or all) from each scan's full flange pose and the robot_pose of

@@ -12,7 +12,7 @@ pub struct DemoArgs {
     #[arg(long, default_value = "reports/demo")]
     pub out: PathBuf,
     /// Point spacing of the simulated scans at 760 mm (mm).
-    #[arg(long, default_value_t = 0.12, value_parser = positive_mm)]
+    #[arg(long, default_value_t = 0.12, value_parser = positive_mm, allow_negative_numbers = true)]
     pub spacing: f64,
     /// Repeats per ring scan.
     #[arg(long, default_value_t = 100, value_parser = at_least_one)]

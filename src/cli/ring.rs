@@ -24,13 +24,13 @@ pub struct RingArgs {
     #[command(flatten)]
     pub read: ReadArgs,
     /// Certified bore diameter (mm).
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub nominal: f64,
     /// Measurements per cloud, each with its own derived seed (the published check used 100).
     #[arg(long, default_value_t = 100, value_parser = super::at_least_one)]
     pub repeat: usize,
     /// Largest accepted |mean diameter − nominal| per cloud (mm).
-    #[arg(long, default_value_t = 0.010, value_parser = super::non_negative)]
+    #[arg(long, default_value_t = 0.010, value_parser = super::non_negative, allow_negative_numbers = true)]
     pub tolerance: f64,
     /// Edge-location method.
     #[arg(long, value_enum, default_value_t = RingMethod::Improved)]

@@ -31,32 +31,32 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = super::at_least_one)]
     pub positions: Option<usize>,
     /// Point spacing at the working distance (mm).
-    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm)]
+    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub spacing: f64,
     /// Depth noise σ along the ray at normal incidence (mm).
-    #[arg(long, default_value_t = 0.015, value_parser = super::non_negative)]
+    #[arg(long, default_value_t = 0.015, value_parser = super::non_negative, allow_negative_numbers = true)]
     pub noise: f64,
     /// Fraction of gross outliers.
-    #[arg(long, default_value_t = 0.01, value_parser = super::fraction)]
+    #[arg(long, default_value_t = 0.01, value_parser = super::fraction, allow_negative_numbers = true)]
     pub outliers: f64,
     /// Probability that a pixel at a depth jump becomes a flying pixel.
-    #[arg(long, default_value_t = 0.3, value_parser = super::fraction)]
+    #[arg(long, default_value_t = 0.3, value_parser = super::fraction, allow_negative_numbers = true)]
     pub flying: f64,
     /// Largest tilt of the face away from the scanner axis (deg).
-    #[arg(long, default_value_t = 20.0, value_parser = super::right_angle)]
+    #[arg(long, default_value_t = 20.0, value_parser = super::right_angle, allow_negative_numbers = true)]
     pub tilt: f64,
     /// Incidence angle past which the sensor returns no point (deg).
-    #[arg(long, default_value_t = 75.0, value_parser = super::right_angle)]
+    #[arg(long, default_value_t = 75.0, value_parser = super::right_angle, allow_negative_numbers = true)]
     pub max_incidence: f64,
     /// Round coordinates to this step (mm).
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub quantise: Option<f64>,
     /// Robot repeatability: σ of the reported TCP per axis (mm).
-    #[arg(long, default_value_t = 0.02, value_parser = super::non_negative)]
+    #[arg(long, default_value_t = 0.02, value_parser = super::non_negative, allow_negative_numbers = true)]
     pub robot_noise: f64,
     /// Robot orientation repeatability: σ per axis of a random rotation of the reported flange
     /// z axis (deg).
-    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative)]
+    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative, allow_negative_numbers = true)]
     pub robot_axis_noise: f64,
     /// Systematic robot error: none, sag (0.1 mm at 1 m reach) or sag:<mm at 1 m>.
     #[arg(long, default_value = "none", value_parser = RobotError::parse)]
@@ -65,10 +65,10 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "ply", value_parser = str::parse::<Format>)]
     pub format: Format,
     /// 45° chamfer width at the centring-hole edge (mm).
-    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative)]
+    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative, allow_negative_numbers = true)]
     pub chamfer: f64,
     /// Rounded centring-hole edge of this radius (mm).
-    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative, conflicts_with = "chamfer")]
+    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative, conflicts_with = "chamfer", allow_negative_numbers = true)]
     pub round: f64,
     /// Extra cut-outs in the face, "N:D:R": N holes of diameter D on a circle of radius R (mm),
     /// 3 mm deep (pockets; a narrow land next to the centring hole).
@@ -78,14 +78,14 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 0.0, value_parser = parse_distortion, allow_negative_numbers = true)]
     pub distortion: f64,
     /// A second camera this far along x (mm), merged into the first camera's frame.
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub second_camera: Option<f64>,
     /// Export only the points within this distance (mm) of the face plane (a face-only export:
     /// no hole bottom, wall or wrist).
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub face_only: Option<f64>,
     /// Resample to one point per cube of this size (mm): no pixel lattice.
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub resample: Option<f64>,
     /// Write each cloud's points in a random order.
     #[arg(long)]
@@ -97,13 +97,13 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub background: bool,
     /// A cable of this radius (mm) across the face.
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub cable: Option<f64>,
     /// Hide the face sector FROM:TO (deg, about the flange axis) behind a plate.
     #[arg(long, value_parser = FlangeModel::parse_sector)]
     pub occlude: Option<(f64, f64)>,
     /// Setting-ring bore diameter (mm).
-    #[arg(long, default_value_t = 39.996, value_parser = super::positive_mm)]
+    #[arg(long, default_value_t = 39.996, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub bore: f64,
     /// Write into a non-empty output folder.
     #[arg(long)]

@@ -25,7 +25,7 @@ pub struct StudyArgs {
     pub max_subsets: u64,
     /// σ per axis of the robot TCPs (mm), for the check that the pairs span space and, for a
     /// session, the calibration's outlier threshold.
-    #[arg(long, default_value_t = 0.02, value_parser = positive_mm)]
+    #[arg(long, default_value_t = 0.02, value_parser = positive_mm, allow_negative_numbers = true)]
     pub robot_repeatability: f64,
     /// Nominal flange when running a session (default: the manifest's).
     #[arg(long)]

@@ -59,7 +59,7 @@ pub struct TcpArgs {
     #[arg(long)]
     pub no_rim_profile: bool,
     /// Radius of the flange's outer circle for --method outer (mm; default: the nominal flange's).
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub radius: Option<f64>,
     /// Outlier removal before fitting (default: none for improved, sor for paper).
     #[arg(long, value_enum)]
@@ -71,16 +71,16 @@ pub struct TcpArgs {
     #[arg(long, value_parser = str::parse::<Crop>, allow_hyphen_values = true)]
     pub crop_sphere: Option<Crop>,
     /// Thin to one point per voxel of this size (mm).
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub voxel: Option<f64>,
     /// MSAC inlier threshold for the planes (mm; default: 3.5 × the scan's noise σ).
-    #[arg(long, value_parser = super::positive_mm)]
+    #[arg(long, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub plane_threshold: Option<f64>,
     /// Largest allowed radius error against the nominal flange (mm).
-    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm)]
+    #[arg(long, default_value_t = 0.1, value_parser = super::positive_mm, allow_negative_numbers = true)]
     pub radius_tolerance: f64,
     /// Smallest angular coverage of the edge the quality gate accepts (deg).
-    #[arg(long, default_value_t = 300.0, value_parser = super::degrees)]
+    #[arg(long, default_value_t = 300.0, value_parser = super::degrees, allow_negative_numbers = true)]
     pub min_coverage: f64,
     /// Write face inliers, edge points and the fitted circle as PLY files into DIR.
     #[arg(long)]
