@@ -49,10 +49,10 @@
 //! with a radius offset between the halves ([`fit_halves`]; one partition of the widest bins,
 //! 36, holds fewer than the 20 samples per half such a fit needs), and from 0.2 spacings on how
 //! far that would move the centre is added to its standard errors; the centre stays the one
-//! circle through all. On the real scans that took the in-plane standard errors from two thirds of the
-//! centres' scatter about the robot's positions to about all of it (mean |e|²/σ² 2.16 → 1.04,
-//! leave-one-out, affine); moving the centre to the offset circle's instead made the rigid RMS
-//! residual 0.302 → 0.321 mm and took a third of the simulated error away (docs/TUNING.md).
+//! circle through all. On the real scans that took the in-plane standard errors from two thirds
+//! of the centres' scatter about the robot's positions to about all of it (mean |e|²/σ² 2.16 →
+//! 1.03, leave-one-out, affine); moving the centre to the offset circle's instead made the rigid
+//! RMS residual 0.302 → 0.321 mm and took a third of the simulated error away (docs/TUNING.md).
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
