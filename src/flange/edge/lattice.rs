@@ -50,6 +50,13 @@
 //! ([`super::two_kinds::fit_halves`]) is added to the standard errors; the centre is
 //! unchanged.
 //!
+//! A mixed pixel mixes two returns, so next to a ray that returned nothing (the bore wall of a
+//! ring seen straight on, past the incidence limit) only the face's side of the jump is mixed,
+//! and a pair across such pixels has its midpoint half a pixel out; but there the pixels spanned
+//! may also be wall points seen at grazing incidence. What taking the edge between the last of
+//! them and the empty node would do to the centre and radius is added to their standard errors
+//! (`empty_side_shift`).
+//!
 //! Mixed pixels along a deep jump can lie close enough to pass as a surface: a veil, the plane
 //! through the viewpoint and the edge that holds their rays. A surface the scanner sees goes on
 //! to the next node in; a veil does not, so an inside node whose surface the next node's points
@@ -167,6 +174,9 @@ struct EdgePair {
     q_id: NodeId,
     /// Whether the pair spans mixed pixels (its nodes are not neighbours).
     spans_mixed: bool,
+    /// Where the node across returned nothing and the pair spans mixed pixels: the last of them
+    /// (see [`empty_side_shift`]).
+    face_side: Option<Point2<f64>>,
 }
 
 /// The improved edge location (see the module docs).
@@ -352,6 +362,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
                             p_id: i,
                             q_id,
                             spans_mixed: steps > 1,
+                            face_side: (nearest.is_none() && steps > 1)
+                                .then(|| p - w * (steps - 1) as f64),
                         });
                         break;
                     }
@@ -495,7 +507,11 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         .center_std_mm
         .zip_map(&model_shift, |s, d| s.hypot(d))
         .zip_map(&halves_shift, |s, d| s.hypot(d));
-    let radius_std_mm = edge.fit.radius_std_mm;
+    // And what the centre and radius owe to where the edge lies in spans of mixed pixels next
+    // to nodes that returned nothing (see [`empty_side_shift`]).
+    let (empty_shift, empty_dr) = empty_side_shift(&pairs, &edge.pairs_circle, &frame, s);
+    let center_std_mm = center_std_mm.zip_map(&empty_shift, |s, d| s.hypot(d));
+    let radius_std_mm = edge.fit.radius_std_mm.hypot(empty_dr);
     edge.fit = CircleFit {
         circle: Circle3 {
             center,
@@ -507,6 +523,55 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         ..refined[0]
     };
     Ok(edge)
+}
+
+/// What taking the edge of every pair that spans mixed pixels next to a node that returned
+/// nothing between the last of them and that node, instead of among them, does to the circle of
+/// the pairs consistent with `circle` (pairs `s` mm apart): the shift of its centre (scanner
+/// frame, mm) and of its radius (mm); zero where no pair is of that kind. A mixed pixel mixes two
+/// returns, so next to a ray that returned nothing only the face's side of the jump can be mixed,
+/// and the span's midpoint lies half a pixel out: on setting rings seen straight on with most
+/// jump pixels mixed the diameters were 5–6 µm too large on average, up to 22, with standard
+/// errors of 2 µm. But on flanges the spanned points on that side are at times wall points seen
+/// at grazing incidence, not mixed pixels, and the edge so taken put one 109 µm off: which is
+/// right cannot be told from the scan, so the difference goes into the standard errors
+/// (docs/TUNING.md).
+fn empty_side_shift(
+    pairs: &[EdgePair],
+    circle: &Circle3,
+    frame: &PlaneFrame,
+    s: f64,
+) -> (Vector3<f64>, f64) {
+    if !pairs.iter().any(|e| e.face_side.is_some()) {
+        return (Vector3::zeros(), 0.0);
+    }
+    let (c, r) = (frame.to_2d(&circle.center), circle.radius_mm);
+    let consistent = 0.75 * s;
+    let chosen: Vec<&EdgePair> = pairs
+        .iter()
+        .filter(|e| (e.p - c).norm() >= r - consistent && (e.q - c).norm() <= r + consistent)
+        .collect();
+    let fit = |face_side: bool| {
+        let mids: Vec<Point3<f64>> = chosen
+            .iter()
+            .map(|e| {
+                let p = if face_side {
+                    e.face_side.unwrap_or(e.p)
+                } else {
+                    e.p
+                };
+                frame.to_3d(&nalgebra::center(&p, &e.q))
+            })
+            .collect();
+        fit_circle_geometric(&mids, Some(*circle), Some(0.3 * s))
+    };
+    match (fit(false), fit(true)) {
+        (Some(a), Some(b)) => (
+            b.circle.center - a.circle.center,
+            b.circle.radius_mm - a.circle.radius_mm,
+        ),
+        _ => (Vector3::zeros(), 0.0),
+    }
 }
 
 /// Tightens the circle with the extremes of each 15° sector: the edge must pass outside the
