@@ -154,3 +154,42 @@ fn the_same_seed_gives_the_same_result_and_the_wall_needs_a_view_into_the_bore()
         other => panic!("a head-on scan shows no wall: {other:?}"),
     }
 }
+
+#[test]
+fn a_ring_seen_straight_on_with_mixed_edge_pixels_states_its_doubt() {
+    // 90 % of the pixels at depth jumps mixed, rings nearly facing the scanner (tilts up to 5°):
+    // the bore wall lies past the incidence limit and returns nothing, so next to it only the
+    // face's side of the jump is mixed, and a pair across such pixels puts the edge half a pixel
+    // out. The diameters come out too large: here +5.7 to +20.9 µm, and +5.2 µm mean, up to +18,
+    // over ten scans of `simulate --kind ring --flying 0.9`; the standard errors from the pairs
+    // alone were 2.1–2.6 µm here (mean |e|²/σ² 30.6; 18 on those ten). What taking the edge between the last mixed pixel
+    // and the empty node would do is now in the standard errors (moving it put a flange 109 µm
+    // off, see docs/TUNING.md): here 21–57 µm, mean |e|²/σ² 0.16, the diameters unchanged —
+    // honest but larger than need be. The target (errors within 5 µm) is not met.
+    let scanner = flangecal::sim::ScannerModel {
+        flying_probability: 0.9,
+        ..issue_scanner()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut z = Vec::new();
+    for k in 0..6 {
+        let pose = random_facing_pose(&mut rng, [60.0, 40.0, 30.0], 5.0, false);
+        let scene = Scene {
+            objects: vec![RingModel::default().object(pose)],
+        };
+        let points = scan(&scene, &scanner, 900 + k).cloud.points;
+        let t = flangecal::flange::measure_tcp(&points, &TcpSettings::default()).unwrap();
+        let (e, sd) = (t.diameter_mm - NOMINAL, 2.0 * t.radius_std_mm);
+        println!(
+            "scan {k}: diameter {:+.1} µm, standard error {:.1} µm, gate {}",
+            e * 1e3,
+            sd * 1e3,
+            t.quality.ok
+        );
+        assert_eq!(t.edge.name.name(), "lattice");
+        z.push((e / sd).powi(2));
+    }
+    let mean = z.iter().sum::<f64>() / z.len() as f64;
+    println!("mean |e|²/σ² {mean:.2}");
+    assert!(mean <= 1.0, "mean |e|²/σ² {mean:.2}");
+}
