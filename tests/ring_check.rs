@@ -162,10 +162,11 @@ fn a_ring_seen_straight_on_with_mixed_edge_pixels_states_its_doubt() {
     // face's side of the jump is mixed, and a pair across such pixels puts the edge half a pixel
     // out. The diameters come out too large: here +5.7 to +20.9 µm, and +5.2 µm mean, up to +18,
     // over ten scans of `simulate --kind ring --flying 0.9`; the standard errors from the pairs
-    // alone were 2.1–2.6 µm here (mean |e|²/σ² 30.6; 18 on those ten). What taking the edge between the last mixed pixel
-    // and the empty node would do is now in the standard errors (moving it put a flange 109 µm
-    // off, see docs/TUNING.md): here 21–57 µm, mean |e|²/σ² 0.16, the diameters unchanged —
-    // honest but larger than need be. The target (errors within 5 µm) is not met.
+    // alone were 2.1–2.6 µm here (mean |e|²/σ² 30.6; 18 on those ten). What taking the edge
+    // between the last mixed pixel and the empty node would do is now in the standard errors
+    // (moving it put a flange 109 µm off, see docs/TUNING.md): here 21–57 µm, mean |e|²/σ²
+    // 0.16, the diameters unchanged — honest but larger than need be. The target (errors within
+    // 5 µm) is not met.
     let scanner = flangecal::sim::ScannerModel {
         flying_probability: 0.9,
         ..issue_scanner()

@@ -151,12 +151,11 @@ pub fn locate_boundary(
         normal: frame.plane.normal,
         radius_mm: r0,
     };
-    let mut last: Option<(CircleFit, Vec<Point3<f64>>, usize)> = None;
+    // The last round's circle (with the first partition's figures), every partition's samples
+    // together, and how many of them have the wall seen below.
+    let mut last: Option<(CircleFit, Vec<Point2<f64>>, usize)> = None;
     let mut gap_mm = 0.0;
     let mut iterations = 0;
-    // How far the centre would move if the half of the hole nearer the scanner had a radius of
-    // its own ([`fit_halves`]; see the module docs).
-    let mut model_shift = Vector3::zeros();
     for it in 0..8 {
         iterations = it + 1;
         let c = frame.to_2d(&circle.center);
@@ -215,23 +214,6 @@ pub fn locate_boundary(
                 / n,
         );
         let radius_mm = fits.iter().map(|f| f.circle.radius_mm).sum::<f64>() / n;
-        // The half of the hole nearer the scanner, where it looks over the edge into the hole,
-        // against the far half, from every partition's samples together: where the bins are
-        // widest (36, at low noise) one partition holds fewer than the 20 per half a fit needs.
-        let pooled: Vec<Point2<f64>> = taken.iter().flatten().map(|(q, _)| *q).collect();
-        model_shift = fit_halves(
-            &pooled,
-            &Circle3 {
-                center,
-                normal: frame.plane.normal,
-                radius_mm,
-            },
-            &frame,
-            viewpoint.as_ref(),
-            s,
-            CircleSamples::Boundary,
-        )?
-        .model_shift;
         let moved = (center - circle.center).norm() + (radius_mm - circle.radius_mm).abs();
         circle = Circle3 {
             center,
@@ -240,21 +222,30 @@ pub fn locate_boundary(
         };
         // Figures of the first partition (its samples are independent of one another).
         let wall_samples = taken.iter().flatten().filter(|(_, wall)| *wall).count();
-        let samples: Vec<Point3<f64>> = taken
-            .iter()
-            .flatten()
-            .map(|(q, _)| frame.to_3d(q))
-            .collect();
-        last = Some((CircleFit { circle, ..fits[0] }, samples, wall_samples));
+        let pooled: Vec<Point2<f64>> = taken.iter().flatten().map(|(q, _)| *q).collect();
+        last = Some((CircleFit { circle, ..fits[0] }, pooled, wall_samples));
         if moved < 1e-4 * s {
             break;
         }
     }
-    let (mut fit, samples, wall_samples) = last.expect("the loop runs at least once");
+    let (mut fit, pooled, wall_samples) = last.expect("the loop runs at least once");
+    // How far the centre would move if the half of the hole nearer the scanner, where it looks
+    // over the edge into the hole, had a radius of its own (see the module docs), from every
+    // partition's samples together: where the bins are widest (36, at low noise) one partition
+    // holds fewer than the 20 per half a fit needs.
+    let model_shift = fit_halves(
+        &pooled,
+        &fit.circle,
+        &frame,
+        viewpoint.as_ref(),
+        s,
+        CircleSamples::Boundary,
+    )?
+    .model_shift;
     fit.center_std_mm = fit.center_std_mm.zip_map(&model_shift, |s, d| s.hypot(d));
     Ok(BoundaryEdge {
         fit,
-        samples,
+        samples: pooled.iter().map(|q| frame.to_3d(q)).collect(),
         gap_mm,
         wall_samples,
         bins: bin_count(circle.radius_mm, s, lateral),

@@ -179,6 +179,18 @@ struct EdgePair {
     face_side: Option<Point2<f64>>,
 }
 
+impl EdgePair {
+    /// Whether the pair straddles the circle of radius `r` (mm) about `c` within `tolerance`
+    /// (mm): its face node not inside it, its node across not outside it.
+    fn straddles(&self, c: &Point2<f64>, r: f64, tolerance: f64) -> bool {
+        (self.p - c).norm() >= r - tolerance && (self.q - c).norm() <= r + tolerance
+    }
+}
+
+/// How far (in spacings) a pair's nodes may lie on the wrong side of the circle and still be
+/// taken as straddling it: sporadic gaps in the face away from the edge are dropped.
+const CONSISTENT_SPACINGS: f64 = 0.75;
+
 /// The improved edge location (see the module docs).
 pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, TcpError> {
     let EdgeSetup {
@@ -376,7 +388,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             out
         })
         .collect();
-    let consistent = 0.75 * s;
+    let consistent = CONSISTENT_SPACINGS * s;
     let mut circle = Circle3 {
         center: frame.to_3d(&c0),
         normal: plane.normal,
@@ -393,8 +405,11 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         let chosen: Vec<&EdgePair> = pairs
             .iter()
             .filter(|e| {
-                let r = r + if e.spans_mixed { offset } else { 0.0 };
-                (e.p - c2).norm() >= r - consistent && (e.q - c2).norm() <= r + consistent
+                e.straddles(
+                    &c2,
+                    r + if e.spans_mixed { offset } else { 0.0 },
+                    consistent,
+                )
             })
             .collect();
         if chosen.len() < 20 {
@@ -542,15 +557,14 @@ fn empty_side_shift(
     frame: &PlaneFrame,
     s: f64,
 ) -> (Vector3<f64>, f64) {
-    if !pairs.iter().any(|e| e.face_side.is_some()) {
-        return (Vector3::zeros(), 0.0);
-    }
     let (c, r) = (frame.to_2d(&circle.center), circle.radius_mm);
-    let consistent = 0.75 * s;
     let chosen: Vec<&EdgePair> = pairs
         .iter()
-        .filter(|e| (e.p - c).norm() >= r - consistent && (e.q - c).norm() <= r + consistent)
+        .filter(|e| e.straddles(&c, r, CONSISTENT_SPACINGS * s))
         .collect();
+    if !chosen.iter().any(|e| e.face_side.is_some()) {
+        return (Vector3::zeros(), 0.0);
+    }
     let fit = |face_side: bool| {
         let mids: Vec<Point3<f64>> = chosen
             .iter()
