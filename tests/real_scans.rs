@@ -341,8 +341,8 @@ fn the_bolt_holes_place_the_flange_roll_as_the_robot_reports_it() {
         "bolt-hole roll against the robot's: offset {offset:.2}° (mod 90°), scatter {:.3}° RMS, worst {worst:.3}°",
         rms(&dev)
     );
-    // Measured: scatter 0.077° RMS, worst 0.17°, against standard errors of 0.06–0.26°
-    // (|deviation| / σ: RMS 0.6, worst 1.6), though the deviation also holds the robot's own
+    // Measured: scatter 0.081° RMS, worst 0.20°, against standard errors of 0.06–0.26°
+    // (|deviation| / σ: worst 1.4), though the deviation also holds the robot's own
     // orientation error. Every position within 3 of its standard error.
     for ((p, d), sigma) in m.positions.iter().zip(&dev).zip(&sigmas) {
         assert!(

@@ -47,6 +47,9 @@ const TABLE: [(f64, f64, f64, f64, usize, f64, f64); 7] = [
 ];
 
 /// The form of a designation, for errors.
+/// ISO 261 coarse thread pitches (mm) of the table's bolt threads: (nominal diameter, pitch).
+const COARSE_PITCH: [(f64, f64); 4] = [(5.0, 0.8), (6.0, 1.0), (8.0, 1.25), (10.0, 1.5)];
+
 const DESIGNATION_FORM: &str = "expected ISO 9409-1-<pitch>[-<bolts>[-M<thread>]] with pitch one of 31.5, 40, 50, 63, 80, 100, 125 (e.g. \"ISO 9409-1-50-4-M6\")";
 
 /// A designation that names no size of the table.
@@ -123,6 +126,19 @@ impl FlangeSpec {
             return Err(err());
         }
         Ok(spec)
+    }
+
+    /// Diameter of the bore a tapped bolt hole shows (mm): the thread's minor diameter, about
+    /// its tap drill's, the nominal diameter less the ISO 261 coarse pitch (M5 4.2, M6 5.0, M8
+    /// 6.75, M10 8.5); for another thread 0.83 of the nominal. A hole drilled to the nominal
+    /// diameter (or countersunk to it) shows more.
+    pub fn bolt_bore_diameter_mm(&self) -> f64 {
+        let d = self.bolt_diameter_mm;
+        let coarse_pitch = COARSE_PITCH
+            .iter()
+            .find(|(thread, _)| *thread == d)
+            .map_or(0.17 * d, |(_, pitch)| *pitch);
+        d - coarse_pitch
     }
 
     /// Radius of the centring-hole edge (mm).

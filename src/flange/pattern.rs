@@ -5,7 +5,9 @@
 //! The pattern (ISO 9409-1: `bolt_count` holes of the thread's diameter, evenly spaced on the
 //! pitch circle) is laid over the face's occupancy grid about the centring hole's centre at
 //! every roll a quarter cell of arc apart. A bolt hole is *judged* where the ring just outside
-//! it is face, and *found* where, besides, its inside holds no face points. The roll kept is the
+//! its nominal diameter is face, and *found* where, besides, its inside holds no face points
+//! out to the bore of a tapped hole ([`FlangeSpec::bolt_bore_diameter_mm`], the thread's minor
+//! diameter: a tapped M6 hole shows 5 mm, not 6). The roll kept is the
 //! middle of those at which the most holes are empty.
 
 use super::edge::boundary::innermost;
@@ -50,7 +52,7 @@ pub fn find_bolt_pattern(
             .collect()
     };
     let (d8, d16) = (directions(8), directions(16));
-    let inner = hole_r - 1.5 * cell;
+    let inner = spec.bolt_bore_diameter_mm() / 2.0 - 1.5 * cell;
     let inside = [0.0, 0.5 * inner, inner];
     let around = [hole_r + 1.5 * cell, hole_r + 2.5 * cell];
     // (emptiness of the inside, judged) of each hole at roll `phi`.
@@ -189,9 +191,20 @@ mod tests {
     use super::*;
 
     /// A flange face of `spec` on a square lattice of `step` about (3, −2): the annulus from
-    /// the centring hole to the outer rim, less the bolt holes turned by `roll` rad, less those
-    /// listed in `filled` (a plate without them).
+    /// the centring hole to the outer rim, less the bolt holes (of the nominal diameter) turned
+    /// by `roll` rad that are listed in `drilled` (a plate without the others).
     fn face(spec: &FlangeSpec, step: f64, roll: f64, drilled: &[usize]) -> Vec<Point2<f64>> {
+        face_with_holes(spec, step, roll, drilled, spec.bolt_diameter_mm)
+    }
+
+    /// [`face`] with the bolt holes of diameter `hole_d` (mm).
+    fn face_with_holes(
+        spec: &FlangeSpec,
+        step: f64,
+        roll: f64,
+        drilled: &[usize],
+        hole_d: f64,
+    ) -> Vec<Point2<f64>> {
         let c = Point2::new(3.0, -2.0);
         let n = (spec.outer_diameter_mm / 2.0 / step) as i64 + 1;
         let bolts: Vec<Point2<f64>> = spec
@@ -208,7 +221,7 @@ mod tests {
                 let r = (p - c).norm();
                 let in_bolt = drilled
                     .iter()
-                    .any(|&k| (p - bolts[k]).norm() < spec.bolt_diameter_mm / 2.0);
+                    .any(|&k| (p - bolts[k]).norm() < hole_d / 2.0);
                 if r >= spec.centring_radius_mm() && r <= spec.outer_diameter_mm / 2.0 && !in_bolt {
                     pts.push(p);
                 }
@@ -232,6 +245,35 @@ mod tests {
                 off.abs() < tol,
                 "{step}: roll {:.2}° for {roll_deg}°",
                 p.roll_deg
+            );
+        }
+    }
+
+    #[test]
+    fn tapped_holes_that_show_only_their_thread_bore_are_found() {
+        // A tapped M6 hole shows its minor diameter, 5 mm: at 0.12 mm spacing the test of its
+        // inside out to 6 mm less 1.5 cells found face there (0 of 4 found, and a warning that
+        // the face had none of the flange's bolt holes).
+        let spec = FlangeSpec::from_designation("50").unwrap();
+        assert_eq!(spec.bolt_bore_diameter_mm(), 5.0);
+        for (step, roll_deg) in [(0.12, 17.0), (0.25, 40.0), (0.45, 71.5)] {
+            let pts = face_with_holes(
+                &spec,
+                step,
+                f64::to_radians(roll_deg),
+                &[0, 1, 2, 3],
+                spec.bolt_bore_diameter_mm(),
+            );
+            let grid = Occupancy::new(&pts, 2.0 * step);
+            let p = find_bolt_pattern(&grid, &Point2::new(3.0, -2.0), &spec).unwrap();
+            assert_eq!((p.judged, p.found), (4, 4), "{step}: {p:?}");
+            let c = Point2::new(3.0, -2.0);
+            let r = refine_roll(&pts, &c, &spec, p.roll_deg, step).unwrap();
+            let off = (r.roll_deg - roll_deg + 45.0).rem_euclid(90.0) - 45.0;
+            assert_eq!(r.holes, 4, "{step}");
+            assert!(
+                off.abs() < (0.2 * step / 25.0).to_degrees(),
+                "{step}: {off:.4}°"
             );
         }
     }
