@@ -768,3 +768,59 @@ fn a_rim_rounded_over_less_than_a_pixel_is_measured_within_its_standard_errors()
     println!("centre error mean {mean:.1} µm");
     assert!(mean <= 6.0, "mean {mean:.1} µm");
 }
+
+#[test]
+fn a_wall_seen_at_grazing_incidence_behind_a_face_nearly_facing_the_scanner_is_not_taken_for_mixed_pixels(
+) {
+    // A face within 5° of the scanner's axis, scanned by a scanner that still returns points at
+    // 89° incidence: the hole wall on the side away from the scanner is seen at grazing
+    // incidence, its rows a spacing / sin θ apart down the wall (1–3 mm), too far apart for the
+    // lattice method's surface test, so its pairs there spanned the wall's first rows as if they
+    // were mixed pixels: centres 37.5 µm off on average, 97 µm the worst (16 scans), all towards
+    // the scanner. Such scans go to the boundary method, which takes the wall's points where
+    // they are.
+    let m = flange("ISO 9409-1-50-4-M6");
+    let scanner = ScannerModel {
+        max_incidence_deg: 89.0,
+        ..issue_scanner()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
+    let mut errors = Vec::new();
+    let mut switched = 0;
+    for k in 0..8 {
+        let (p, scene, settings) = lone_flange(&m, &mut rng, 5.0);
+        let t = measure_tcp(&scan(&scene, &scanner, 60 + k).cloud.points, &settings).unwrap();
+        let e = (t.center - Point3::from(p.translation.vector)).norm();
+        if t.edge.name.name() == "boundary" {
+            assert!(
+                t.edge.reason.contains("grazing incidence"),
+                "{}",
+                t.edge.reason
+            );
+            assert!(
+                t.warnings
+                    .iter()
+                    .any(|w| w.contains("did not resolve the hole wall")),
+                "{:?}",
+                t.warnings
+            );
+            switched += 1;
+        }
+        println!(
+            "scan {k}: {} method, centre error {:.1} µm, std {:.1} µm",
+            t.edge.name.name(),
+            e * 1000.0,
+            t.center_std_mm.norm() * 1000.0
+        );
+        assert_not_silently_wrong(k as usize, e, t.center_std_mm.norm(), t.quality.ok, 0.010);
+        errors.push(e * 1000.0);
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    let worst = errors.iter().copied().fold(0.0, f64::max);
+    println!("{switched} of 8 to the boundary method; mean {mean:.1} µm, worst {worst:.1} µm");
+    assert!(switched >= 4, "{switched} of 8 switched");
+    assert!(
+        mean <= 8.0 && worst <= 15.0,
+        "mean {mean:.1} µm, worst {worst:.1} µm"
+    );
+}

@@ -611,6 +611,13 @@ fn with_view_bias(
 /// and tilts to 30° (it was 0.5 before the ends were moved: docs/TUNING.md).
 const LATTICE_VIEW_BIAS: f64 = 0.15;
 
+/// Above this share of the lattice method's pairs on the side of the hole away from the scanner
+/// spanning points off any surface ([`super::edge::lattice::Edge::far_span_share`]), the wall
+/// there was not resolved and the boundary method measures the scan: the scans of faces within
+/// 20° of facing the scanner whose wall returned points at grazing incidence had 0.53–0.97 (and
+/// centres 11–104 µm off), the others at most 0.2 (docs/TUNING.md).
+const FAR_SPAN_LIMIT: f64 = 0.5;
+
 /// The edge method the evidence supports, and why; `rounding` is the coordinates' rounding step
 /// and the lattice step (mm) where the step hides a lattice ([`rounding_hides_lattice`]).
 fn choose_edge(
@@ -841,6 +848,28 @@ fn measure_valid(
                     coarse: (coarse_center, hole.radius_mm),
                 };
                 match locate_edge(pts, &setup) {
+                    // Chosen by the evidence, the lattice method may not have resolved the
+                    // wall on the side away from the scanner (seen at grazing incidence, its
+                    // rows too far apart): the boundary method takes the wall's points where
+                    // they are. Asked for, the lattice's answer stands.
+                    Ok(edge)
+                        if settings.edge == EdgeChoice::Auto
+                            && edge.far_span_share.is_some_and(|f| f > FAR_SPAN_LIMIT) =>
+                    {
+                        let share = edge.far_span_share.unwrap_or(0.0);
+                        warnings.push(format!(
+                            "the lattice method did not resolve the hole wall on the side away from the scanner ({:.0} % of the pairs there span points off any surface); the boundary method was used instead",
+                            100.0 * share
+                        ));
+                        boundary(EdgeUsed {
+                            name: EdgeMethod::Boundary,
+                            reason: format!(
+                                "{}, but on the side of the hole away from the scanner, where the face runs into the wall without a depth jump, {:.0} % of the lattice method's pairs span points off any surface: the wall seen at grazing incidence, its rows further apart than the surface test reaches",
+                                used.reason,
+                                100.0 * share
+                            ),
+                        })?
+                    }
                     Ok(edge) => Located {
                         fit: edge.fit,
                         samples: edge.midpoints,

@@ -139,6 +139,11 @@ pub struct Edge {
     /// more than a sharp edge gives): negative where the rim rolls off (the jump lies inside
     /// where the face ends).
     pub span_offset_mm: f64,
+    /// Of the pairs on the side of the hole away from the scanner ([`FAR_SIDE_COS`]), where the
+    /// face runs into the wall it sees without a depth jump, the share that span points not
+    /// resolved as a surface on to a surface beyond; `None` without such pairs (see
+    /// [`far_span_share`]).
+    pub far_span_share: Option<f64>,
 }
 
 /// What a point says about the lattice node its ray crosses the face plane at.
@@ -475,12 +480,15 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             iterations: it + 1,
             pairs_circle: circle,
             span_offset_mm: offset,
+            far_span_share: None,
         });
         if done {
             break;
         }
     }
     let mut edge = last.expect("the loop runs at least once");
+    edge.far_span_share =
+        far_span_share(&pairs, &edge.pairs_circle, &frame, &viewpoint, consistent);
     // The partition into sectors is arbitrary: average the refinement over eight partitions an
     // eighth of a sector apart, which averages out part of the moiré.
     let phases: Vec<f64> = (0..8).map(|i| i as f64 / 8.0).collect();
@@ -538,6 +546,49 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         ..refined[0]
     };
     Ok(edge)
+}
+
+/// The side of the hole away from the scanner: the pairs whose midpoints lie within this cosine
+/// (72.5°) of the in-plane direction of view from the hole's centre.
+pub const FAR_SIDE_COS: f64 = 0.3;
+
+/// Of the pairs straddling `circle` (within `tolerance`, mm) on the side of the hole away from
+/// `viewpoint` ([`FAR_SIDE_COS`]), the share that span points not resolved as a surface on to a
+/// surface beyond them; `None` where no pair lies there or the scanner looks along the hole's
+/// axis. On that side the scanner sees the wall go down from the face, so there is no depth jump
+/// to mix pixels: pairs there span points behind the face on to a surface only where the wall's
+/// own points failed the surface test, which needs three others within three spacings. (Where
+/// the wall is past the scanner's incidence limit, as in a setting ring's bore seen straight on,
+/// the rays beyond the mixed pixels return nothing: those spans are [`empty_side_shift`]'s.) Seen at incidence i, a wall is sampled a spacing /
+/// cos i apart down it: past about 70° (a face within 20° of facing the scanner, a scanner that
+/// still returns such points) its rows lie further apart than that, the pairs span the wall's
+/// first rows as if they were mixed pixels, and their midpoints fall a pixel and more inside the
+/// edge (centres up to 100 µm off towards the scanner, docs/TUNING.md).
+fn far_span_share(
+    pairs: &[EdgePair],
+    circle: &Circle3,
+    frame: &PlaneFrame,
+    viewpoint: &Point3<f64>,
+    tolerance: f64,
+) -> Option<f64> {
+    let (c, r) = (frame.to_2d(&circle.center), circle.radius_mm);
+    let view = c - frame.to_2d(&frame.plane.project(viewpoint));
+    if view.norm() <= 1e-9 * r {
+        return None;
+    }
+    let view = view.normalize();
+    let (far, spanning) = pairs
+        .iter()
+        .filter(|e| e.straddles(&c, r, tolerance))
+        .filter(|e| {
+            let m = nalgebra::center(&e.p, &e.q) - c;
+            m.dot(&view) > FAR_SIDE_COS * m.norm()
+        })
+        .fold((0usize, 0usize), |(n, k), e| {
+            let onto_surface = e.spans_mixed && matches!(e.q_id, NodeId::Point(_));
+            (n + 1, k + usize::from(onto_surface))
+        });
+    (far > 0).then(|| spanning as f64 / far as f64)
 }
 
 /// What taking the edge of every pair that spans mixed pixels next to a node that returned
