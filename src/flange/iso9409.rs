@@ -46,10 +46,10 @@ const TABLE: [(f64, f64, f64, f64, usize, f64, f64); 7] = [
     (125.0, 160.0, 80.0, 6.0, 6, 10.0, 10.0),
 ];
 
-/// The form of a designation, for errors.
 /// ISO 261 coarse thread pitches (mm) of the table's bolt threads: (nominal diameter, pitch).
 const COARSE_PITCH: [(f64, f64); 4] = [(5.0, 0.8), (6.0, 1.0), (8.0, 1.25), (10.0, 1.5)];
 
+/// The form of a designation, for errors.
 const DESIGNATION_FORM: &str = "expected ISO 9409-1-<pitch>[-<bolts>[-M<thread>]] with pitch one of 31.5, 40, 50, 63, 80, 100, 125 (e.g. \"ISO 9409-1-50-4-M6\")";
 
 /// A designation that names no size of the table.

@@ -612,10 +612,11 @@ fn with_view_bias(
 const LATTICE_VIEW_BIAS: f64 = 0.15;
 
 /// Above this share of the lattice method's pairs on the side of the hole away from the scanner
-/// spanning points off any surface ([`super::edge::lattice::Edge::far_span_share`]), the wall
-/// there was not resolved and the boundary method measures the scan: the scans of faces within
-/// 20° of facing the scanner whose wall returned points at grazing incidence had 0.53–0.97 (and
-/// centres 11–104 µm off), the others at most 0.2 (docs/TUNING.md).
+/// spanning points off any surface on to a surface beyond
+/// ([`super::edge::lattice::Edge::far_span_share`]), the wall there was not resolved and the
+/// boundary method measures the scan: "most of them". Of 4,575 simulated scans 41 exceed it,
+/// faces near facing a scanner that returned their wall at grazing incidence (centres 57 µm off
+/// on average, 13 µm by the boundary method; docs/TUNING.md).
 const FAR_SPAN_LIMIT: f64 = 0.5;
 
 /// The edge method the evidence supports, and why; `rounding` is the coordinates' rounding step

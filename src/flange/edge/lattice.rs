@@ -557,13 +557,14 @@ pub const FAR_SIDE_COS: f64 = 0.3;
 /// surface beyond them; `None` where no pair lies there or the scanner looks along the hole's
 /// axis. On that side the scanner sees the wall go down from the face, so there is no depth jump
 /// to mix pixels: pairs there span points behind the face on to a surface only where the wall's
-/// own points failed the surface test, which needs three others within three spacings. (Where
-/// the wall is past the scanner's incidence limit, as in a setting ring's bore seen straight on,
-/// the rays beyond the mixed pixels return nothing: those spans are [`empty_side_shift`]'s.) Seen at incidence i, a wall is sampled a spacing /
-/// cos i apart down it: past about 70° (a face within 20° of facing the scanner, a scanner that
-/// still returns such points) its rows lie further apart than that, the pairs span the wall's
-/// first rows as if they were mixed pixels, and their midpoints fall a pixel and more inside the
-/// edge (centres up to 100 µm off towards the scanner, docs/TUNING.md).
+/// own points failed the surface test, which needs three others within three spacings. Seen at
+/// incidence i, a wall is sampled a spacing / cos i apart down it: past about 70° (a face within
+/// 20° of facing the scanner, a scanner that still returns such points) its rows lie further
+/// apart than that, the pairs span the wall's first rows as if they were mixed pixels, and their
+/// midpoints fall a pixel and more inside the edge (centres up to 100 µm off towards the
+/// scanner, docs/TUNING.md). Where the wall is past the scanner's incidence limit (a setting
+/// ring's bore seen straight on), the rays beyond the mixed pixels return nothing: those spans
+/// are [`empty_side_shift`]'s and not counted.
 fn far_span_share(
     pairs: &[EdgePair],
     circle: &Circle3,
