@@ -823,4 +823,37 @@ fn a_wall_seen_at_grazing_incidence_behind_a_face_nearly_facing_the_scanner_is_n
         mean <= 8.0 && worst <= 15.0,
         "mean {mean:.1} µm, worst {worst:.1} µm"
     );
+    // With every pixel at a depth jump mixed as well (an interpolated depth map), the boundary
+    // method loses the near side's jump pixels: where most of the lattice method's pairs there
+    // span mixed pixels, the two methods' difference is in the standard errors (an independent
+    // ray-traced simulator's faces within 3°: 15–22 µm off at 2 µm before, docs/TUNING.md).
+    let mixed = ScannerModel {
+        flying_probability: 1.0,
+        ..scanner
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
+    let mut stated = 0;
+    let mut ratios = Vec::new();
+    for k in 0..8 {
+        let (p, scene, settings) = lone_flange(&m, &mut rng, 5.0);
+        let t = measure_tcp(&scan(&scene, &mixed, 60 + k).cloud.points, &settings).unwrap();
+        let e = (t.center - Point3::from(p.translation.vector)).norm();
+        println!(
+            "every jump pixel mixed, scan {k}: {} method, centre error {:.1} µm, std {:.1} µm",
+            t.edge.name.name(),
+            e * 1000.0,
+            t.center_std_mm.norm() * 1000.0
+        );
+        stated += usize::from(t.edge.reason.contains("two methods' centres"));
+        assert_not_silently_wrong(k as usize, e, t.center_std_mm.norm(), t.quality.ok, 0.010);
+        ratios.push((e / t.center_std_mm.norm()).powi(2));
+    }
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    println!("every jump pixel mixed: mean |e|²/σ² {mean:.2}");
+    assert!(stated >= 1, "no scan stated the two methods' difference");
+    // 4.5 without the difference in the standard errors (17–44 µm at 9–23 µm).
+    assert!(
+        mean <= 1.5,
+        "standard errors understate: mean |e|²/σ² {mean:.2}"
+    );
 }

@@ -619,6 +619,13 @@ const LATTICE_VIEW_BIAS: f64 = 0.15;
 /// on average, 13 µm by the boundary method; docs/TUNING.md).
 const FAR_SPAN_LIMIT: f64 = 0.5;
 
+/// Above this share of the lattice method's pairs on the side of the hole nearer the scanner
+/// spanning mixed pixels ([`super::edge::lattice::Edge::near_span_share`]), the boundary method
+/// that [`FAR_SPAN_LIMIT`] sends a scan to has lost the jump's pixels there ("most of them"): a
+/// ray-traced face within 3° of facing the scanner, every jump pixel mixed, 0.67–0.70 and
+/// boundary centres 15–22 µm off at 2 µm standard errors; our simulator's 30 % mixed, 0.44–0.53.
+const NEAR_MIXED_LIMIT: f64 = 0.5;
+
 /// The edge method the evidence supports, and why; `rounding` is the coordinates' rounding step
 /// and the lattice step (mm) where the step hides a lattice ([`rounding_hides_lattice`]).
 fn choose_edge(
@@ -862,14 +869,29 @@ fn measure_valid(
                             "the lattice method did not resolve the hole wall on the side away from the scanner ({:.0} % of the pairs there span points off any surface); the boundary method was used instead",
                             100.0 * share
                         ));
-                        boundary(EdgeUsed {
+                        let mut located = boundary(EdgeUsed {
                             name: EdgeMethod::Boundary,
                             reason: format!(
                                 "{}, but on the side of the hole away from the scanner, where the face runs into the wall without a depth jump, {:.0} % of the lattice method's pairs span points off any surface: the wall seen at grazing incidence, its rows further apart than the surface test reaches",
                                 used.reason,
                                 100.0 * share
                             ),
-                        })?
+                        })?;
+                        // Where most of the pixels at the depth jump on the near side are mixed
+                        // too, the boundary method's face band loses them and its edge lies
+                        // out there: neither answer can be trusted over the other, and their
+                        // difference goes into the standard errors.
+                        if let Some(near) = edge.near_span_share.filter(|&n| n > NEAR_MIXED_LIMIT) {
+                            let apart = edge.fit.circle.center - located.fit.circle.center;
+                            located.fit.center_std_mm =
+                                located.fit.center_std_mm.zip_map(&apart, |s, d| s.hypot(d));
+                            located.used.reason.push_str(&format!(
+                                "; {:.0} % of the pairs on the side nearer the scanner span mixed pixels, which the boundary method loses: the two methods' centres, {:.4} mm apart, are in the standard errors",
+                                100.0 * near,
+                                apart.norm()
+                            ));
+                        }
+                        located
                     }
                     Ok(edge) => Located {
                         fit: edge.fit,

@@ -144,6 +144,9 @@ pub struct Edge {
     /// resolved as a surface on to a surface beyond; `None` without such pairs (see
     /// [`far_span_share`]).
     pub far_span_share: Option<f64>,
+    /// Of the pairs on the side of the hole nearer the scanner, the share that span mixed
+    /// pixels (see [`near_span_share`]).
+    pub near_span_share: Option<f64>,
 }
 
 /// What a point says about the lattice node its ray crosses the face plane at.
@@ -481,6 +484,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             pairs_circle: circle,
             span_offset_mm: offset,
             far_span_share: None,
+            near_span_share: None,
         });
         if done {
             break;
@@ -489,6 +493,8 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     let mut edge = last.expect("the loop runs at least once");
     edge.far_span_share =
         far_span_share(&pairs, &edge.pairs_circle, &frame, &viewpoint, consistent);
+    edge.near_span_share =
+        near_span_share(&pairs, &edge.pairs_circle, &frame, &viewpoint, consistent);
     // The partition into sectors is arbitrary: average the refinement over eight partitions an
     // eighth of a sector apart, which averages out part of the moiré.
     let phases: Vec<f64> = (0..8).map(|i| i as f64 / 8.0).collect();
@@ -572,13 +578,48 @@ fn far_span_share(
     viewpoint: &Point3<f64>,
     tolerance: f64,
 ) -> Option<f64> {
+    side_share(pairs, circle, frame, viewpoint, tolerance, 1.0, |e| {
+        e.spans_mixed && matches!(e.q_id, NodeId::Point(_))
+    })
+}
+
+/// Of the pairs straddling `circle` (within `tolerance`, mm) on the side of the hole nearer
+/// `viewpoint` (within [`FAR_SIDE_COS`] of the direction towards it), where the scanner looks
+/// over the edge into the hole, the share that span mixed pixels; `None` as
+/// [`far_span_share`]. Nearly all where every pixel at the depth jump is mixed (an interpolated
+/// depth map), which the boundary method's face band loses there.
+fn near_span_share(
+    pairs: &[EdgePair],
+    circle: &Circle3,
+    frame: &PlaneFrame,
+    viewpoint: &Point3<f64>,
+    tolerance: f64,
+) -> Option<f64> {
+    side_share(pairs, circle, frame, viewpoint, tolerance, -1.0, |e| {
+        e.spans_mixed
+    })
+}
+
+/// Of the pairs straddling `circle` on the side of the hole `side` (1: away from `viewpoint`,
+/// −1: towards it; within [`FAR_SIDE_COS`] of that in-plane direction from the centre), the share
+/// for which `counted` holds; `None` where no pair lies there or the scanner looks along the
+/// hole's axis.
+fn side_share(
+    pairs: &[EdgePair],
+    circle: &Circle3,
+    frame: &PlaneFrame,
+    viewpoint: &Point3<f64>,
+    tolerance: f64,
+    side: f64,
+    counted: impl Fn(&EdgePair) -> bool,
+) -> Option<f64> {
     let (c, r) = (frame.to_2d(&circle.center), circle.radius_mm);
     let view = c - frame.to_2d(&frame.plane.project(viewpoint));
     if view.norm() <= 1e-9 * r {
         return None;
     }
-    let view = view.normalize();
-    let (far, spanning) = pairs
+    let view = view.normalize() * side;
+    let (all, those) = pairs
         .iter()
         .filter(|e| e.straddles(&c, r, tolerance))
         .filter(|e| {
@@ -586,10 +627,9 @@ fn far_span_share(
             m.dot(&view) > FAR_SIDE_COS * m.norm()
         })
         .fold((0usize, 0usize), |(n, k), e| {
-            let onto_surface = e.spans_mixed && matches!(e.q_id, NodeId::Point(_));
-            (n + 1, k + usize::from(onto_surface))
+            (n + 1, k + usize::from(counted(e)))
         });
-    (far > 0).then(|| spanning as f64 / far as f64)
+    (all > 0).then(|| those as f64 / all as f64)
 }
 
 /// What taking the edge of every pair that spans mixed pixels next to a node that returned
