@@ -139,13 +139,24 @@ pub struct Edge {
     /// more than a sharp edge gives): negative where the rim rolls off (the jump lies inside
     /// where the face ends).
     pub span_offset_mm: f64,
-    /// Of the pairs on the side of the hole away from the scanner ([`FAR_SIDE_COS`]), where the
-    /// face runs into the wall it sees without a depth jump, the share that span points not
-    /// resolved as a surface on to a surface beyond; `None` without such pairs (see
-    /// [`far_span_share`]).
+    /// Of the pairs on the side of the hole away from the scanner ([`FAR_SIDE_COS`]), the share
+    /// that span points not resolved as a surface on to a surface beyond; `None` without such
+    /// pairs or where the scanner looks along the hole's axis. On that side the scanner sees the
+    /// wall go down from the face, so there is no depth jump to mix pixels: pairs there span
+    /// points behind the face on to a surface only where the wall's own points failed the
+    /// surface test, which needs three others within three spacings. Seen at incidence i, a
+    /// wall is sampled a spacing / cos i apart down it: past about 70° (a face within 20° of
+    /// facing the scanner, a scanner that still returns such points) its rows lie further apart
+    /// than that, the pairs span the wall's first rows as if they were mixed pixels, and their
+    /// midpoints fall a pixel and more inside the edge (centres up to 100 µm off towards the
+    /// scanner, docs/TUNING.md). Where the wall is past the scanner's incidence limit (a setting
+    /// ring's bore seen straight on), the rays beyond the mixed pixels return nothing: those
+    /// spans are [`empty_side_shift`]'s and not counted.
     pub far_span_share: Option<f64>,
-    /// Of the pairs on the side of the hole nearer the scanner, the share that span mixed
-    /// pixels (see [`near_span_share`]).
+    /// Of the pairs on the side of the hole nearer the scanner, where it looks over the edge
+    /// into the hole, the share that span mixed pixels: nearly all where every pixel at the
+    /// depth jump is mixed (an interpolated depth map), which the boundary method's face band
+    /// loses there.
     pub near_span_share: Option<f64>,
 }
 
@@ -491,10 +502,21 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         }
     }
     let mut edge = last.expect("the loop runs at least once");
-    edge.far_span_share =
-        far_span_share(&pairs, &edge.pairs_circle, &frame, &viewpoint, consistent);
-    edge.near_span_share =
-        near_span_share(&pairs, &edge.pairs_circle, &frame, &viewpoint, consistent);
+    let share = |side: f64, counted: &dyn Fn(&EdgePair) -> bool| {
+        side_share(
+            &pairs,
+            &edge.pairs_circle,
+            &frame,
+            &viewpoint,
+            consistent,
+            side,
+            counted,
+        )
+    };
+    edge.far_span_share = share(1.0, &|e| {
+        e.spans_mixed && matches!(e.q_id, NodeId::Point(_))
+    });
+    edge.near_span_share = share(-1.0, &|e| e.spans_mixed);
     // The partition into sectors is arbitrary: average the refinement over eight partitions an
     // eighth of a sector apart, which averages out part of the moiré.
     let phases: Vec<f64> = (0..8).map(|i| i as f64 / 8.0).collect();
@@ -555,50 +577,9 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
 }
 
 /// The side of the hole away from the scanner: the pairs whose midpoints lie within this cosine
-/// (72.5°) of the in-plane direction of view from the hole's centre.
+/// (72.5°) of the in-plane direction of view from the hole's centre (and the side nearer it:
+/// within it of the opposite direction).
 pub const FAR_SIDE_COS: f64 = 0.3;
-
-/// Of the pairs straddling `circle` (within `tolerance`, mm) on the side of the hole away from
-/// `viewpoint` ([`FAR_SIDE_COS`]), the share that span points not resolved as a surface on to a
-/// surface beyond them; `None` where no pair lies there or the scanner looks along the hole's
-/// axis. On that side the scanner sees the wall go down from the face, so there is no depth jump
-/// to mix pixels: pairs there span points behind the face on to a surface only where the wall's
-/// own points failed the surface test, which needs three others within three spacings. Seen at
-/// incidence i, a wall is sampled a spacing / cos i apart down it: past about 70° (a face within
-/// 20° of facing the scanner, a scanner that still returns such points) its rows lie further
-/// apart than that, the pairs span the wall's first rows as if they were mixed pixels, and their
-/// midpoints fall a pixel and more inside the edge (centres up to 100 µm off towards the
-/// scanner, docs/TUNING.md). Where the wall is past the scanner's incidence limit (a setting
-/// ring's bore seen straight on), the rays beyond the mixed pixels return nothing: those spans
-/// are [`empty_side_shift`]'s and not counted.
-fn far_span_share(
-    pairs: &[EdgePair],
-    circle: &Circle3,
-    frame: &PlaneFrame,
-    viewpoint: &Point3<f64>,
-    tolerance: f64,
-) -> Option<f64> {
-    side_share(pairs, circle, frame, viewpoint, tolerance, 1.0, |e| {
-        e.spans_mixed && matches!(e.q_id, NodeId::Point(_))
-    })
-}
-
-/// Of the pairs straddling `circle` (within `tolerance`, mm) on the side of the hole nearer
-/// `viewpoint` (within [`FAR_SIDE_COS`] of the direction towards it), where the scanner looks
-/// over the edge into the hole, the share that span mixed pixels; `None` as
-/// [`far_span_share`]. Nearly all where every pixel at the depth jump is mixed (an interpolated
-/// depth map), which the boundary method's face band loses there.
-fn near_span_share(
-    pairs: &[EdgePair],
-    circle: &Circle3,
-    frame: &PlaneFrame,
-    viewpoint: &Point3<f64>,
-    tolerance: f64,
-) -> Option<f64> {
-    side_share(pairs, circle, frame, viewpoint, tolerance, -1.0, |e| {
-        e.spans_mixed
-    })
-}
 
 /// Of the pairs straddling `circle` on the side of the hole `side` (1: away from `viewpoint`,
 /// −1: towards it; within [`FAR_SIDE_COS`] of that in-plane direction from the centre), the share
