@@ -769,6 +769,32 @@ fn a_rim_rounded_over_less_than_a_pixel_is_measured_within_its_standard_errors()
     assert!(mean <= 6.0, "mean {mean:.1} µm");
 }
 
+/// Eight lone ISO 9409-1-50 flanges within 5° of the scanner's axis (poses from seed 53), scanned
+/// by `scanner` (scan seeds from 60): each measurement with its centre error (mm), printed under
+/// `label`, and none silently wrong.
+fn faces_nearly_facing_the_scanner(
+    scanner: &ScannerModel,
+    label: &str,
+) -> Vec<(flangecal::flange::TcpEstimate, f64)> {
+    let m = flange("ISO 9409-1-50-4-M6");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
+    (0..8)
+        .map(|k| {
+            let (p, scene, settings) = lone_flange(&m, &mut rng, 5.0);
+            let t = measure_tcp(&scan(&scene, scanner, 60 + k).cloud.points, &settings).unwrap();
+            let e = (t.center - Point3::from(p.translation.vector)).norm();
+            println!(
+                "{label}scan {k}: {} method, centre error {:.1} µm, std {:.1} µm",
+                t.edge.name.name(),
+                e * 1000.0,
+                t.center_std_mm.norm() * 1000.0
+            );
+            assert_not_silently_wrong(k as usize, e, t.center_std_mm.norm(), t.quality.ok, 0.010);
+            (t, e)
+        })
+        .collect()
+}
+
 #[test]
 fn a_wall_seen_at_grazing_incidence_behind_a_face_nearly_facing_the_scanner_is_not_taken_for_mixed_pixels(
 ) {
@@ -779,18 +805,13 @@ fn a_wall_seen_at_grazing_incidence_behind_a_face_nearly_facing_the_scanner_is_n
     // were mixed pixels: centres 37.5 µm off on average, 97 µm the worst (16 scans), all towards
     // the scanner. Such scans go to the boundary method, which takes the wall's points where
     // they are.
-    let m = flange("ISO 9409-1-50-4-M6");
     let scanner = ScannerModel {
         max_incidence_deg: 89.0,
         ..issue_scanner()
     };
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
-    let mut errors = Vec::new();
+    let measured = faces_nearly_facing_the_scanner(&scanner, "");
     let mut switched = 0;
-    for k in 0..8 {
-        let (p, scene, settings) = lone_flange(&m, &mut rng, 5.0);
-        let t = measure_tcp(&scan(&scene, &scanner, 60 + k).cloud.points, &settings).unwrap();
-        let e = (t.center - Point3::from(p.translation.vector)).norm();
+    for (t, _) in &measured {
         if t.edge.name.name() == "boundary" {
             assert!(
                 t.edge.reason.contains("grazing incidence"),
@@ -806,15 +827,8 @@ fn a_wall_seen_at_grazing_incidence_behind_a_face_nearly_facing_the_scanner_is_n
             );
             switched += 1;
         }
-        println!(
-            "scan {k}: {} method, centre error {:.1} µm, std {:.1} µm",
-            t.edge.name.name(),
-            e * 1000.0,
-            t.center_std_mm.norm() * 1000.0
-        );
-        assert_not_silently_wrong(k as usize, e, t.center_std_mm.norm(), t.quality.ok, 0.010);
-        errors.push(e * 1000.0);
     }
+    let errors: Vec<f64> = measured.iter().map(|(_, e)| e * 1000.0).collect();
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
     let worst = errors.iter().copied().fold(0.0, f64::max);
     println!("{switched} of 8 to the boundary method; mean {mean:.1} µm, worst {worst:.1} µm");
@@ -831,24 +845,16 @@ fn a_wall_seen_at_grazing_incidence_behind_a_face_nearly_facing_the_scanner_is_n
         flying_probability: 1.0,
         ..scanner
     };
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
-    let mut stated = 0;
-    let mut ratios = Vec::new();
-    for k in 0..8 {
-        let (p, scene, settings) = lone_flange(&m, &mut rng, 5.0);
-        let t = measure_tcp(&scan(&scene, &mixed, 60 + k).cloud.points, &settings).unwrap();
-        let e = (t.center - Point3::from(p.translation.vector)).norm();
-        println!(
-            "every jump pixel mixed, scan {k}: {} method, centre error {:.1} µm, std {:.1} µm",
-            t.edge.name.name(),
-            e * 1000.0,
-            t.center_std_mm.norm() * 1000.0
-        );
-        stated += usize::from(t.edge.reason.contains("two methods' centres"));
-        assert_not_silently_wrong(k as usize, e, t.center_std_mm.norm(), t.quality.ok, 0.010);
-        ratios.push((e / t.center_std_mm.norm()).powi(2));
-    }
-    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    let measured = faces_nearly_facing_the_scanner(&mixed, "every jump pixel mixed, ");
+    let stated = measured
+        .iter()
+        .filter(|(t, _)| t.edge.reason.contains("two methods' centres"))
+        .count();
+    let mean = measured
+        .iter()
+        .map(|(t, e)| (e / t.center_std_mm.norm()).powi(2))
+        .sum::<f64>()
+        / measured.len() as f64;
     println!("every jump pixel mixed: mean |e|²/σ² {mean:.2}");
     assert!(stated >= 1, "no scan stated the two methods' difference");
     // 4.5 without the difference in the standard errors (17–44 µm at 9–23 µm).

@@ -855,6 +855,15 @@ fn measure_valid(
                     face_spacing_mm: face.lattice_step_mm,
                     coarse: (coarse_center, hole.radius_mm),
                 };
+                // Where the lattice method, chosen by the evidence, cannot be trusted: a
+                // warning naming `what` was wrong, and the boundary method with the reason.
+                let mut fall_back = |what: String, why: String| {
+                    warnings.push(format!("{what}; the boundary method was used instead"));
+                    boundary(EdgeUsed {
+                        name: EdgeMethod::Boundary,
+                        reason: format!("{}, but {why}", used.reason),
+                    })
+                };
                 match locate_edge(pts, &setup) {
                     // Chosen by the evidence, the lattice method may not have resolved the
                     // wall on the side away from the scanner (seen at grazing incidence, its
@@ -864,19 +873,15 @@ fn measure_valid(
                         if settings.edge == EdgeChoice::Auto
                             && edge.far_span_share.is_some_and(|f| f > FAR_SPAN_LIMIT) =>
                     {
-                        let share = edge.far_span_share.unwrap_or(0.0);
-                        warnings.push(format!(
-                            "the lattice method did not resolve the hole wall on the side away from the scanner ({:.0} % of the pairs there span points off any surface); the boundary method was used instead",
-                            100.0 * share
-                        ));
-                        let mut located = boundary(EdgeUsed {
-                            name: EdgeMethod::Boundary,
-                            reason: format!(
-                                "{}, but on the side of the hole away from the scanner, where the face runs into the wall without a depth jump, {:.0} % of the lattice method's pairs span points off any surface: the wall seen at grazing incidence, its rows further apart than the surface test reaches",
-                                used.reason,
-                                100.0 * share
+                        let share = 100.0 * edge.far_span_share.unwrap_or(0.0);
+                        let mut located = fall_back(
+                            format!(
+                                "the lattice method did not resolve the hole wall on the side away from the scanner ({share:.0} % of the pairs there span points off any surface)"
                             ),
-                        })?;
+                            format!(
+                                "on the side of the hole away from the scanner, where the face runs into the wall without a depth jump, {share:.0} % of the lattice method's pairs span points off any surface: the wall seen at grazing incidence, its rows further apart than the surface test reaches"
+                            ),
+                        )?;
                         // Where most of the pixels at the depth jump on the near side are mixed
                         // too, the boundary method's face band loses them and its edge lies
                         // out there: neither answer can be trusted over the other, and their
@@ -909,16 +914,10 @@ fn measure_valid(
                     Err(e @ TcpError::TooFewEdgeSamples { .. })
                         if settings.edge == EdgeChoice::Auto =>
                     {
-                        warnings.push(format!(
-                            "the lattice method failed ({e}); the boundary method was used instead"
-                        ));
-                        boundary(EdgeUsed {
-                            name: EdgeMethod::Boundary,
-                            reason: format!(
-                                "{}, but the lattice method found too few samples of the edge ({e})",
-                                used.reason
-                            ),
-                        })?
+                        fall_back(
+                            format!("the lattice method failed ({e})"),
+                            format!("the lattice method found too few samples of the edge ({e})"),
+                        )?
                     }
                     Err(e) => return Err(e),
                 }
