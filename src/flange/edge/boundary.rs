@@ -34,7 +34,10 @@
 //! below the face band within one spacing of it (and not farther out) is taken as it is, every
 //! other sample is moved in by the gap before the fit. (Correcting every sample alike, as this
 //! method once did, put the two sides a gap apart and moved the centre half a gap towards the
-//! scanner: docs/TUNING.md.)
+//! scanner: docs/TUNING.md.) Where the viewpoint is known, that holds only where the wall faces
+//! the scanner: on the near side it faces away, and what lies below the band there is a mixed
+//! pixel or a rolled-off rim, which leaves the band's innermost point a gap out as anywhere else
+//! (taken as it is, mixed pixels moved the centre towards the scanner).
 //!
 //! The two halves of the hole, split across the in-plane direction to the scanner, are sampled
 //! differently, and not only by the gap. Where the scanner mixes the pixels that straddle a
@@ -166,9 +169,10 @@ pub fn locate_boundary(
         // wall seen just below it, as it is.
         let corrected = |q: &Point2<f64>| -> (Point2<f64>, bool) {
             let rq = (q - c).norm();
-            let wall = below.any_within(&[q.x, q.y], s, |b| {
-                (Point2::new(b[0], b[1]) - c).norm() <= rq + 0.5 * s
-            });
+            let wall = wall_faces_viewpoint(&frame, viewpoint.as_ref(), &c, q)
+                && below.any_within(&[q.x, q.y], s, |b| {
+                    (Point2::new(b[0], b[1]) - c).norm() <= rq + 0.5 * s
+                });
             if wall || rq <= gap_mm {
                 (*q, wall)
             } else {
@@ -250,6 +254,24 @@ pub fn locate_boundary(
         wall_samples,
         bins: bin_count(circle.radius_mm, s, lateral),
         iterations,
+    })
+}
+
+/// Whether the hole's wall below the edge at `q` (plane coordinates) of a hole about `c` faces
+/// the scanner at `viewpoint` (scanner frame), so that what lies just below the face band there
+/// can be the wall's top. The wall faces the hole's axis: on the side of the hole nearer the
+/// scanner it faces away, and anything below the band there is a mixed pixel or a rolled-off
+/// rim, not the wall (see the module docs). Without a viewpoint every sample may have the wall.
+fn wall_faces_viewpoint(
+    frame: &PlaneFrame,
+    viewpoint: Option<&Point3<f64>>,
+    c: &Point2<f64>,
+    q: &Point2<f64>,
+) -> bool {
+    viewpoint.is_none_or(|o| {
+        let to_scanner = o - frame.to_3d(q);
+        let outward = q - c;
+        outward.x * to_scanner.dot(&frame.e1) + outward.y * to_scanner.dot(&frame.e2) < 0.0
     })
 }
 
@@ -366,36 +388,43 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_wall_seen_on_one_side_does_not_move_the_centre() {
-        // The face as above, and on the +x half the wall going down from the edge: its top
-        // within the face band (at the edge itself), the rest below it, as a scanner looking in
-        // from -x sees it. Correcting those samples by the gap too moved the centre by half a
-        // gap towards -x.
+    /// The face as above and, on the +x half, the wall going down from the edge: its top within
+    /// the face band (at the edge itself), the rest below it, as a scanner looking in from -x
+    /// sees it. With `mixed`, on the -x half points below the band just inside the edge, as the
+    /// pixels there mixed with the hole beyond leave them, seen from `viewpoint`. Checks that
+    /// the centre is not moved and that the samples of the -x side (where the wall cannot be
+    /// seen) were moved in by the gap, those over the wall not.
+    fn check_the_wall_on_one_side(mixed: bool, viewpoint: Option<Point3<f64>>) {
         let a = 0.3;
         let (cx, cy, r_in) = (0.4, 0.2, 15.75);
         let mut pts = annulus(a, 0.7, cx, cy, r_in);
-        let turns = (std::f64::consts::PI * r_in / a) as usize;
+        let turns = (std::f64::consts::TAU * r_in / a) as usize;
         for k in 0..turns {
-            let t = -std::f64::consts::FRAC_PI_2
-                + std::f64::consts::PI * (k as f64 + 0.5) / turns as f64;
-            let (x, y) = (cx + r_in * t.cos(), cy + r_in * t.sin());
-            for depth in [0.05, 0.4, 0.8] {
-                pts.push(Point3::new(x, y, 500.0 - depth));
+            let t = std::f64::consts::TAU * (k as f64 + 0.5) / turns as f64;
+            let (u, v) = t.sin_cos();
+            if v > 0.0 {
+                for depth in [0.05, 0.4, 0.8] {
+                    pts.push(Point3::new(cx + r_in * v, cy + r_in * u, 500.0 - depth));
+                }
+            } else if mixed {
+                let r = r_in - 0.2 * a;
+                pts.push(Point3::new(cx + r * v, cy + r * u, 500.0 - 0.8));
             }
         }
-        let setup = flat_setup(a, (cx + 0.2, cy), r_in + 0.3);
+        let setup = BoundarySetup {
+            viewpoint,
+            ..flat_setup(a, (cx + 0.2, cy), r_in + 0.3)
+        };
         let e = locate_boundary(&pts, &setup).unwrap();
         let c = e.fit.circle.center;
         let err = (c - Point3::new(cx, cy, 500.0)).norm();
-        // Half a gap (15 µm here) is what correcting every sample alike moves it by.
+        // Half a gap (15 µm here) is what correcting every sample alike moves it by; taking
+        // every sample as it is moves it as far the other way.
         assert!(
             err < 0.2 * e.gap_mm,
             "centre off by {err:.5} mm (gap {:.4})",
             e.gap_mm
         );
-        // The samples on the -x side (where no wall is seen) were moved in by the gap; those
-        // over the wall were not.
         let side = |q: &Point3<f64>| {
             let d = q - Point3::new(cx, cy, 500.0);
             (d.x / d.norm() < -0.3, d.norm() - r_in)
@@ -423,6 +452,21 @@ mod tests {
             mean(&over)
         );
         assert!((e.fit.circle.radius_mm - r_in).abs() < 0.15 * a);
+    }
+
+    #[test]
+    fn the_wall_seen_on_one_side_does_not_move_the_centre() {
+        // Correcting the samples over the wall by the gap too moved the centre by half a gap
+        // towards -x.
+        check_the_wall_on_one_side(false, None);
+    }
+
+    #[test]
+    fn mixed_pixels_below_the_near_edge_are_not_taken_for_the_wall() {
+        // Seen from -x, 700 mm above the face (12° off its normal): the wall on the -x side
+        // faces away, so the points below the band there are not its top. Taken for it, they
+        // left the -x side's samples where they were and moved the centre towards -x.
+        check_the_wall_on_one_side(true, Some(Point3::new(-150.0, 0.0, 1200.0)));
     }
 
     #[test]
