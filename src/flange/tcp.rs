@@ -831,6 +831,7 @@ fn measure_valid(
                     coarse: (coarse_center, hole.radius_mm),
                     // Orthogonal projection moves each face point by its depth noise × tan θ.
                     lateral_noise_mm: face_noise * tan_view,
+                    noise_mm: face_noise,
                     viewpoint: (ev.viewpoint != ViewpointCheck::Contradicted).then_some(viewpoint),
                 };
                 let edge = locate_boundary(pts, &setup)?;

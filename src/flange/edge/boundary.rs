@@ -5,7 +5,14 @@
 //!
 //! The face points (within the face band of the plane, which leaves out the roll-off of rounded
 //! or chamfered rims) are projected orthogonally onto the face plane, so no viewpoint is
-//! needed. Around the coarse hole the circle is cut into angular bins (their width below); the
+//! needed. Where the viewpoint is known (from the second fit round on, when the circle is
+//! good), each is instead moved along its ray onto the rim's surface pooled round the hole
+//! ([`super::rim_surface`]), which takes its own depth noise out of its position in the plane:
+//! the band admits a rolled-off rim's points only where that noise lifted them, and the same
+//! noise moved them towards the scanner on both sides of the hole (60 µm noise at 12°, a 0.5 mm
+//! round: 16 µm towards the scanner orthogonally, 2 µm along the rays).
+//!
+//! Around the coarse hole the circle is cut into angular bins (their width below); the
 //! innermost face point of each bin is a boundary sample. A geometric circle fit
 //! (Levenberg–Marquardt, Huber weights of 0.3 spacing) of the samples gives the edge. Where the
 //! bins fall against the sampling lattice makes the samples' gaps vary around the circle (a
@@ -27,14 +34,22 @@
 //! The innermost of the sampled points of a bin lies beyond the true edge, into the material:
 //! for points of areal density ρ in a bin of arc width w, by about a²/(w + a) with a² = 1/ρ
 //! (the least of w/a independent uniform gaps of a lattice of cell a² against the edge), with ρ
-//! counted on the face just outside the edge. That holds where the edge occludes what lies
+//! counted on the face just outside the edge; on a rim that rolls off within the band, the
+//! sampling in the plane is denser where the rim faces the scanner and thinner where it faces
+//! away, and the gap scales with it ([`super::rim_surface::OnSurface::gap_factor`], from the
+//! pooled surface's slope and the ray). That holds where the edge occludes what lies
 //! beyond it — on the side of the hole nearer the scanner, and all round in an export without
 //! a wall. On the far side the scanner sees the wall going down from the edge, and the band's
-//! innermost point there is most often the wall's top, at the edge itself: a sample with a point
-//! below the face band within one spacing of it (and not farther out) is taken as it is, every
-//! other sample is moved in by the gap before the fit. (Correcting every sample alike, as this
-//! method once did, put the two sides a gap apart and moved the centre half a gap towards the
-//! scanner: docs/TUNING.md.) Where the viewpoint is known, that holds only where the wall faces
+//! innermost point there is often the wall's top, at the edge itself: a sample with a point
+//! below the face band within one spacing of it, at its distance from the centre to within 3
+//! lateral noise σ (a wall's points lie at the edge's) or farther out by up to half a spacing,
+//! is taken as it is; every other sample is moved in by the gap before the fit. (The wall's
+//! rows lie a / tan θ apart in depth, so at 0.5 mm spacing the band holds a column's wall top
+//! about one time in nine, and the band's innermost point is mostly a face point a gap out, with
+//! the wall a gap further in: taking every sample with the wall within a spacing as it is put
+//! that side a gap out. Correcting every sample alike, as this method once did, put the two
+//! sides a gap apart and moved the centre half a gap towards the scanner: docs/TUNING.md.)
+//! Where the viewpoint is known, that holds only where the wall faces
 //! the scanner: on the near side it faces away, and what lies below the band there is a mixed
 //! pixel or a rolled-off rim, which leaves the band's innermost point a gap out as anywhere else
 //! (taken as it is, mixed pixels moved the centre towards the scanner).
@@ -60,6 +75,7 @@
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
+use super::rim_surface::{RayPoint, RimSurface};
 use super::two_kinds::fit_halves;
 use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
@@ -78,6 +94,9 @@ pub struct BoundarySetup {
     pub coarse: (Point2<f64>, f64),
     /// In-plane scatter of the face points from their depth noise (mm).
     pub lateral_noise_mm: f64,
+    /// The face points' depth noise σ along the face normal (mm): how far along its ray a
+    /// point may lie from where the ray struck the surface.
+    pub noise_mm: f64,
     /// The scanner's position (scanner frame), where the scan does not contradict it: what a
     /// radius of its own for the half of the hole nearer it would do to the centre is added to
     /// the centre's standard errors (see the module docs).
@@ -116,15 +135,20 @@ pub fn locate_boundary(
         spacing_mm: s,
         coarse: (c0, r0),
         lateral_noise_mm: lateral,
+        noise_mm,
         viewpoint,
     } = *setup;
     // The coarse hole is good to about a grid cell (two spacings); look well beyond that.
     let window = 6.0 * s;
     // In one pass over the cloud, near the coarse edge: the face points (within the band), and
     // the top of what lies below the face (the wall, a rolled-off rim) for the test of each
-    // sample.
-    let mut face: Vec<Point2<f64>> = Vec::new();
+    // sample; with the viewpoint, the face points' rays and, of both, the depth for the rim's
+    // surface.
+    let rays_seen = viewpoint.filter(|_| noise_mm > 0.0);
+    let mut face_orth: Vec<Point2<f64>> = Vec::new();
+    let mut face_rays: Vec<Option<RayPoint>> = Vec::new();
     let mut below: Vec<[f64; 2]> = Vec::new();
+    let mut surface_points: Vec<(Point2<f64>, f64)> = Vec::new();
     for p in points {
         let depth = -frame.plane.signed_distance(p);
         let is_face = depth.abs() <= band;
@@ -133,14 +157,22 @@ pub fn locate_boundary(
             let q = frame.to_2d(p);
             if ((q - c0).norm() - r0).abs() <= window + 4.0 * s {
                 if is_face {
-                    face.push(q);
+                    face_orth.push(q);
+                    if let Some(o) = &rays_seen {
+                        face_rays.push(RayPoint::new(&frame, p, o));
+                    }
                 } else {
                     below.push([q.x, q.y]);
+                }
+                if rays_seen.is_some() {
+                    surface_points.push((q, depth));
                 }
             }
         }
     }
     let below = PlaneGrid::with_cell(&below, s);
+    let mut face = face_orth.clone();
+    let mut gap_factor = vec![1.0; face.len()];
     if face.len() < 20 {
         return Err(TcpError::TooFewEdgeSamples {
             method: EdgeMethod::Boundary,
@@ -163,20 +195,35 @@ pub fn locate_boundary(
         iterations = it + 1;
         let c = frame.to_2d(&circle.center);
         let r = circle.radius_mm;
+        if rays_seen.is_some() && it == ROUNDS_BEFORE_RAYS {
+            // The face points moved along their rays onto the rim's surface about this circle.
+            let surface =
+                RimSurface::pooled(&surface_points, c, (r - 3.0 * s, r + window + 4.0 * s), s);
+            for (i, (q, ray)) in face_orth.iter().zip(&face_rays).enumerate() {
+                let on = ray.as_ref().and_then(|ray| surface.onto(ray, noise_mm));
+                face[i] = on.map_or(*q, |on| on.q);
+                gap_factor[i] = on.map_or(1.0, |on| on.gap_factor);
+            }
+        }
         let bins = bin_count(r, s, lateral);
         gap_mm = sampling_gap(&face, &c, r, s, bins);
-        // A sample where the edge hides what lies beyond it, moved in by the gap; one with the
-        // wall seen just below it, as it is.
-        let corrected = |q: &Point2<f64>| -> (Point2<f64>, bool) {
+        // A sample where the edge hides what lies beyond it, moved in by the gap (as the
+        // sampling there has it); one that is the wall's top, as it is: a point below the band
+        // within a spacing of it, at its distance from the centre to within the lateral noise,
+        // or farther out by up to half a spacing.
+        let corrected = |i: usize| -> (Point2<f64>, bool) {
+            let q = &face[i];
             let rq = (q - c).norm();
             let wall = wall_faces_viewpoint(&frame, viewpoint.as_ref(), &c, q)
                 && below.any_within(&[q.x, q.y], s, |b| {
-                    (Point2::new(b[0], b[1]) - c).norm() <= rq + 0.5 * s
+                    let rb = (Point2::new(b[0], b[1]) - c).norm();
+                    rb >= rq - WALL_TOP_LATERAL_SIGMAS * lateral && rb <= rq + 0.5 * s
                 });
-            if wall || rq <= gap_mm {
+            let gap = gap_mm * gap_factor[i];
+            if wall || rq <= gap {
                 (*q, wall)
             } else {
-                (c + (q - c) * ((rq - gap_mm) / rq), false)
+                (c + (q - c) * ((rq - gap) / rq), false)
             }
         };
         let mut fits = Vec::with_capacity(PHASES);
@@ -194,7 +241,7 @@ pub fn locate_boundary(
             );
             let flat: Vec<Point2<f64>> = inner
                 .iter()
-                .map(|&i| taken[i].get_or_insert_with(|| corrected(&face[i])).0)
+                .map(|&i| taken[i].get_or_insert_with(|| corrected(i)).0)
                 .collect();
             if flat.len() < 12 {
                 return Err(TcpError::TooFewEdgeSamples {
@@ -228,7 +275,7 @@ pub fn locate_boundary(
         let wall_samples = taken.iter().flatten().filter(|(_, wall)| *wall).count();
         let pooled: Vec<Point2<f64>> = taken.iter().flatten().map(|(q, _)| *q).collect();
         last = Some((CircleFit { circle, ..fits[0] }, pooled, wall_samples));
-        if moved < 1e-4 * s {
+        if moved < 1e-4 * s && (it >= ROUNDS_BEFORE_RAYS || rays_seen.is_none()) {
             break;
         }
     }
@@ -274,6 +321,16 @@ fn wall_faces_viewpoint(
         outward.x * to_scanner.dot(&frame.e1) + outward.y * to_scanner.dot(&frame.e2) < 0.0
     })
 }
+
+/// Fit rounds before the face points are moved along their rays, once: the rim's surface is
+/// pooled about the circle, which the coarse hole gives to a spacing or so only and the first
+/// round to micrometres (the circle moves by no more from there on; pooling it again every
+/// round only made the fit wander for all eight rounds: docs/TUNING.md).
+const ROUNDS_BEFORE_RAYS: usize = 1;
+
+/// The wall's points lie at the edge's distance from the centre to within this many lateral
+/// noise σ (their depth noise moves them across the plane as it does the face's).
+const WALL_TOP_LATERAL_SIGMAS: f64 = 3.0;
 
 /// Bin partitions averaged, an eighth of a bin apart.
 const PHASES: usize = 8;
@@ -384,6 +441,7 @@ mod tests {
             spacing_mm: a,
             coarse: (frame.to_2d(&Point3::new(x, y, 500.0)), r),
             lateral_noise_mm: 0.0,
+            noise_mm: 0.0,
             viewpoint: None,
         }
     }
@@ -467,6 +525,80 @@ mod tests {
         // faces away, so the points below the band there are not its top. Taken for it, they
         // left the -x side's samples where they were and moved the centre towards -x.
         check_the_wall_on_one_side(true, Some(Point3::new(-150.0, 0.0, 1200.0)));
+    }
+
+    #[test]
+    fn depth_noise_along_the_rays_of_a_rounded_rim_does_not_move_the_centre() {
+        // Rays through a 0.3 mm lattice on the face z = 500 from 150 mm aside and 700 mm above
+        // (12° off the normal) strike a rim rounded by 0.5 mm into the hole (kept down to 1 mm,
+        // a face-only export); 60 µm depth noise along each ray. The band admits the
+        // roll-off's points only where the noise lifted them, and that noise moved them
+        // towards the scanner: taken where they were projected, the circle followed; moved
+        // along their rays onto the rim's surface, it does not.
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let (a, (cx, cy), edge) = (0.3, (0.4, 0.2), 16.25);
+        let eye = Point3::new(-150.0, 0.0, 1200.0);
+        let depth = |p: &Point3<f64>| {
+            let u = (edge - (p.x - cx).hypot(p.y - cy)).clamp(0.0, 0.5);
+            if u >= 0.5 {
+                f64::INFINITY
+            } else {
+                0.5 - (0.25 - u * u).sqrt()
+            }
+        };
+        // Where the ray through the lattice node `n` first meets the surface (down to 1 mm).
+        let strike = |n: &Point3<f64>| -> Option<Point3<f64>> {
+            let ray = (n - eye).normalize();
+            let at = |dz: f64| eye + ray * ((eye.z - 500.0 + dz) / -ray.z);
+            let below = |dz: f64| dz >= depth(&at(dz));
+            let mut lo = (0..=100).map(|k| k as f64 * 0.01).find(|&dz| below(dz))?;
+            let mut hi = lo;
+            lo = (lo - 0.01).max(0.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if below(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            Some(at(hi))
+        };
+        let noise = Normal::new(0.0, 0.06).unwrap();
+        let view = |setup: &BoundarySetup, seed: u64| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let pts: Vec<Point3<f64>> = annulus(a, 0.3 + 0.1 * seed as f64, cx, cy, 15.0)
+                .iter()
+                .filter_map(&strike)
+                .map(|p| p + (p - eye).normalize() * noise.sample(&mut rng))
+                .collect();
+            let e = locate_boundary(&pts, setup).unwrap();
+            // Along the in-plane direction to the scanner (-x).
+            cx - e.fit.circle.center.x
+        };
+        let setup = BoundarySetup {
+            face_band_mm: 3.5 * 0.06,
+            lateral_noise_mm: 0.06 * 0.21,
+            noise_mm: 0.06,
+            viewpoint: Some(eye),
+            ..flat_setup(a, (cx + 0.2, cy), edge)
+        };
+        let orthogonal = BoundarySetup {
+            noise_mm: 0.0,
+            ..setup
+        };
+        let seeds = 0..8;
+        let mean = |s: &BoundarySetup| seeds.clone().map(|k| view(s, k)).sum::<f64>() / 8.0;
+        let (along, before) = (mean(&setup), mean(&orthogonal));
+        assert!(
+            before > 0.010,
+            "the effect is there: {before:.4} mm towards the scanner"
+        );
+        assert!(
+            along.abs() < 0.3 * before,
+            "{along:.4} mm towards the scanner"
+        );
     }
 
     #[test]

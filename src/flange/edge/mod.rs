@@ -3,8 +3,9 @@
 //! - [`lattice`]: the scanner's pixel lattice, ray-projected onto the face plane, with nodes
 //!   seen through the hole; unbiased pair midpoints refined by sector extremes. Needs the
 //!   scan in the scanner's frame (rays from the viewpoint) and a regular lattice.
-//! - [`boundary`]: the boundary of the face points themselves, orthogonally projected, for
-//!   clouds without a lattice or a viewpoint (resampled, merged, face-only exports).
+//! - [`boundary`]: the boundary of the face points themselves, for clouds without a lattice or
+//!   a viewpoint (resampled, merged, face-only exports); where the viewpoint is known its
+//!   points are moved along their rays onto the rim's surface ([`rim_surface`]).
 //! - [`paper`]: the published pipeline of Đalić, Jovanović and Marić (2024), for comparison.
 //! - [`outer`]: the earlier published variant that fits the outer circle of known radius.
 //! - [`two_kinds`]: what both do where the edge is sampled two ways (one circle, and what a
@@ -19,6 +20,7 @@ pub mod lattice;
 pub mod outer;
 pub mod paper;
 pub mod profile;
+pub mod rim_surface;
 pub mod two_kinds;
 
 use crate::geometry::{Circle3, Plane};
