@@ -49,10 +49,10 @@
 //! the wall a gap further in: taking every sample with the wall within a spacing as it is put
 //! that side a gap out. Correcting every sample alike, as this method once did, put the two
 //! sides a gap apart and moved the centre half a gap towards the scanner: docs/TUNING.md.)
-//! Where the viewpoint is known, that holds only where the wall faces
-//! the scanner: on the near side it faces away, and what lies below the band there is a mixed
-//! pixel or a rolled-off rim, which leaves the band's innermost point a gap out as anywhere else
-//! (taken as it is, mixed pixels moved the centre towards the scanner).
+//! Where the viewpoint is known, that holds only where the wall faces the scanner: on the near
+//! side it faces away, and what lies below the band there is a mixed pixel or a rolled-off rim,
+//! which leaves the band's innermost point a gap out as anywhere else (taken as it is, mixed
+//! pixels moved the centre towards the scanner).
 //!
 //! The two halves of the hole, split across the in-plane direction to the scanner, are sampled
 //! differently, and not only by the gap. Where the scanner mixes the pixels that straddle a
