@@ -206,8 +206,10 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 resample_mm: Some(0.15),
                 ..Export::default()
             },
-            bounds: (8.3, 15.1),
-            target: false,
+            // 3.6 / 5.8 µm here since the bins of a cloud without a pixel lattice are at most
+            // 10 spacings wide (3.7 / 7.1 before; over seeds 5–7, 4.3 / 14.0 → 4.1 / 8.0).
+            bounds: (5.0, 10.0),
+            target: true,
         },
         Case {
             name: "0.5 mm spacing, 0.06 mm noise, 0.5 mm rounded rim, face-only",

@@ -833,6 +833,8 @@ fn measure_valid(
                     lateral_noise_mm: face_noise * tan_view,
                     noise_mm: face_noise,
                     viewpoint: (ev.viewpoint != ViewpointCheck::Contradicted).then_some(viewpoint),
+                    // Rounded coordinates hide a lattice but keep the pixels as they are.
+                    pixels_kept: ev.lattice || hiding_rounding.is_some(),
                 };
                 let edge = locate_boundary(pts, &setup)?;
                 Ok(Located {

@@ -31,6 +31,17 @@
 //! 15 µm noise at 15° gets bins of about 13 spacings; a 0.4 mm-spacing scan with 80 µm noise at
 //! 30° about 3.5 (docs/TUNING.md has the measurements).
 //!
+//! Where no pixel lattice is seen, the cloud may have been resampled onto cells, and the bins
+//! are also at most 10 spacings wide. A resampled point is the mean of the pixels in its cell;
+//! at the edge, a cell that holds a face pixel and a pixel beyond the edge (a mixed pixel, the
+//! wall's top) gives a point inside the edge, within the band where the other pixel lies
+//! shallow, and such a point is the innermost of whatever bin it falls into: the wider the bin,
+//! the more of the edge one such point decides. (A cloud merged from two views shows no lattice
+//! either; there the narrower bins measured alike.) Where the pixels are kept as they are, a
+//! pixel beyond the edge lies below the band and is no face point, and the widest bins'
+//! robustness to lost edge pixels is what counts (faces nearly facing the scanner with every
+//! jump pixel mixed: 25 → 35 µm with the narrower bins; docs/TUNING.md).
+//!
 //! The innermost of the sampled points of a bin lies beyond the true edge, into the material:
 //! for points of areal density ρ in a bin of arc width w, by about a²/(w + a) with a² = 1/ρ
 //! (the least of w/a independent uniform gaps of a lattice of cell a² against the edge), with ρ
@@ -101,6 +112,10 @@ pub struct BoundarySetup {
     /// radius of its own for the half of the hole nearer it would do to the centre is added to
     /// the centre's standard errors (see the module docs).
     pub viewpoint: Option<Point3<f64>>,
+    /// Whether the cloud keeps the scanner's pixels as they are (a pixel lattice is seen, or
+    /// one hidden only by rounded coordinates); where it may not, the bins are at most
+    /// [`AVERAGED_BIN_SPACINGS`] spacings wide (see the module docs).
+    pub pixels_kept: bool,
 }
 
 /// The located edge.
@@ -137,7 +152,9 @@ pub fn locate_boundary(
         lateral_noise_mm: lateral,
         noise_mm,
         viewpoint,
+        pixels_kept,
     } = *setup;
+    let widest = (!pixels_kept).then_some(AVERAGED_BIN_SPACINGS);
     // The coarse hole is good to about a grid cell (two spacings); look well beyond that.
     let window = 6.0 * s;
     // In one pass over the cloud, near the coarse edge: the face points (within the band), and
@@ -205,7 +222,7 @@ pub fn locate_boundary(
                 gap_factor[i] = on.map_or(1.0, |on| on.gap_factor);
             }
         }
-        let bins = bin_count(r, s, lateral);
+        let bins = bin_count(r, s, lateral, widest);
         gap_mm = sampling_gap(&face, &c, r, s, bins);
         // A sample where the edge hides what lies beyond it, moved in by the gap (as the
         // sampling there has it); one that is the wall's top, as it is: a point below the band
@@ -299,7 +316,7 @@ pub fn locate_boundary(
         samples: pooled.iter().map(|q| frame.to_3d(q)).collect(),
         gap_mm,
         wall_samples,
-        bins: bin_count(circle.radius_mm, s, lateral),
+        bins: bin_count(circle.radius_mm, s, lateral, widest),
         iterations,
     })
 }
@@ -339,11 +356,19 @@ const PHASES: usize = 8;
 /// the module docs).
 const GAP_PER_LATERAL_NOISE: f64 = 2.5;
 
+/// The widest bins (in spacings of arc) where the cloud may not keep the scanner's pixels as
+/// they are (see the module docs). On clouds resampled to 0.15 mm cells (0.12 mm spacing) the
+/// worst centre error went 14.0 → 8.0 µm; sagitta-based caps did alike (docs/TUNING.md).
+pub const AVERAGED_BIN_SPACINGS: f64 = 10.0;
+
 /// Bins on a circle of radius `r` (mm) for points of spacing `s` (mm) and lateral noise
 /// `lateral` (mm): of arc width w = s² / (2.5 × lateral), from 3 spacings to 10° of arc (at
-/// least 36 bins; see the module docs). The samples one partition takes on a whole edge.
-pub fn bin_count(r: f64, s: f64, lateral: f64) -> usize {
-    let most = (std::f64::consts::TAU * r / 36.0).max(3.0 * s);
+/// least 36 bins) or to `widest` spacings where that is less (see the module docs). The samples
+/// one partition takes on a whole edge.
+pub fn bin_count(r: f64, s: f64, lateral: f64, widest: Option<f64>) -> usize {
+    let most = (std::f64::consts::TAU * r / 36.0)
+        .min(widest.map_or(f64::INFINITY, |k| k * s))
+        .max(3.0 * s);
     let w = if lateral > 0.0 {
         (s * s / (GAP_PER_LATERAL_NOISE * lateral)).clamp(3.0 * s, most)
     } else {
@@ -443,6 +468,7 @@ mod tests {
             lateral_noise_mm: 0.0,
             noise_mm: 0.0,
             viewpoint: None,
+            pixels_kept: true,
         }
     }
 
@@ -598,6 +624,41 @@ mod tests {
         assert!(
             along.abs() < 0.3 * before,
             "{along:.4} mm towards the scanner"
+        );
+    }
+
+    #[test]
+    fn points_inside_the_edge_decide_less_of_it_where_no_pixel_lattice_is_seen() {
+        // A resampled cloud: at the edge, a cell that averages a face pixel with one beyond it
+        // gives a point inside the edge, within the band. Here one such point every 3 mm along
+        // the third of the edge towards -x, 0.4 spacing inside it. Each is the innermost of its
+        // bin; with the widest bins (10°, 23 spacings here) nearly every bin of that side holds
+        // one, with bins of 10 spacings fewer than half.
+        let a = 0.12;
+        let (cx, cy, r_in) = (0.4, 0.2, 15.75);
+        let mut pts = annulus(a, 0.7, cx, cy, r_in);
+        let n = (std::f64::consts::TAU * r_in / 3.0) as usize;
+        for k in 0..n {
+            let (sin, cos) = (std::f64::consts::TAU * (k as f64 + 0.5) / n as f64).sin_cos();
+            if cos < -0.5 {
+                let r = r_in - 0.4 * a;
+                pts.push(Point3::new(cx + r * cos, cy + r * sin, 500.0));
+            }
+        }
+        let error = |pixels_kept| {
+            let setup = BoundarySetup {
+                pixels_kept,
+                ..flat_setup(a, (cx + 0.1, cy), r_in + 0.1)
+            };
+            let e = locate_boundary(&pts, &setup).unwrap();
+            (e.fit.circle.center - Point3::new(cx, cy, 500.0)).norm()
+        };
+        let (kept, averaged) = (error(true), error(false));
+        println!("centre off by {kept:.5} mm (pixels kept), {averaged:.5} mm (no lattice)");
+        assert!(kept > 0.1 * a, "the effect is there: {kept:.5} mm");
+        assert!(
+            averaged < 0.6 * kept,
+            "{averaged:.5} mm against {kept:.5} mm"
         );
     }
 
