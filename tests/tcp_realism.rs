@@ -42,14 +42,27 @@ fn sensor(spacing_mm: f64, noise_mm: f64) -> ScannerModel {
     }
 }
 
-/// Centre errors (µm) of every position, whether each passed its gate, its edge method and the
-/// centre's standard error (µm, the norm of the three), at tilts up to 20°.
-fn measure(case: &Case) -> Vec<(f64, bool, &'static str, f64)> {
+/// One position measured.
+struct Measured {
+    /// Centre error (µm).
+    error_um: f64,
+    /// Whether it passed its gate.
+    passed: bool,
+    /// Its edge method.
+    edge: &'static str,
+    /// The centre's standard error (µm, the norm of the three).
+    std_um: f64,
+    /// Its warnings.
+    warnings: Vec<String>,
+}
+
+/// Every position of `case` measured, at tilts up to 20°.
+fn measure(case: &Case) -> Vec<Measured> {
     measure_at(case, 20.0)
 }
 
 /// [`measure`] at tilts up to `tilt_deg`.
-fn measure_at(case: &Case, tilt_deg: f64) -> Vec<(f64, bool, &'static str, f64)> {
+fn measure_at(case: &Case, tilt_deg: f64) -> Vec<Measured> {
     let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
         part: Part::Flange(case.flange.clone()),
@@ -78,24 +91,24 @@ fn measure_at(case: &Case, tilt_deg: f64) -> Vec<(f64, bool, &'static str, f64)>
                 },
             )
             .unwrap_or_else(|e| panic!("{} {}: {e}", case.name, p.name));
-            let e = (t.center - Point3::from(p.tcp_scanner)).norm() * 1000.0;
-            (
-                e,
-                t.quality.ok,
-                t.edge.name.name(),
-                t.center_std_mm.norm() * 1000.0,
-            )
+            Measured {
+                error_um: (t.center - Point3::from(p.tcp_scanner)).norm() * 1000.0,
+                passed: t.quality.ok,
+                edge: t.edge.name.name(),
+                std_um: t.center_std_mm.norm() * 1000.0,
+                warnings: t.warnings,
+            }
         })
         .collect()
 }
 
 /// The mean of |e|²/σ² over the positions `r` of [`measure`], each printed.
-fn mean_squared_z(r: &[(f64, bool, &'static str, f64)]) -> f64 {
-    let z: Vec<f64> = r.iter().map(|x| (x.0 / x.3).powi(2)).collect();
+fn mean_squared_z(r: &[Measured]) -> f64 {
+    let z: Vec<f64> = r.iter().map(|x| (x.error_um / x.std_um).powi(2)).collect();
     for (k, (x, z)) in r.iter().zip(&z).enumerate() {
         println!(
             "scan {k}: centre error {:.1} µm, standard error {:.1} µm, |e|²/σ² {z:.1}, gate {}, edge {}",
-            x.0, x.3, x.1, x.2
+            x.error_um, x.std_um, x.passed, x.edge
         );
     }
     let mean = z.iter().sum::<f64>() / z.len() as f64;
@@ -229,11 +242,11 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
     let mut failures = Vec::new();
     for case in &cases {
         let r = measure(case);
-        let errs: Vec<f64> = r.iter().map(|x| x.0).collect();
+        let errs: Vec<f64> = r.iter().map(|x| x.error_um).collect();
         let mean = errs.iter().sum::<f64>() / errs.len() as f64;
         let worst = errs.iter().copied().fold(0.0, f64::max);
-        let methods: std::collections::BTreeSet<&str> = r.iter().map(|x| x.2).collect();
-        let passed = r.iter().filter(|x| x.1).count();
+        let methods: std::collections::BTreeSet<&str> = r.iter().map(|x| x.edge).collect();
+        let passed = r.iter().filter(|x| x.passed).count();
         println!(
             "{:62} mean {mean:5.1} µm, worst {worst:5.1} µm, gate {passed}/{}, edge {methods:?}{}",
             case.name,
@@ -258,37 +271,63 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
 }
 
 #[test]
-fn a_face_only_export_of_an_interpolated_depth_map_states_its_doubt() {
-    // Every pixel at a depth jump mixed (an interpolated depth map), exported face-only: the half
-    // of the hole nearer the scanner loses its edge pixels, the far half, where the wall is
-    // seen, keeps them, and the centre moves towards the scanner by up to half a pixel. With
-    // standard errors from the samples' scatter alone these eight scans were 53–68 µm off at
-    // 5.5–8.5 standard errors (mean |e|²/σ² 52), every gate passed. How far a radius of its own
-    // for the near half would move the centre is now in the standard errors: mean |e|²/σ² 7.4
-    // with the halves fitted per partition of the boundary bins, 2.87 since they are fitted to
-    // every partition's samples together (at 15 µm noise the bins are widest and one partition
-    // held fewer than the 20 samples per half a fit needs), the centres unchanged, no scan
-    // beyond 2.2 standard errors. The target, |e|²/σ² about 1 and centres within 5 µm, is not
-    // met; the bound is a guard at about 1.5 × the figure measured.
-    let case = Case {
-        name: "face-only export, every pixel at a depth jump mixed",
-        flange: flange(),
-        scanner: ScannerModel {
-            flying_probability: 1.0,
-            ..sensor(0.12, 0.015)
-        },
-        export: Export {
-            face_only_mm: Some(1.0),
-            ..Export::default()
-        },
-        // Not used here: this case is judged by its standard errors, below.
-        bounds: (f64::INFINITY, f64::INFINITY),
-        target: false,
+fn an_interpolated_depth_map_exported_face_only_or_resampled_states_its_doubt() {
+    // Every pixel at a depth jump mixed (an interpolated depth map), exported face-only or
+    // resampled into 0.15 mm cubes: the half of the hole nearer the scanner loses its edge
+    // pixels (in the resampled cloud, the cells that take one in leave the face band), the far
+    // half, where the wall is seen, keeps them, and the centre moves towards the scanner by up
+    // to half a pixel. Face-only, these eight scans were 53–68 µm off at 5.5–8.5 standard errors
+    // (mean |e|²/σ² 52), every gate passed; with what a radius of its own for the near half
+    // would do in the standard errors, 2.87. The mixed pixels just below the near edge, followed
+    // up their rays, meet the face plane about the edge, a pixel inside the near half's samples:
+    // what that excess would do to the centre is now in the standard errors too, and a warning
+    // says so. Seeds 5–6 (16 scans each), mean |e|²/σ² before → after: face-only 3.9 → 0.72,
+    // resampled 9.5 → 0.74; the centres are unchanged (59.8 and 59.7 µm mean). The target,
+    // centres within 5 µm, is not met. The bound is a guard at about 1.5 × the figures measured.
+    let mixed = ScannerModel {
+        flying_probability: 1.0,
+        ..sensor(0.12, 0.015)
     };
-    let r = measure(&case);
-    let mean = mean_squared_z(&r);
-    assert!(r.iter().all(|x| x.2 == "boundary"), "a face-only export");
-    assert!(mean <= 4.5, "mean |e|²/σ² {mean:.2}");
+    let exports = [
+        (
+            "face-only",
+            Export {
+                face_only_mm: Some(1.0),
+                ..Export::default()
+            },
+        ),
+        (
+            "resampled",
+            Export {
+                resample_mm: Some(0.15),
+                ..Export::default()
+            },
+        ),
+    ];
+    for (name, export) in exports {
+        let case = Case {
+            name,
+            flange: flange(),
+            scanner: mixed.clone(),
+            export,
+            // Judged by its standard errors, below.
+            bounds: (f64::INFINITY, f64::INFINITY),
+            target: false,
+        };
+        let r = measure(&case);
+        let z = mean_squared_z(&r);
+        println!("{name}: mean |e|²/σ² {z:.2}");
+        assert!(
+            r.iter().all(|x| x.edge == "boundary"),
+            "{name}: the boundary method"
+        );
+        assert!(
+            r.iter()
+                .all(|x| x.warnings.iter().any(|w| w.contains("look mixed"))),
+            "{name}: every scan says its near side's pixels look mixed"
+        );
+        assert!(z <= 1.2, "{name}: mean |e|²/σ² {z:.2}");
+    }
 }
 
 #[test]
@@ -314,7 +353,7 @@ fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     };
     let r = measure_at(&case, 35.0);
     let mean = mean_squared_z(&r);
-    assert!(r.iter().all(|x| x.2 == "lattice"), "a full scan");
+    assert!(r.iter().all(|x| x.edge == "lattice"), "a full scan");
     assert!(mean <= 6.0, "mean |e|²/σ² {mean:.2}");
 }
 

@@ -61,6 +61,12 @@ impl PlaneFrame {
     pub fn to_3d(&self, q: &Point2<f64>) -> Point3<f64> {
         self.origin + self.e1 * q.x + self.e2 * q.y
     }
+
+    /// Standard errors `std` (per scanner-frame axis, mm) with a term of `term_mm` along the
+    /// first axis (the in-plane direction to the viewpoint) added in quadrature.
+    pub fn with_view_term(&self, std: Vector3<f64>, term_mm: f64) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| std[i].hypot(term_mm * self.e1[i]))
+    }
 }
 
 /// The spacings of a scanned surface's points `points` (plane coordinates, mm), from (up to)

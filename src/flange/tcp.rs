@@ -12,6 +12,7 @@ use super::edge::outer::outer_circle;
 use super::edge::paper::{paper_circle, paper_ring};
 pub use super::edge::profile::RimProfileReport;
 use super::edge::profile::{fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup};
+use super::edge::veil::NearSideVeil;
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings};
@@ -544,6 +545,8 @@ struct Located {
     /// bins are at least twice as wide, so a complete edge leaves none empty.
     sample_arc_mm: f64,
     used: EdgeUsed,
+    /// The boundary method's finding that the near side lost its edge pixels to mixing.
+    near_side_veil: Option<NearSideVeil>,
 }
 
 impl Located {
@@ -582,25 +585,13 @@ impl Located {
             expected_samples,
             spacing_mm,
             sample_arc_mm: spacing_mm,
+            near_side_veil: None,
             used: EdgeUsed {
                 name,
                 reason: "asked for".into(),
             },
         }
     }
-}
-
-/// An edge method's standard errors `std` (mm, scanner axes) with its systematic error along the
-/// in-plane view direction (`frame.e1`), `bias_mm`, added in quadrature; the fit's own
-/// statistics leave it out. The boundary method's and the rim profile's is about the points'
-/// lateral noise σ tan θ (what their centres are measured to be off by along that direction:
-/// README, docs/TUNING.md); the lattice method's [`LATTICE_VIEW_BIAS`] of it.
-fn with_view_bias(
-    std: Vector3<f64>,
-    frame: &super::hole::PlaneFrame,
-    bias_mm: f64,
-) -> Vector3<f64> {
-    Vector3::from_fn(|i, _| (std[i].powi(2) + (bias_mm * frame.e1[i]).powi(2)).sqrt())
 }
 
 /// The lattice method's systematic error along the in-plane view direction, in units of the
@@ -847,6 +838,7 @@ fn measure_valid(
                     sample_arc_mm: std::f64::consts::TAU * edge.fit.circle.radius_mm
                         / edge.bins as f64,
                     used,
+                    near_side_veil: edge.near_side_veil,
                 })
             };
             if used.name == EdgeMethod::Lattice {
@@ -909,6 +901,7 @@ fn measure_valid(
                         spacing_mm: spacing,
                         sample_arc_mm: spacing,
                         used,
+                        near_side_veil: None,
                     },
                     // Chosen by the evidence, the lattice method may still find too few
                     // samples of the edge (a merged cloud whose second camera's points sit
@@ -955,6 +948,14 @@ fn measure_valid(
             )
         }
     };
+    if let Some(v) = &located.near_side_veil {
+        warnings.push(format!(
+            "the edge pixels on the side of the hole nearer the scanner look mixed with what lies beyond (an interpolated depth map): followed up their rays, the {} points just below the face there meet the face plane a median {:.3} mm inside that side's boundary samples, so that side may lie out by as much and the centre {:.3} mm towards the scanner (in the standard errors)",
+            v.points,
+            v.excess_mm,
+            std::f64::consts::FRAC_2_PI * v.excess_mm
+        ));
+    }
     let circle = located.fit.circle;
     let edge_std_mm = located.fit.center_std_mm.norm();
     let (rim_profile, refined) = match settings.method {
@@ -1047,22 +1048,22 @@ fn measure_valid(
             _ => nominal,
         },
     });
+    // Each edge method's standard errors with its systematic error along the in-plane view
+    // direction added in quadrature (the fits' own statistics leave it out): the boundary
+    // method's and the rim profile's is about the points' lateral noise σ tan θ (what their
+    // centres are measured to be off by along that direction: README, docs/TUNING.md); the
+    // lattice method's [`LATTICE_VIEW_BIAS`] of it.
     let center_std_mm = match &refined {
         // The roll-off's points are orthogonal projections, as the boundary method's face
         // points are: their lateral noise σ tan θ lies along the view, and the axis was measured
         // 0.8–2 σ tan θ towards the scanner at 15–30 µm noise, tilts to 30° and 0–90 % mixed
         // pixels, none without noise (docs/TUNING.md).
-        Some(r) => with_view_bias(
-            plane_std(&frame, &r.center_cov),
-            &frame,
-            face_noise * tan_view,
-        ),
+        Some(r) => frame.with_view_term(plane_std(&frame, &r.center_cov), face_noise * tan_view),
         None if located.used.name == EdgeMethod::Boundary => {
-            with_view_bias(located.fit.center_std_mm, &frame, located.lateral_noise_mm)
+            frame.with_view_term(located.fit.center_std_mm, located.lateral_noise_mm)
         }
-        None if located.used.name == EdgeMethod::Lattice => with_view_bias(
+        None if located.used.name == EdgeMethod::Lattice => frame.with_view_term(
             located.fit.center_std_mm,
-            &frame,
             LATTICE_VIEW_BIAS * face_noise * tan_view,
         ),
         None => located.fit.center_std_mm,

@@ -82,12 +82,21 @@
 //! of the centres' scatter about the robot's positions to about all of it (mean |e|²/σ² 2.16 →
 //! 1.03, leave-one-out, affine); moving the centre to the offset circle's instead made the rigid
 //! RMS residual 0.302 → 0.321 mm and took a third of the simulated error away (docs/TUNING.md).
+//!
+//! Where the mixed pixels themselves are seen, they tell more: followed up their rays, those
+//! just below the near side's edge meet the face plane about the edge ([`super::veil`]). Where
+//! that veil is plain and the near half's samples lie more than half a spacing beyond it, how
+//! far that excess would move the centre (2/π of it, along the view) is added to the standard
+//! errors. The centre is not moved: on our simulator's scans at 0.12 mm that halved the error,
+//! but at 0.3 mm the far side's pixels were mixed too (its wall's rows a millimetre apart in
+//! depth) and the centre overshot (docs/TUNING.md).
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
 use super::rim_surface::{RayPoint, RimSurface};
 use super::two_kinds::fit_halves;
+use super::veil::{near_side_veil, NearSideVeil};
 use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
 use nalgebra::{Point2, Point3, Vector3};
@@ -132,6 +141,10 @@ pub struct BoundaryEdge {
     /// Of those samples, the ones with the wall (or anything) seen just below them, left where
     /// they are.
     pub wall_samples: usize,
+    /// Where the mixed pixels below the near side of the edge said its samples lost the edge's
+    /// own pixels: that veil (what its excess would do to the centre is in the standard errors;
+    /// see the module docs).
+    pub near_side_veil: Option<NearSideVeil>,
     /// Bins of a partition about the final circle ([`bin_count`]): the samples one partition
     /// takes on a whole edge.
     pub bins: usize,
@@ -165,6 +178,7 @@ pub fn locate_boundary(
     let mut face_orth: Vec<Point2<f64>> = Vec::new();
     let mut face_rays: Vec<Option<RayPoint>> = Vec::new();
     let mut below: Vec<[f64; 2]> = Vec::new();
+    let mut below_rays: Vec<RayPoint> = Vec::new();
     let mut surface_points: Vec<(Point2<f64>, f64)> = Vec::new();
     for p in points {
         let depth = -frame.plane.signed_distance(p);
@@ -180,6 +194,9 @@ pub fn locate_boundary(
                     }
                 } else {
                     below.push([q.x, q.y]);
+                    if let Some(ray) = rays_seen.and_then(|o| RayPoint::new(&frame, p, &o)) {
+                        below_rays.push(ray);
+                    }
                 }
                 if rays_seen.is_some() {
                     surface_points.push((q, depth));
@@ -297,6 +314,25 @@ pub fn locate_boundary(
         }
     }
     let (mut fit, pooled, wall_samples) = last.expect("the loop runs at least once");
+    // Where the mixed pixels below the near side say its samples lost the edge's own pixels,
+    // how far that side's excess would move the centre, in its standard errors along the view
+    // ([`super::veil`]).
+    let near_side_veil = rays_seen.and_then(|o| {
+        let c = frame.to_2d(&fit.circle.center);
+        near_side_veil(
+            &below_rays,
+            &pooled,
+            (c, fit.circle.radius_mm),
+            frame.to_2d(&o) - c,
+            s,
+        )
+    });
+    if let Some(veil) = &near_side_veil {
+        fit.center_std_mm = frame.with_view_term(
+            fit.center_std_mm,
+            std::f64::consts::FRAC_2_PI * veil.excess_mm,
+        );
+    }
     // How far the centre would move if the half of the hole nearer the scanner, where it looks
     // over the edge into the hole, had a radius of its own (see the module docs), from every
     // partition's samples together: where the bins are widest (36, at low noise) one partition
@@ -316,6 +352,7 @@ pub fn locate_boundary(
         samples: pooled.iter().map(|q| frame.to_3d(q)).collect(),
         gap_mm,
         wall_samples,
+        near_side_veil,
         bins: bin_count(circle.radius_mm, s, lateral, widest),
         iterations,
     })

@@ -12,6 +12,8 @@
 //!   radius offset between the kinds does to it).
 //! - [`profile`]: not an edge method but a refinement of the centre that follows either of the
 //!   first two where the rim rolls off (rounded or chamfered) and the roll-off is seen all round.
+//! - [`veil`]: whether the mixed pixels below the near side of the edge say that side's
+//!   samples lost the edge's own pixels (the boundary method's standard errors then take it).
 //!
 //! The choice between the first two is made per scan by evidence ([`super::evidence`]).
 
@@ -22,6 +24,7 @@ pub mod paper;
 pub mod profile;
 pub mod rim_surface;
 pub mod two_kinds;
+pub mod veil;
 
 use crate::geometry::{Circle3, Plane};
 use nalgebra::Point3;

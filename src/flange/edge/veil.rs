@@ -1,0 +1,266 @@
+//! The veil of mixed pixels below the near side of the hole's edge, and where it says that
+//! side's edge lies.
+//!
+//! Where a scanner mixes the pixels that straddle a depth jump (a time-of-flight camera, an
+//! interpolated depth map), a pixel whose footprint covers the edge returns a depth between the
+//! face and what lies beyond it. On the side of the hole nearer the scanner, where it looks over
+//! the edge into the hole, those are the edge's own pixels. Where every one of them is mixed,
+//! the face band loses them, and in a resampled cloud the cells that take one in leave the band
+//! too. That side's boundary then lies up to a pixel out, and the centre moves towards the
+//! scanner: 50–100 µm at 0.12 mm spacing, at two to four of its standard errors. The far side,
+//! where the wall is seen going down from the edge, has no jump and keeps its pixels.
+//!
+//! The mixed pixels themselves lie below the band, each on the ray through its pixel's centre.
+//! Followed back up its ray to the face plane, one lands where its pixel looks at the plane:
+//! within about half a pixel of the edge, on the face's side or the hole's. So the veil of them
+//! within the first millimetre below the band straddles the edge, and its median crossing is
+//! the near side's edge. The veil is taken as evidence only where it is plain:
+//! - at least [`MIN_POINTS`] points, and [`MIN_PER_EDGE_PIXEL`] per edge pixel of the near half;
+//! - depths that do not follow where the points cross: a rank correlation within
+//!   ±[`MAX_DEPTH_RANK_CORRELATION`]. A rounded or chamfered rim's roll-off, the other thing
+//!   below the band there, deepens inwards: −0.4 to −1 on simulated rims, against −0.1 to +0.1
+//!   for veils (docs/TUNING.md).
+//!
+//! Where the near side's samples lie more than [`MIN_EXCESS_SPACINGS`] of a spacing beyond the
+//! veil's median, that side lost its edge pixels. With a share of them mixed, the widest bins
+//! keep an unmixed one and the excess stayed within −0.3 to +0.25 spacings; with every one
+//! mixed it was 0.55–1.0. The boundary method then adds what that excess would do to the centre
+//! to its standard errors.
+//!
+//! A veil straddles the edge where a mixed pixel's depth does not depend on how much of its
+//! footprint lies on the face (as for our simulator's flying pixels). Where the depth is the
+//! footprint's mean (the independent ray-traced simulator's 2 × 2 sub-rays), only pixels mostly
+//! on the face lie within the first millimetre: their veil lies on the face's side, the excess
+//! stays small, and that family (0.2 mm spacing, face-only: 28 µm off at |e|²/σ² 17) is not
+//! found (docs/TUNING.md).
+
+use super::rim_surface::RayPoint;
+use nalgebra::{Point2, Vector2};
+
+/// Fewest veil points taken as evidence.
+pub const MIN_POINTS: usize = 20;
+
+/// Fewest veil points per edge pixel of the near half (its arc over the spacing). With every
+/// jump pixel mixed the simulated veils held 0.4–0.9, with 30 % mixed 0.13–0.24 (where they
+/// say nothing: the widest bins keep an unmixed pixel) and two merged views 0.13–0.20.
+pub const MIN_PER_EDGE_PIXEL: f64 = 0.3;
+
+/// Largest rank correlation (either sign) between the veil points' depths and their distances
+/// from the axis (see the module docs).
+pub const MAX_DEPTH_RANK_CORRELATION: f64 = 0.3;
+
+/// Least excess (in spacings) of the near half's samples over the veil's median that counts as
+/// a side that lost its edge pixels (see the module docs).
+pub const MIN_EXCESS_SPACINGS: f64 = 0.5;
+
+/// The veil points are those whose rays cross the face plane within this many spacings inside
+/// the circle...
+const INSIDE_SPACINGS: f64 = 2.0;
+
+/// ...and this many outside it.
+const OUTSIDE_SPACINGS: f64 = 1.0;
+
+/// A near side found to have lost its edge pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearSideVeil {
+    /// Veil points: mixed pixels below the band near the near half's edge.
+    pub points: usize,
+    /// Rank correlation of their depths with their distances from the axis.
+    pub depth_rank_correlation: f64,
+    /// How far the near half's samples lie beyond the veil's median crossing (mm).
+    pub excess_mm: f64,
+}
+
+/// The veil under the near half of the circle `(c, r)` (plane coordinates, mm) from `below`
+/// (the points within the first millimetre below the face band, with their rays), against the
+/// boundary samples `samples`; `towards` is the in-plane direction to the scanner and `spacing`
+/// the face's point spacing (mm). None where the veil is not plain or the near side's samples
+/// lie within [`MIN_EXCESS_SPACINGS`] of it (see the module docs).
+pub fn near_side_veil(
+    below: &[RayPoint],
+    samples: &[Point2<f64>],
+    (c, r): (Point2<f64>, f64),
+    towards: Vector2<f64>,
+    spacing: f64,
+) -> Option<NearSideVeil> {
+    let near = |q: &Point2<f64>| (q - c).dot(&towards) > 0.0;
+    let (from, to) = (
+        r - INSIDE_SPACINGS * spacing,
+        r + OUTSIDE_SPACINGS * spacing,
+    );
+    let (mut distances, depths): (Vec<f64>, Vec<f64>) = below
+        .iter()
+        .map(|p| (p.q - p.along * p.depth, p.depth))
+        .filter(|(x, _)| near(x))
+        .map(|(x, depth)| ((x - c).norm(), depth))
+        .filter(|(d, _)| *d >= from && *d <= to)
+        .unzip();
+    let edge_pixels = std::f64::consts::PI * r / spacing;
+    if distances.len() < MIN_POINTS || (distances.len() as f64) < MIN_PER_EDGE_PIXEL * edge_pixels {
+        return None;
+    }
+    let depth_rank_correlation = rank_correlation(&distances, &depths);
+    if depth_rank_correlation.abs() > MAX_DEPTH_RANK_CORRELATION {
+        return None;
+    }
+    let mut sampled: Vec<f64> = samples
+        .iter()
+        .filter(|q| near(q))
+        .map(|q| (q - c).norm())
+        .collect();
+    if sampled.is_empty() {
+        return None;
+    }
+    let excess_mm = median(&mut sampled) - median(&mut distances);
+    (excess_mm >= MIN_EXCESS_SPACINGS * spacing).then_some(NearSideVeil {
+        points: distances.len(),
+        depth_rank_correlation,
+        excess_mm,
+    })
+}
+
+/// The median of `v` (reordered; not empty).
+fn median(v: &mut [f64]) -> f64 {
+    let m = v.len() / 2;
+    let (_, mid, _) = v.select_nth_unstable_by(m, f64::total_cmp);
+    let mid = *mid;
+    if v.len() % 2 == 1 {
+        mid
+    } else {
+        let below = v[..m].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + mid)
+    }
+}
+
+/// Spearman's rank correlation of `a` and `b` (equal lengths, at least 2; ties take their mean
+/// rank): 0 where either is constant.
+fn rank_correlation(a: &[f64], b: &[f64]) -> f64 {
+    let (ra, rb) = (ranks(a), ranks(b));
+    let n = ra.len() as f64;
+    let mean = (n + 1.0) / 2.0;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in ra.iter().zip(&rb) {
+        let (dx, dy) = (x - mean, y - mean);
+        sab += dx * dy;
+        saa += dx * dx;
+        sbb += dy * dy;
+    }
+    if saa > 0.0 && sbb > 0.0 {
+        sab / (saa * sbb).sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// The ranks (1-based) of `v`, ties given their mean rank.
+fn ranks(v: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..v.len()).collect();
+    order.sort_by(|&i, &j| v[i].total_cmp(&v[j]));
+    let mut out = vec![0.0; v.len()];
+    let mut i = 0;
+    while i < order.len() {
+        let mut j = i;
+        while j + 1 < order.len() && v[order[j + 1]] == v[order[i]] {
+            j += 1;
+        }
+        let rank = (i + j) as f64 / 2.0 + 1.0;
+        for &k in &order[i..=j] {
+            out[k] = rank;
+        }
+        i = j + 1;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rank_correlation_matches_hand_worked_values() {
+        // Spearman's textbook example (ten pairs, no ties): ρ = 1 − 6 Σd² / (n(n² − 1)).
+        let iq = [
+            106.0, 86.0, 100.0, 101.0, 99.0, 103.0, 97.0, 113.0, 112.0, 110.0,
+        ];
+        let tv = [7.0, 0.0, 27.0, 50.0, 28.0, 29.0, 20.0, 12.0, 6.0, 17.0];
+        assert!((rank_correlation(&iq, &tv) - (-29.0 / 165.0)).abs() < 1e-12);
+        // Monotone either way, whatever the spacing of the values; ties take their mean rank.
+        let x = [1.0, 2.0, 4.0, 8.0];
+        assert!((rank_correlation(&x, &[0.1, 0.2, 0.3, 9.0]) - 1.0).abs() < 1e-12);
+        assert!((rank_correlation(&x, &[5.0, 3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
+        assert_eq!(ranks(&[3.0, 1.0, 3.0, 2.0]), vec![3.5, 1.0, 3.5, 2.0]);
+        assert_eq!(rank_correlation(&x, &[2.0; 4]), 0.0);
+    }
+
+    /// Points below the face z = 0 (normal +z) seen from +x, 12° off the normal: `depth` (mm)
+    /// and the distance (mm) from the origin at which their rays cross the face plane, on the
+    /// +x half of a circle of radius 15.75.
+    fn below(n: usize, crossing: impl Fn(usize) -> (f64, f64)) -> Vec<RayPoint> {
+        let along = Vector2::new(-12f64.to_radians().tan(), 0.0);
+        (0..n)
+            .map(|k| {
+                let (distance, depth) = crossing(k);
+                let a = (k as f64 / n as f64 - 0.5) * 2.8;
+                let x = Point2::new(distance * a.cos(), distance * a.sin());
+                RayPoint {
+                    q: x + along * depth,
+                    depth,
+                    along,
+                }
+            })
+            .collect()
+    }
+
+    /// Samples all round a circle of radius `near` on the +x half and 15.75 on the other.
+    fn samples(near: f64) -> Vec<Point2<f64>> {
+        (0..360)
+            .map(|k| {
+                let a = (k as f64 + 0.5).to_radians();
+                let r = if a.cos() > 0.0 { near } else { 15.75 };
+                Point2::new(r * a.cos(), r * a.sin())
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_plain_veil_finds_the_near_sides_lost_pixels_and_a_roll_off_does_not() {
+        let s = 0.12;
+        let circle = (Point2::origin(), 15.75);
+        let towards = Vector2::new(1.0, 0.0);
+        // A veil: crossings spread ±half a pixel about the edge, depths at random through the
+        // first millimetre (a fixed scramble), 300 points (0.7 per edge pixel of the half).
+        let veil = below(300, |k| {
+            let u = (k * 37 % 101) as f64 / 100.0;
+            let v = (k * 53 % 97) as f64 / 96.0;
+            (15.75 + (u - 0.5) * s, 0.1 + 0.9 * v)
+        });
+        // The near side's samples a pixel out: found, by the excess.
+        let found = near_side_veil(&veil, &samples(15.75 + s), circle, towards, s).unwrap();
+        assert_eq!(found.points, 300);
+        assert!(found.depth_rank_correlation.abs() < 0.1);
+        assert!((found.excess_mm - s).abs() < 0.1 * s, "{found:?}");
+        // The near side's samples where the veil says: nothing lost.
+        assert_eq!(
+            near_side_veil(&veil, &samples(15.75 + 0.3 * s), circle, towards, s),
+            None
+        );
+        // As thin as 30 % of mixed pixels leave it, or seen on the far side only: no evidence.
+        assert_eq!(
+            near_side_veil(&veil[..80], &samples(15.75 + s), circle, towards, s),
+            None
+        );
+        assert_eq!(
+            near_side_veil(&veil, &samples(15.75 + s), circle, -towards, s),
+            None
+        );
+        // A rounded rim's roll-off in the same place deepens inwards: not a veil.
+        let roll_off = below(300, |k| {
+            let u = (k * 37 % 101) as f64 / 100.0;
+            (15.75 - 1.5 * s * u, 0.1 + 0.5 * u)
+        });
+        assert_eq!(
+            near_side_veil(&roll_off, &samples(15.75 + s), circle, towards, s),
+            None
+        );
+    }
+}
