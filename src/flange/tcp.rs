@@ -950,8 +950,9 @@ fn measure_valid(
     };
     if let Some(v) = &located.near_side_veil {
         warnings.push(format!(
-            "the edge pixels on the side of the hole nearer the scanner look mixed with what lies beyond (an interpolated depth map): followed up their rays, the {} points just below the face there meet the face plane a median {:.3} mm inside that side's boundary samples, so that side may lie out by as much and the centre {:.3} mm towards the scanner (in the standard errors)",
+            "the edge pixels on the side of the hole nearer the scanner look mixed with what lies beyond (an interpolated depth map): followed up their rays, the {} points just below the face there (their depths not following their radii, as a rim's roll-off would: rank correlation {:+.2}) meet the face plane a median {:.3} mm inside that side's boundary samples, so that side may lie out by as much and the centre {:.3} mm towards the scanner (in the standard errors)",
             v.points,
+            v.depth_rank_correlation,
             v.excess_mm,
             std::f64::consts::FRAC_2_PI * v.excess_mm
         ));

@@ -7,8 +7,11 @@
 //! the edge into the hole, those are the edge's own pixels. Where every one of them is mixed,
 //! the face band loses them, and in a resampled cloud the cells that take one in leave the band
 //! too. That side's boundary then lies up to a pixel out, and the centre moves towards the
-//! scanner: 50–100 µm at 0.12 mm spacing, at two to four of its standard errors. The far side,
-//! where the wall is seen going down from the edge, has no jump and keeps its pixels.
+//! scanner: 50–100 µm at 0.12 mm spacing, at two to three of its standard errors. The far side,
+//! where the wall is seen going down from the edge, has no jump and keeps its pixels, unless
+//! the wall's rows lie so far apart in depth that they are a jump too (0.3 mm spacing at tilts
+//! under 17°): then both sides are out, and the near side's excess bounds how far the centre
+//! moved rather than giving it.
 //!
 //! The mixed pixels themselves lie below the band, each on the ray through its pixel's centre.
 //! Followed back up its ray to the face plane, one lands where its pixel looks at the plane:
@@ -18,14 +21,14 @@
 //! - at least [`MIN_POINTS`] points, and [`MIN_PER_EDGE_PIXEL`] per edge pixel of the near half;
 //! - depths that do not follow where the points cross: a rank correlation within
 //!   ±[`MAX_DEPTH_RANK_CORRELATION`]. A rounded or chamfered rim's roll-off, the other thing
-//!   below the band there, deepens inwards: −0.4 to −1 on simulated rims, against −0.1 to +0.1
-//!   for veils (docs/TUNING.md).
+//!   below the band there, deepens inwards: −0.4 to −1 on simulated rims, against −0.1 to
+//!   +0.17 for veils (docs/TUNING.md).
 //!
 //! Where the near side's samples lie more than [`MIN_EXCESS_SPACINGS`] of a spacing beyond the
 //! veil's median, that side lost its edge pixels. With a share of them mixed, the widest bins
 //! keep an unmixed one and the excess stayed within −0.3 to +0.25 spacings; with every one
-//! mixed it was 0.55–1.0. The boundary method then adds what that excess would do to the centre
-//! to its standard errors.
+//! mixed it was mostly 0.55–1.0. The boundary method then adds what that excess would do to the
+//! centre to its standard errors.
 //!
 //! A veil straddles the edge where a mixed pixel's depth does not depend on how much of its
 //! footprint lies on the face (as for our simulator's flying pixels). Where the depth is the
