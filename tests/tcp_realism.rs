@@ -436,3 +436,56 @@ fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan
         "{asked:?}"
     );
 }
+
+#[test]
+fn a_rounded_wall_facing_the_scanner_does_not_set_the_face_thresholds() {
+    // Found by a random sweep of the realism options (2026-12-24): coordinates rounded to
+    // 0.05 mm, 8 µm noise, a table behind the flange facing the scanner. Lined up with the axes,
+    // the table rounds to one value and shows no scatter at all; its noise set every threshold
+    // (1.5 µm), and the face at an angle to the axes (scattered by the rounding's 14 µm) fell
+    // apart into slabs smaller than a plane may be. On this position no face was found at all
+    // ("no empty circular hole of plausible size" in the table, the only plane); without the
+    // nominal flange the table, with the flange's shadow as its hole, was chosen and the gate
+    // refused it (fit RMS, coverage). The noise is now at least the rounding's σ q/√12.
+    let dir = tempfile::tempdir().unwrap();
+    let spec = SessionSpec {
+        part: Part::Flange(flange()),
+        positions: 3,
+        scanner: ScannerModel {
+            quantisation_mm: Some(0.05),
+            ..sensor(0.15, 0.008)
+        },
+        tilt_deg: 20.0,
+        robot_noise_mm: 0.02,
+        robot_axis_noise_deg: 0.0,
+        robot_error: RobotError::None,
+        background: true,
+        format: Format::Ply,
+        export: Export::default(),
+        seed: 11,
+    };
+    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
+    let p = &truth.positions[2];
+    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
+    let t = measure_tcp(
+        &cloud.cloud.points,
+        &TcpSettings {
+            flange: Some(flange().spec),
+            ..TcpSettings::default()
+        },
+    )
+    .unwrap();
+    let e = (t.center - Point3::from(p.tcp_scanner)).norm();
+    println!(
+        "{}: noise {:.4} mm, face {} points, {:.1} µm off, standard error {:.1} µm, gate {:?}",
+        p.name,
+        t.scan.noise_mm,
+        t.face_points,
+        e * 1000.0,
+        t.center_std_mm.norm() * 1000.0,
+        t.quality.failed
+    );
+    assert!((t.scan.noise_mm - 0.05 / 12f64.sqrt()).abs() < 1e-3);
+    assert!(t.quality.ok, "{:?}", t.quality.reasons);
+    assert!(e < 0.010, "{:.1} µm off", e * 1000.0);
+}

@@ -13,7 +13,10 @@
 //! A file may also round its coordinates to a coarse step (an XYZ export with one decimal, a
 //! LAS file with a 0.1 mm scale): the step is read off the coordinates themselves (the least
 //! difference between distinct values of an axis, when nearly all values are whole multiples of
-//! it) and reported where it is at least a hundredth of the spacing.
+//! it) and reported where it is at least a hundredth of the spacing. The noise is then taken as
+//! at least the rounding's own σ, q/√12: a dominant plane lined up with the axes (a wall facing
+//! the scanner) rounds to one value and shows none, while the face at an angle to them scatters
+//! by that much (thresholds from the wall's zero split a rounded face into terraces).
 
 use super::error::{Degeneracy, TcpError};
 use super::hole::spacings_mm;
@@ -29,7 +32,8 @@ pub struct ScanStats {
     /// Median distance between neighbouring points on the dominant plane (mm).
     #[serde(rename = "spacing_mm")]
     pub spacing_mm: f64,
-    /// Robust σ of the dominant plane's points about it (mm).
+    /// Robust σ of the dominant plane's points about it (mm), and at least the coordinates'
+    /// rounding σ q/√12 where they are rounded.
     #[serde(rename = "noise_mm")]
     pub noise_mm: f64,
     /// Points of the dominant plane the figures come from.
@@ -118,12 +122,17 @@ pub fn scan_stats(points: &[Point3<f64>], seed: u64) -> Result<ScanStats, TcpErr
     if !spacing.is_finite() {
         return Err(TcpError::Degenerate(Degeneracy::NoSpacing));
     }
+    let quantisation_mm =
+        coordinate_step_mm(points).filter(|&q| q >= REPORTED_STEP_SPACINGS * spacing);
     Ok(ScanStats {
         spacing_mm: spacing,
-        noise_mm: sigma.max(MIN_NOISE_SPACINGS * spacing),
+        // A plane lined up with the coordinate axes rounds to one value and shows no scatter at
+        // all; the face, at an angle to them, scatters by the rounding's σ q/√12 about its plane.
+        noise_mm: sigma
+            .max(MIN_NOISE_SPACINGS * spacing)
+            .max(quantisation_mm.map_or(0.0, |q| q / 12f64.sqrt())),
         plane_points: found.inliers.len(),
-        quantisation_mm: coordinate_step_mm(points)
-            .filter(|&q| q >= REPORTED_STEP_SPACINGS * spacing),
+        quantisation_mm,
     })
 }
 
