@@ -489,3 +489,76 @@ fn a_rounded_wall_facing_the_scanner_does_not_set_the_face_thresholds() {
     assert!(t.quality.ok, "{:?}", t.quality.reasons);
     assert!(e < 0.010, "{:.1} µm off", e * 1000.0);
 }
+
+#[test]
+fn where_the_rim_profile_takes_the_centre_the_near_sides_veil_stays_in_its_standard_errors() {
+    // Found by a random sweep of the realism options (2026-12-24): a face-only export at
+    // 0.06 mm spacing, 33 µm noise, coordinates rounded to 0.1 mm, a 0.3 mm chamfer, the face
+    // 17° from the scanner. The veil test takes the points below the near edge for mixed
+    // pixels and the rim profile refines the centre; the profile's standard errors used to
+    // replace the boundary method's, veil term and all, while the warning said it was in them.
+    let dir = tempfile::tempdir().unwrap();
+    let model = FlangeModel {
+        chamfer_mm: 0.3,
+        ..flange()
+    };
+    let spec = SessionSpec {
+        part: Part::Flange(model.clone()),
+        positions: 2,
+        scanner: ScannerModel {
+            quantisation_mm: Some(0.1),
+            flying_probability: 0.0,
+            ..sensor(0.06, 0.033)
+        },
+        tilt_deg: 27.0,
+        robot_noise_mm: 0.02,
+        robot_axis_noise_deg: 0.0,
+        robot_error: RobotError::None,
+        background: false,
+        format: Format::Ply,
+        export: Export {
+            face_only_mm: Some(1.0),
+            ..Export::default()
+        },
+        seed: 728,
+    };
+    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
+    let p = &truth.positions[1];
+    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
+    let t = measure_tcp(
+        &cloud.cloud.points,
+        &TcpSettings {
+            flange: Some(model.spec.clone()),
+            ..TcpSettings::default()
+        },
+    )
+    .unwrap();
+    let e = (t.center - Point3::from(p.tcp_scanner)).norm();
+    let std = t.center_std_mm.norm();
+    println!(
+        "{}: {:.1} µm off, standard error {:.1} µm, rim profile {:?}",
+        p.name,
+        e * 1000.0,
+        std * 1000.0,
+        t.rim_profile.as_ref().map(|r| r.used)
+    );
+    assert!(t.rim_profile.as_ref().is_some_and(|r| r.used));
+    // The warning's own figure: how far the centre may lie towards the scanner (mm).
+    let veil = t
+        .warnings
+        .iter()
+        .find(|w| w.contains("look mixed"))
+        .expect("the veil test fires on this scan");
+    let shift: f64 = veil
+        .split("and the centre ")
+        .nth(1)
+        .and_then(|rest| rest.split(" mm towards").next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("no centre shift in {veil}"));
+    assert!(shift > 0.005, "{veil}");
+    assert!(
+        std >= shift,
+        "standard error {std} mm, the veil's {shift} mm"
+    );
+    assert!(t.quality.ok && e < 2.0 * std);
+}

@@ -954,7 +954,7 @@ fn measure_valid(
             v.points,
             v.depth_rank_correlation,
             v.excess_mm,
-            std::f64::consts::FRAC_2_PI * v.excess_mm
+            v.centre_shift_mm()
         ));
     }
     let circle = located.fit.circle;
@@ -1059,7 +1059,17 @@ fn measure_valid(
         // points are: their lateral noise σ tan θ lies along the view, and the axis was measured
         // 0.8–2 σ tan θ towards the scanner at 15–30 µm noise, tilts to 30° and 0–90 % mixed
         // pixels, none without noise (docs/TUNING.md).
-        Some(r) => frame.with_view_term(plane_std(&frame, &r.center_cov), face_noise * tan_view),
+        // The near side's veil of mixed pixels, where one was found, says that side may lie out
+        // whichever estimator takes the edge: its term stays.
+        Some(r) => frame.with_view_term(
+            plane_std(&frame, &r.center_cov),
+            (face_noise * tan_view).hypot(
+                located
+                    .near_side_veil
+                    .as_ref()
+                    .map_or(0.0, NearSideVeil::centre_shift_mm),
+            ),
+        ),
         None if located.used.name == EdgeMethod::Boundary => {
             frame.with_view_term(located.fit.center_std_mm, located.lateral_noise_mm)
         }

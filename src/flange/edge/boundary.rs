@@ -328,10 +328,7 @@ pub fn locate_boundary(
         )
     });
     if let Some(veil) = &near_side_veil {
-        fit.center_std_mm = frame.with_view_term(
-            fit.center_std_mm,
-            std::f64::consts::FRAC_2_PI * veil.excess_mm,
-        );
+        fit.center_std_mm = frame.with_view_term(fit.center_std_mm, veil.centre_shift_mm());
     }
     // How far the centre would move if the half of the hole nearer the scanner, where it looks
     // over the edge into the hole, had a radius of its own (see the module docs), from every

@@ -74,6 +74,14 @@ pub struct NearSideVeil {
     pub excess_mm: f64,
 }
 
+impl NearSideVeil {
+    /// How far that side's excess would move the centre towards the scanner (mm, along the
+    /// in-plane view direction): 2/π of it, a half circle's share.
+    pub fn centre_shift_mm(&self) -> f64 {
+        std::f64::consts::FRAC_2_PI * self.excess_mm
+    }
+}
+
 /// The veil under the near half of the circle `(c, r)` (plane coordinates, mm) from `below`
 /// (the points within the first millimetre below the face band, with their rays), against the
 /// boundary samples `samples`; `towards` is the in-plane direction to the scanner and `spacing`
