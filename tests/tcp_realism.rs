@@ -562,3 +562,78 @@ fn where_the_rim_profile_takes_the_centre_the_near_sides_veil_stays_in_its_stand
     );
     assert!(t.quality.ok && e < 2.0 * std);
 }
+
+#[test]
+fn a_quiet_table_behind_a_noisier_face_does_not_set_the_face_thresholds() {
+    // A table is often quieter than the flange (white and matte against bare metal). Here the
+    // face has 40 µm of noise and a table 60 mm behind it 5 µm, with five times the face's
+    // points: the scan's noise was the table's, and the MSAC threshold from it (17 µm) cut the
+    // face into slabs. The nearest slab, a fifth of the face, was measured: 36 µm off at a
+    // standard error of 14 µm. The face's own noise now sets the thresholds: 1.4 µm.
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let dir = tempfile::tempdir().unwrap();
+    let spec = SessionSpec {
+        part: Part::Flange(flange()),
+        positions: 1,
+        scanner: sensor(0.12, 0.04),
+        tilt_deg: 20.0,
+        robot_noise_mm: 0.02,
+        robot_axis_noise_deg: 0.0,
+        robot_error: RobotError::None,
+        background: false,
+        format: Format::Ply,
+        export: Export::default(),
+        seed: 21,
+    };
+    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
+    let p = &truth.positions[0];
+    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
+    let mut points = cloud.cloud.points.clone();
+    let tcp = Point3::from(p.tcp_scanner);
+    // The table: across the line of sight 60 mm behind the flange, tilted by 0.1 rad, on a
+    // 0.2 mm grid 260 mm square, with the flange's shadow (45 mm about the line of sight
+    // through the TCP) left out.
+    let sight = tcp.coords.normalize();
+    let a = sight.cross(&nalgebra::Vector3::x()).normalize();
+    let b = sight.cross(&a);
+    let origin = tcp + sight * 60.0;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let noise = Normal::new(0.0, 0.005).unwrap();
+    let steps = 1300;
+    for i in 0..steps {
+        for j in 0..steps {
+            let (u, v) = (
+                (i as f64 - steps as f64 / 2.0) * 0.2,
+                (j as f64 - steps as f64 / 2.0) * 0.2,
+            );
+            let q = origin + a * u + b * v - sight * (0.1 * u + noise.sample(&mut rng));
+            let ray = q.coords.normalize();
+            let nearest = ray * tcp.coords.dot(&ray);
+            if (nearest - tcp.coords).norm() > 45.0 {
+                points.push(q);
+            }
+        }
+    }
+    let t = measure_tcp(
+        &points,
+        &TcpSettings {
+            flange: Some(flange().spec),
+            ..TcpSettings::default()
+        },
+    )
+    .unwrap();
+    let e = (t.center - tcp).norm();
+    println!(
+        "{} + table: scan noise {:.4} mm, face {} points, {:.1} µm off, standard error {:.1} µm",
+        p.name,
+        t.scan.noise_mm,
+        t.face_points,
+        e * 1000.0,
+        t.center_std_mm.norm() * 1000.0
+    );
+    assert!(t.scan.noise_mm < 0.01, "the table is the dominant plane");
+    assert!(t.warnings.iter().any(|w| w.contains("extracted again")));
+    assert!(t.quality.ok, "{:?}", t.quality.reasons);
+    assert!(e < 0.010, "{:.1} µm off", e * 1000.0);
+}

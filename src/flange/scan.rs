@@ -64,6 +64,44 @@ pub fn robust_sigma(distances: &mut [f64]) -> f64 {
     1.4826 * *d.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
+/// Rounds of [`settled_noise`] at most.
+const SETTLING_ROUNDS: usize = 12;
+
+/// The robust noise σ (mm) of the points `points` about `plane` that `near` keeps, once it no
+/// longer depends on the band it is measured in: from `start` (mm), σ ← 1.4826 × the MAD of
+/// the distances within `band_sigmas` σ of the plane, until it changes by less than 1 %.
+///
+/// A plane's MSAC inliers lie within its threshold, and where that threshold came from a
+/// quieter surface than the plane's own (a table behind a noisier face) their MAD is the band's,
+/// not the surface's: a band of ±t holds a spread of about t/√3, so each round widens the band
+/// by about 2.6 × until it holds the surface's scatter, and where it already does the first
+/// round returns about what it started from.
+pub fn settled_noise(
+    points: &[Point3<f64>],
+    plane: &Plane,
+    near: impl Fn(&Point3<f64>) -> bool,
+    start: f64,
+    band_sigmas: f64,
+) -> f64 {
+    let mut sigma = start;
+    for _ in 0..SETTLING_ROUNDS {
+        let band = band_sigmas * sigma;
+        let mut d: Vec<f64> = points
+            .iter()
+            .filter(|p| near(p))
+            .map(|p| plane.signed_distance(p))
+            .filter(|d| d.abs() <= band)
+            .collect();
+        let next = robust_sigma(&mut d);
+        let settled = (next - sigma).abs() <= 0.01 * sigma;
+        sigma = next.max(start);
+        if settled {
+            break;
+        }
+    }
+    sigma
+}
+
 /// The spacing a uniform sampling of the cloud's two largest bounding-box extents would have
 /// (mm): a first guess that needs no neighbour search.
 fn area_spacing(points: &[Point3<f64>]) -> f64 {

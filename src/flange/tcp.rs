@@ -12,12 +12,12 @@ use super::edge::outer::outer_circle;
 use super::edge::paper::{paper_circle, paper_ring};
 pub use super::edge::profile::RimProfileReport;
 use super::edge::profile::{fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup};
-use super::edge::veil::NearSideVeil;
+use super::edge::veil::{NearSideVeil, VeilKind};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings};
 use super::quality::{AppliedLimits, Figures, Quality, QualityLimits};
-use super::scan::{robust_sigma, scan_stats, ScanStats};
+use super::scan::{robust_sigma, scan_stats, settled_noise, ScanStats};
 use super::FlangeSpec;
 use crate::filter::{radius_outliers, statistical_outliers, voxel_thin, Crop};
 use crate::geometry::{fit_circle_geometric, fit_plane, Circle3, CircleFit};
@@ -693,6 +693,55 @@ pub fn face_settings(points: usize, stats: &ScanStats, settings: &TcpSettings) -
     }
 }
 
+/// The face's noise is taken as its own, and the planes extracted again, where it is more than
+/// this many times the dominant plane's.
+pub const FACE_NOISE_MISMATCH: f64 = 1.5;
+
+/// The face's inliers' noise, as a multiple of the dominant plane's, from which the face's own
+/// noise is measured (see [`noisier_face`]).
+const SETTLE_FROM: f64 = 1.25;
+
+/// The chosen face's own noise σ (mm) where it is more than [`FACE_NOISE_MISMATCH`] times
+/// `scan_noise` (the dominant plane's, which set the thresholds): measured in a band about the
+/// face's plane that widens until the noise no longer depends on it, over the points within the
+/// face's extent about its hole ([`settled_noise`]). None where the two agree.
+fn noisier_face(pts: &[Point3<f64>], sel: &FaceSelection, scan_noise: f64) -> Option<f64> {
+    let face = sel.face();
+    let mut d: Vec<f64> = face
+        .inliers
+        .iter()
+        .map(|&i| face.plane.signed_distance(&pts[i]))
+        .collect();
+    // The inliers lie within 3.5 σ of the dominant plane's noise: a face 1.5 times as noisy
+    // shows about 1.36 σ of it there (a normal cut at ±2.3 of its own σ), a much noisier one
+    // about 2.6 (the band nearly uniformly filled), and one that agrees about 1: only from
+    // [`SETTLE_FROM`] on is the band widened (a pass over the cloud per round).
+    let start = robust_sigma(&mut d);
+    if start <= SETTLE_FROM * scan_noise {
+        return None;
+    }
+    let (hole, frame) = face.hole.as_ref()?;
+    let centre = frame.to_3d(&hole.center);
+    let normal = face.plane.normal;
+    let in_plane = |p: &Point3<f64>| {
+        let v = p - centre;
+        (v - normal * v.dot(&normal)).norm()
+    };
+    let extent = face
+        .inliers
+        .iter()
+        .map(|&i| in_plane(&pts[i]))
+        .fold(0.0, f64::max);
+    let noise = settled_noise(
+        pts,
+        &face.plane,
+        |p| in_plane(p) <= extent,
+        start,
+        BAND_SIGMAS,
+    );
+    (noise > FACE_NOISE_MISMATCH * scan_noise).then_some(noise)
+}
+
 /// [`measure_tcp`] after its cleaning stage: `pts` is the output of [`clean_points`] for these
 /// settings, `points_in` the size of the cloud before it (reported as `points_in`).
 pub fn measure_cleaned(
@@ -720,9 +769,29 @@ fn measure_valid(
     let viewpoint = settings.viewpoint.unwrap_or_else(Point3::origin);
     let stats = scan_stats(pts, settings.seed)?;
     let nominal = settings.flange.as_ref().map(|f| f.centring_radius_mm());
-    let face_settings = face_settings(pts.len(), &stats, settings);
+    let first_settings = face_settings(pts.len(), &stats, settings);
+    let first = select_face(pts, &first_settings)?;
+    // Where the face scatters well beyond the dominant plane's noise (a quiet table behind a
+    // noisier face), that noise's thresholds cut the face into slabs: the planes are extracted
+    // again with the face's own.
+    let (sel, face_settings, noisier_face) = match noisier_face(pts, &first, stats.noise_mm) {
+        Some(noise) => {
+            let again = face_settings(
+                pts.len(),
+                &ScanStats {
+                    noise_mm: noise,
+                    ..stats
+                },
+                settings,
+            );
+            match select_face(pts, &again) {
+                Ok(sel) => (sel, again, Some((noise, true))),
+                Err(_) => (first, first_settings, Some((noise, false))),
+            }
+        }
+        None => (first, first_settings, None),
+    };
     let plane_threshold = face_settings.threshold_mm;
-    let sel = select_face(pts, &face_settings)?;
     let face = sel.face();
     let (hole, frame0) = face.hole.expect("the chosen face has a hole");
     // The face's own noise, and its plane refitted to the points within the band of it.
@@ -744,6 +813,18 @@ fn measure_valid(
     let coarse_center = frame.to_2d(&frame0.to_3d(&hole.center));
     let t2 = Instant::now();
     let mut warnings = Vec::new();
+    if let Some((noise, again)) = noisier_face {
+        warnings.push(format!(
+            "the face scatters by {noise:.4} mm about its plane, more than {FACE_NOISE_MISMATCH} × the {:.4} mm of the dominant plane ({} points) that set the plane thresholds: {}",
+            stats.noise_mm,
+            stats.plane_points,
+            if again {
+                format!("the planes were extracted again with a threshold of {plane_threshold:.4} mm from the face's own noise")
+            } else {
+                "extracted again with the face's own noise, no face was found, so the first extraction's face is measured: it may be a slab of the face".to_string()
+            }
+        ));
+    }
     // The coordinates' rounding step where it alone would blur a pixel lattice of the face's
     // step past the lattice limit.
     let hiding_rounding = stats
@@ -949,11 +1030,20 @@ fn measure_valid(
         }
     };
     if let Some(v) = &located.near_side_veil {
+        let lie = match v.kind {
+            VeilKind::Straddling => format!(
+                "meet the face plane a median {:.3} mm inside that side's boundary samples",
+                v.excess_mm
+            ),
+            VeilKind::Inside => format!(
+                "meet the face plane in a strip {:.3} mm wide inside that side's boundary samples and not among them, as if the face pixels of that strip were all mixed; its inner end lies {:.3} mm inside the samples",
+                v.width_mm, v.excess_mm
+            ),
+        };
         warnings.push(format!(
-            "the edge pixels on the side of the hole nearer the scanner look mixed with what lies beyond (an interpolated depth map): followed up their rays, the {} points just below the face there (their depths not following their radii, as a rim's roll-off would: rank correlation {:+.2}) meet the face plane a median {:.3} mm inside that side's boundary samples, so that side may lie out by as much and the centre {:.3} mm towards the scanner (in the standard errors)",
+            "the edge pixels on the side of the hole nearer the scanner look mixed with what lies beyond (an interpolated depth map): followed up their rays, the {} points just below the face there (their depths not following their radii as a rim's roll-off would: rank correlation {:+.2}) {lie}, so that side may lie out by as much and the centre {:.3} mm towards the scanner (in the standard errors)",
             v.points,
             v.depth_rank_correlation,
-            v.excess_mm,
             v.centre_shift_mm()
         ));
     }

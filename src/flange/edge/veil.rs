@@ -32,10 +32,30 @@
 //!
 //! A veil straddles the edge where a mixed pixel's depth does not depend on how much of its
 //! footprint lies on the face (as for our simulator's flying pixels). Where the depth is the
-//! footprint's mean (the independent ray-traced simulator's 2 × 2 sub-rays), only pixels mostly
-//! on the face lie within the first millimetre: their veil lies on the face's side, the excess
-//! stays small, and that family (0.2 mm spacing, face-only: 28 µm off at |e|²/σ² 17) is not
-//! found (docs/TUNING.md).
+//! footprint's mean (the independent ray-traced simulator's sub-rays), only pixels mostly on the
+//! face lie within the first millimetre: their veil is a narrow strip on the face's side of the
+//! edge, the face pixels of that strip are the ones the band lost, and the samples lie at its
+//! outer end. So a veil found wholly inside the near half's samples is evidence too, where
+//! - its crossings reach no further than [`STRIP_MAX_REACH_SPACINGS`] beyond the samples'
+//!   median, and [`STRIP_MIN_INSIDE_SHARE`] of them lie inside it (with every jump pixel mixed
+//!   the ray-traced strips reached −0.04 to +0.09 spacings, 67–98 % inside; where only a share
+//!   is mixed, the veil's pixels lie among the face's: ours reached 0.42–0.92 spacings, the
+//!   ray-traced full scans' were 4–45 % inside);
+//! - it spans at most [`STRIP_MAX_WIDTH_SPACINGS`] between its 5th and 95th percentile
+//!   crossings (the pixels of one edge row: 0.21–0.37 spacings; the roll-off of a sparse
+//!   scan's rounded rim that passes the other tests 0.49–0.95, a straddling veil 1.3–2);
+//! - its depths follow their crossings less closely than a roll-off's (|ρ| ≤
+//!   [`STRIP_MAX_DEPTH_RANK_CORRELATION`]: a footprint deepens inwards too, more of it over the
+//!   hole, but with the scatter of how each one meets the edge: −0.63 to +0.19, one −0.91;
+//!   narrow roll-offs −0.98 to −1).
+//!
+//! Its excess is how far the samples lie beyond the strip's inner end (its 5th percentile), with
+//! no least excess. On the ray-traced face-only exports with every jump pixel mixed (0.12–0.3 mm
+//! spacing, 20–60 µm off along the view) each set's mean |e|²/σ² went from 13–42 to 0.5–1.8
+//! (one 6.2: of its four scans, the one with ρ −0.91 is not taken), on its full scans averaged
+//! into cubes from 4.1 and 17.6 to 0.85 and 1.1. Of 975 other scans (our simulator's sets and
+//! sweeps, the ray-traced ones with a share of the pixels mixed, the real session) two show such
+//! a strip, one of them a ray-traced full scan with every jump pixel mixed (docs/TUNING.md).
 
 use super::rim_surface::RayPoint;
 use nalgebra::{Point2, Vector2};
@@ -56,6 +76,20 @@ pub const MAX_DEPTH_RANK_CORRELATION: f64 = 0.3;
 /// a side that lost its edge pixels (see the module docs).
 pub const MIN_EXCESS_SPACINGS: f64 = 0.5;
 
+/// A veil that reaches no further than this (in spacings, its 95th percentile crossing) beyond
+/// the near half's samples' median lies wholly inside them (see the module docs).
+pub const STRIP_MAX_REACH_SPACINGS: f64 = 0.25;
+
+/// At least this share of such a strip's crossings lies inside the near half's samples' median.
+pub const STRIP_MIN_INSIDE_SHARE: f64 = 0.6;
+
+/// The widest such strip (in spacings, between its 5th and 95th percentile crossings).
+pub const STRIP_MAX_WIDTH_SPACINGS: f64 = 0.5;
+
+/// Largest rank correlation (either sign) between such a strip's depths and their distances
+/// from the axis.
+pub const STRIP_MAX_DEPTH_RANK_CORRELATION: f64 = 0.8;
+
 /// The veil points are those whose rays cross the face plane within this many spacings inside
 /// the circle...
 const INSIDE_SPACINGS: f64 = 2.0;
@@ -63,15 +97,29 @@ const INSIDE_SPACINGS: f64 = 2.0;
 /// ...and this many outside it.
 const OUTSIDE_SPACINGS: f64 = 1.0;
 
+/// How a veil lies about the near side's edge (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VeilKind {
+    /// Straddling the edge: its median crossing is the edge.
+    Straddling,
+    /// A narrow strip wholly inside the near half's samples: the face pixels the band lost.
+    Inside,
+}
+
 /// A near side found to have lost its edge pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NearSideVeil {
+    /// How the veil lies.
+    pub kind: VeilKind,
     /// Veil points: mixed pixels below the band near the near half's edge.
     pub points: usize,
     /// Rank correlation of their depths with their distances from the axis.
     pub depth_rank_correlation: f64,
-    /// How far the near half's samples lie beyond the veil's median crossing (mm).
+    /// How far the near half's samples' median lies beyond the veil's median crossing
+    /// (straddling) or its 5th percentile crossing (inside) (mm).
     pub excess_mm: f64,
+    /// Width of the veil between its 5th and 95th percentile crossings (mm).
+    pub width_mm: f64,
 }
 
 impl NearSideVeil {
@@ -85,8 +133,9 @@ impl NearSideVeil {
 /// The veil under the near half of the circle `(c, r)` (plane coordinates, mm) from `below`
 /// (the points within the first millimetre below the face band, with their rays), against the
 /// boundary samples `samples`; `towards` is the in-plane direction to the scanner and `spacing`
-/// the face's point spacing (mm). None where the veil is not plain or the near side's samples
-/// lie within [`MIN_EXCESS_SPACINGS`] of it (see the module docs).
+/// the face's point spacing (mm). None where the veil neither straddles the edge plainly with the
+/// near side's samples more than [`MIN_EXCESS_SPACINGS`] beyond it, nor lies wholly inside them
+/// (see the module docs).
 pub fn near_side_veil(
     below: &[RayPoint],
     samples: &[Point2<f64>],
@@ -106,12 +155,7 @@ pub fn near_side_veil(
         .map(|(x, depth)| ((x - c).norm(), depth))
         .filter(|(d, _)| *d >= from && *d <= to)
         .unzip();
-    let edge_pixels = std::f64::consts::PI * r / spacing;
-    if distances.len() < MIN_POINTS || (distances.len() as f64) < MIN_PER_EDGE_PIXEL * edge_pixels {
-        return None;
-    }
-    let depth_rank_correlation = rank_correlation(&distances, &depths);
-    if depth_rank_correlation.abs() > MAX_DEPTH_RANK_CORRELATION {
+    if distances.len() < MIN_POINTS {
         return None;
     }
     let mut sampled: Vec<f64> = samples
@@ -122,12 +166,39 @@ pub fn near_side_veil(
     if sampled.is_empty() {
         return None;
     }
-    let excess_mm = median(&mut sampled) - median(&mut distances);
-    (excess_mm >= MIN_EXCESS_SPACINGS * spacing).then_some(NearSideVeil {
+    let depth_rank_correlation = rank_correlation(&distances, &depths);
+    let edge = median(&mut sampled);
+    distances.sort_by(f64::total_cmp);
+    let (inner, outer) = (quantile(&distances, 0.05), quantile(&distances, 0.95));
+    let found = |kind, excess_mm: f64| NearSideVeil {
+        kind,
         points: distances.len(),
         depth_rank_correlation,
         excess_mm,
-    })
+        width_mm: outer - inner,
+    };
+    let edge_pixels = std::f64::consts::PI * r / spacing;
+    let straddling = edge - quantile(&distances, 0.5);
+    if distances.len() as f64 >= MIN_PER_EDGE_PIXEL * edge_pixels
+        && depth_rank_correlation.abs() <= MAX_DEPTH_RANK_CORRELATION
+        && straddling >= MIN_EXCESS_SPACINGS * spacing
+    {
+        return Some(found(VeilKind::Straddling, straddling));
+    }
+    (depth_rank_correlation.abs() <= STRIP_MAX_DEPTH_RANK_CORRELATION
+        && outer <= edge + STRIP_MAX_REACH_SPACINGS * spacing
+        && quantile(&distances, STRIP_MIN_INSIDE_SHARE) <= edge
+        && outer - inner <= STRIP_MAX_WIDTH_SPACINGS * spacing
+        && edge > inner)
+        .then(|| found(VeilKind::Inside, edge - inner))
+}
+
+/// The `p` quantile of `sorted` (ascending, not empty), by linear interpolation between ranks.
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let x = p * (sorted.len() - 1) as f64;
+    let (k, t) = (x.floor() as usize, x.fract());
+    let next = sorted[(k + 1).min(sorted.len() - 1)];
+    sorted[k] + t * (next - sorted[k])
 }
 
 /// The median of `v` (reordered; not empty).
@@ -271,6 +342,49 @@ mod tests {
         });
         assert_eq!(
             near_side_veil(&roll_off, &samples(15.75 + s), circle, towards, s),
+            None
+        );
+    }
+
+    #[test]
+    fn a_narrow_strip_wholly_inside_the_near_samples_is_the_face_pixels_they_lost() {
+        let s = 0.2;
+        let circle = (Point2::origin(), 15.75);
+        let towards = Vector2::new(1.0, 0.0);
+        // As a depth averaged over each pixel's footprint leaves it: the pixels mostly on the
+        // face, crossing within 0.28 spacings outside the edge, 50 of them (0.2 per edge pixel,
+        // too few for a straddling veil), depths at random through the first millimetre.
+        let strip = below(50, |k| {
+            let u = (k * 37 % 101) as f64 / 100.0;
+            let v = (k * 53 % 97) as f64 / 96.0;
+            (15.75 + 0.28 * s * u, 0.1 + 0.9 * v)
+        });
+        // The near side's samples at the strip's outer end: it lost the strip.
+        let edge = 15.75 + 0.3 * s;
+        let found = near_side_veil(&strip, &samples(edge), circle, towards, s).unwrap();
+        assert_eq!(found.kind, VeilKind::Inside);
+        let inner = 15.75 + 0.05 * 0.28 * s;
+        assert!(
+            (found.excess_mm - (edge - inner)).abs() < 0.01 * s,
+            "{found:?}"
+        );
+        assert!(
+            (found.width_mm - 0.9 * 0.28 * s).abs() < 0.01 * s,
+            "{found:?}"
+        );
+        // The samples among the strip's crossings (some of the pixels there kept): nothing lost.
+        assert_eq!(
+            near_side_veil(&strip, &samples(15.75 + 0.1 * s), circle, towards, s),
+            None
+        );
+        // Wider than half a spacing, as a sparse rim's roll-off is: not such a strip.
+        let wide = below(50, |k| {
+            let u = (k * 37 % 101) as f64 / 100.0;
+            let v = (k * 53 % 97) as f64 / 96.0;
+            (15.75 + 0.8 * s * u, 0.1 + 0.9 * v)
+        });
+        assert_eq!(
+            near_side_veil(&wide, &samples(15.75 + 0.85 * s), circle, towards, s),
             None
         );
     }
