@@ -73,9 +73,9 @@ const SETTLING_ROUNDS: usize = 12;
 ///
 /// A plane's MSAC inliers lie within its threshold, and where that threshold came from a
 /// quieter surface than the plane's own (a table behind a noisier face) their MAD is the band's,
-/// not the surface's: a band of ±t holds a spread of about t/√3, so each round widens the band
-/// by about 2.6 × until it holds the surface's scatter, and where it already does the first
-/// round returns about what it started from.
+/// not the surface's: a band of ±t nearly uniformly filled gives a robust σ of about 0.74 t, so
+/// each round of a 3.5 σ band widens it about 2.6 times until it holds the surface's scatter,
+/// and where it already does the first round returns about what it started from.
 pub fn settled_noise(
     points: &[Point3<f64>],
     plane: &Plane,

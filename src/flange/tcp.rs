@@ -713,7 +713,7 @@ fn noisier_face(pts: &[Point3<f64>], sel: &FaceSelection, scan_noise: f64) -> Op
         .map(|&i| face.plane.signed_distance(&pts[i]))
         .collect();
     // The inliers lie within 3.5 σ of the dominant plane's noise: a face 1.5 times as noisy
-    // shows about 1.36 σ of it there (a normal cut at ±2.3 of its own σ), a much noisier one
+    // shows about 1.46 σ of it there (a normal cut at ±2.3 of its own σ), a much noisier one
     // about 2.6 (the band nearly uniformly filled), and one that agrees about 1: only from
     // [`SETTLE_FROM`] on is the band widened (a pass over the cloud per round).
     let start = robust_sigma(&mut d);

@@ -88,9 +88,9 @@
 //! that veil is plain and the near half's samples lie more than half a spacing beyond it, or it
 //! is a narrow strip wholly inside them (the face pixels the band lost, where a scanner averages
 //! depth over each pixel's footprint), how far that excess would move the centre (2/π of it,
-//! along the view) is added to the standard errors. The centre is not moved: on our simulator's scans at 0.12 mm that halved the error,
-//! but at 0.3 mm the far side's pixels were mixed too (its wall's rows a millimetre apart in
-//! depth) and the centre overshot (docs/TUNING.md).
+//! along the view) is added to the standard errors. The centre is not moved: on our simulator's
+//! scans at 0.12 mm that halved the error, but at 0.3 mm the far side's pixels were mixed too
+//! (its wall's rows a millimetre apart in depth) and the centre overshot (docs/TUNING.md).
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
