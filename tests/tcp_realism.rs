@@ -439,8 +439,9 @@ fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan
 
 #[test]
 fn a_rounded_wall_facing_the_scanner_does_not_set_the_face_thresholds() {
-    // Found by a random sweep of the realism options (2026-12-24): coordinates rounded to
-    // 0.05 mm, 8 µm noise, a table behind the flange facing the scanner. Lined up with the axes,
+    // Found after a random sweep of the realism options (2026-12-24) refused a rounded, then
+    // resampled scan 2 mm off: coordinates rounded to 0.05 mm, 8 µm noise, a table behind the
+    // flange facing the scanner. Lined up with the axes,
     // the table rounds to one value and shows no scatter at all; its noise set every threshold
     // (1.5 µm), and the face at an angle to the axes (scattered by the rounding's 14 µm) fell
     // apart into slabs smaller than a plane may be. On this position no face was found at all
