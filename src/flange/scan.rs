@@ -67,32 +67,26 @@ pub fn robust_sigma(distances: &mut [f64]) -> f64 {
 /// Rounds of [`settled_noise`] at most.
 const SETTLING_ROUNDS: usize = 12;
 
-/// The robust noise σ (mm) of the points `points` about `plane` that `near` keeps, once it no
-/// longer depends on the band it is measured in: from `start` (mm), σ ← 1.4826 × the MAD of
-/// the distances within `band_sigmas` σ of the plane, until it changes by less than 1 %.
+/// The robust noise σ (mm) of a surface from the signed distances `distances` (mm) of its
+/// points from its plane, once it no longer depends on the band it is measured in: from `start`
+/// (mm), σ ← 1.4826 × the MAD of the distances within `band_sigmas` σ of the plane, until it
+/// changes by less than 1 %.
 ///
 /// A plane's MSAC inliers lie within its threshold, and where that threshold came from a
 /// quieter surface than the plane's own (a table behind a noisier face) their MAD is the band's,
 /// not the surface's: a band of ±t nearly uniformly filled gives a robust σ of about 0.74 t, so
 /// each round of a 3.5 σ band widens it about 2.6 times until it holds the surface's scatter,
 /// and where it already does the first round returns about what it started from.
-pub fn settled_noise(
-    points: &[Point3<f64>],
-    plane: &Plane,
-    near: impl Fn(&Point3<f64>) -> bool,
-    start: f64,
-    band_sigmas: f64,
-) -> f64 {
+pub fn settled_noise(distances: &[f64], start: f64, band_sigmas: f64) -> f64 {
     let mut sigma = start;
     for _ in 0..SETTLING_ROUNDS {
         let band = band_sigmas * sigma;
-        let mut d: Vec<f64> = points
+        let mut within: Vec<f64> = distances
             .iter()
-            .filter(|p| near(p))
-            .map(|p| plane.signed_distance(p))
+            .copied()
             .filter(|d| d.abs() <= band)
             .collect();
-        let next = robust_sigma(&mut d);
+        let next = robust_sigma(&mut within);
         let settled = (next - sigma).abs() <= 0.01 * sigma;
         sigma = next.max(start);
         if settled {

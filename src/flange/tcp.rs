@@ -15,7 +15,7 @@ use super::edge::profile::{fit_rim_profile, judge_rim_profile, plane_std, Profil
 use super::edge::veil::{NearSideVeil, VeilKind};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
-use super::face::{select_face, FaceSelection, FaceSettings};
+use super::face::{select_face, FaceSelection, FaceSettings, PlaneCandidate};
 use super::quality::{AppliedLimits, Figures, Quality, QualityLimits};
 use super::scan::{robust_sigma, scan_stats, settled_noise, ScanStats};
 use super::FlangeSpec;
@@ -701,44 +701,48 @@ pub const FACE_NOISE_MISMATCH: f64 = 1.5;
 /// noise is measured (see [`noisier_face`]).
 const SETTLE_FROM: f64 = 1.25;
 
-/// The chosen face's own noise σ (mm) where it is more than [`FACE_NOISE_MISMATCH`] times
-/// `scan_noise` (the dominant plane's, which set the thresholds): measured in a band about the
-/// face's plane that widens until the noise no longer depends on it, over the points within the
-/// face's extent about its hole ([`settled_noise`]). None where the two agree.
-fn noisier_face(pts: &[Point3<f64>], sel: &FaceSelection, scan_noise: f64) -> Option<f64> {
-    let face = sel.face();
+/// The robust noise σ (mm) of `face`'s inliers about its plane (uncut where the plane
+/// threshold held the face's scatter; see [`noisier_face`]).
+fn inlier_noise(pts: &[Point3<f64>], face: &PlaneCandidate) -> f64 {
     let mut d: Vec<f64> = face
         .inliers
         .iter()
         .map(|&i| face.plane.signed_distance(&pts[i]))
         .collect();
+    robust_sigma(&mut d)
+}
+
+/// The chosen face's own noise σ (mm) where it is more than [`FACE_NOISE_MISMATCH`] times
+/// `scan_noise` (the dominant plane's, which set the thresholds), from its inliers' noise
+/// `inliers` (mm): measured in a band about the face's plane that widens until the noise no
+/// longer depends on it, over the points within the face's extent about its hole
+/// ([`settled_noise`]). None where the two agree.
+fn noisier_face(
+    pts: &[Point3<f64>],
+    face: &PlaneCandidate,
+    inliers: f64,
+    scan_noise: f64,
+) -> Option<f64> {
     // The inliers lie within 3.5 σ of the dominant plane's noise: a face 1.5 times as noisy
     // shows about 1.46 σ of it there (a normal cut at ±2.3 of its own σ), a much noisier one
     // about 2.6 (the band nearly uniformly filled), and one that agrees about 1: only from
-    // [`SETTLE_FROM`] on is the band widened (a pass over the cloud per round).
-    let start = robust_sigma(&mut d);
-    if start <= SETTLE_FROM * scan_noise {
+    // [`SETTLE_FROM`] on is the band widened.
+    if inliers <= SETTLE_FROM * scan_noise {
         return None;
     }
     let (hole, frame) = face.hole.as_ref()?;
-    let centre = frame.to_3d(&hole.center);
-    let normal = face.plane.normal;
-    let in_plane = |p: &Point3<f64>| {
-        let v = p - centre;
-        (v - normal * v.dot(&normal)).norm()
-    };
+    let from_hole = |p: &Point3<f64>| (frame.to_2d(p) - hole.center).norm();
     let extent = face
         .inliers
         .iter()
-        .map(|&i| in_plane(&pts[i]))
+        .map(|&i| from_hole(&pts[i]))
         .fold(0.0, f64::max);
-    let noise = settled_noise(
-        pts,
-        &face.plane,
-        |p| in_plane(p) <= extent,
-        start,
-        BAND_SIGMAS,
-    );
+    let distances: Vec<f64> = pts
+        .iter()
+        .filter(|p| from_hole(p) <= extent)
+        .map(|p| face.plane.signed_distance(p))
+        .collect();
+    let noise = settled_noise(&distances, inliers, BAND_SIGMAS);
     (noise > FACE_NOISE_MISMATCH * scan_noise).then_some(noise)
 }
 
@@ -771,36 +775,37 @@ fn measure_valid(
     let nominal = settings.flange.as_ref().map(|f| f.centring_radius_mm());
     let first_settings = face_settings(pts.len(), &stats, settings);
     let first = select_face(pts, &first_settings)?;
+    let first_noise = inlier_noise(pts, first.face());
     // Where the face scatters well beyond the dominant plane's noise (a quiet table behind a
     // noisier face), that noise's thresholds cut the face into slabs: the planes are extracted
     // again with the face's own.
-    let (sel, face_settings, noisier_face) = match noisier_face(pts, &first, stats.noise_mm) {
-        Some(noise) => {
-            let again = face_settings(
-                pts.len(),
-                &ScanStats {
-                    noise_mm: noise,
-                    ..stats
-                },
-                settings,
-            );
-            match select_face(pts, &again) {
-                Ok(sel) => (sel, again, Some((noise, true))),
-                Err(_) => (first, first_settings, Some((noise, false))),
+    let (sel, face_settings, noisier_face, inliers_noise) =
+        match noisier_face(pts, first.face(), first_noise, stats.noise_mm) {
+            Some(noise) => {
+                let again = face_settings(
+                    pts.len(),
+                    &ScanStats {
+                        noise_mm: noise,
+                        ..stats
+                    },
+                    settings,
+                );
+                match select_face(pts, &again) {
+                    Ok(sel) => {
+                        let inliers = inlier_noise(pts, sel.face());
+                        (sel, again, Some((noise, true)), inliers)
+                    }
+                    Err(_) => (first, first_settings, Some((noise, false)), first_noise),
+                }
             }
-        }
-        None => (first, first_settings, None),
-    };
+            None => (first, first_settings, None, first_noise),
+        };
     let plane_threshold = face_settings.threshold_mm;
     let face = sel.face();
     let (hole, frame0) = face.hole.expect("the chosen face has a hole");
     // The face's own noise, and its plane refitted to the points within the band of it.
     let face_pts: Vec<Point3<f64>> = face.inliers.iter().map(|&i| pts[i]).collect();
-    let mut d: Vec<f64> = face_pts
-        .iter()
-        .map(|p| face.plane.signed_distance(p))
-        .collect();
-    let face_noise = robust_sigma(&mut d).max(0.01 * face.spacing_mm);
+    let face_noise = inliers_noise.max(0.01 * face.spacing_mm);
     let band = BAND_SIGMAS * face_noise;
     let tight: Vec<Point3<f64>> = face_pts
         .iter()

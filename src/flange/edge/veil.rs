@@ -167,7 +167,8 @@ pub fn near_side_veil(
         return None;
     }
     let depth_rank_correlation = rank_correlation(&distances, &depths);
-    let edge = median(&mut sampled);
+    sampled.sort_by(f64::total_cmp);
+    let edge = quantile(&sampled, 0.5);
     distances.sort_by(f64::total_cmp);
     let (inner, outer) = (quantile(&distances, 0.05), quantile(&distances, 0.95));
     let found = |kind, excess_mm: f64| NearSideVeil {
@@ -193,25 +194,13 @@ pub fn near_side_veil(
         .then(|| found(VeilKind::Inside, edge - inner))
 }
 
-/// The `p` quantile of `sorted` (ascending, not empty), by linear interpolation between ranks.
+/// The `p` quantile of `sorted` (ascending, not empty), by linear interpolation between ranks
+/// (the median of an even count the mean of the middle two).
 fn quantile(sorted: &[f64], p: f64) -> f64 {
     let x = p * (sorted.len() - 1) as f64;
     let (k, t) = (x.floor() as usize, x.fract());
     let next = sorted[(k + 1).min(sorted.len() - 1)];
-    sorted[k] + t * (next - sorted[k])
-}
-
-/// The median of `v` (reordered; not empty).
-fn median(v: &mut [f64]) -> f64 {
-    let m = v.len() / 2;
-    let (_, mid, _) = v.select_nth_unstable_by(m, f64::total_cmp);
-    let mid = *mid;
-    if v.len() % 2 == 1 {
-        mid
-    } else {
-        let below = v[..m].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        0.5 * (below + mid)
-    }
+    (1.0 - t) * sorted[k] + t * next
 }
 
 /// Spearman's rank correlation of `a` and `b` (equal lengths, at least 2; ties take their mean
@@ -293,6 +282,20 @@ mod tests {
             .collect()
     }
 
+    /// A fixed scramble of `k` into two numbers in [0, 1].
+    fn scramble(k: usize) -> (f64, f64) {
+        ((k * 37 % 101) as f64 / 100.0, (k * 53 % 97) as f64 / 96.0)
+    }
+
+    /// `n` points of [`below`] crossing at distances spread over `width` (mm) from `from`, at
+    /// depths spread through the first millimetre, both by [`scramble`].
+    fn scattered(n: usize, from: f64, width: f64) -> Vec<RayPoint> {
+        below(n, |k| {
+            let (u, v) = scramble(k);
+            (from + width * u, 0.1 + 0.9 * v)
+        })
+    }
+
     /// Samples all round a circle of radius `near` on the +x half and 15.75 on the other.
     fn samples(near: f64) -> Vec<Point2<f64>> {
         (0..360)
@@ -311,11 +314,7 @@ mod tests {
         let towards = Vector2::new(1.0, 0.0);
         // A veil: crossings spread ±half a pixel about the edge, depths at random through the
         // first millimetre (a fixed scramble), 300 points (0.7 per edge pixel of the half).
-        let veil = below(300, |k| {
-            let u = (k * 37 % 101) as f64 / 100.0;
-            let v = (k * 53 % 97) as f64 / 96.0;
-            (15.75 + (u - 0.5) * s, 0.1 + 0.9 * v)
-        });
+        let veil = scattered(300, 15.75 - 0.5 * s, s);
         // The near side's samples a pixel out: found, by the excess.
         let found = near_side_veil(&veil, &samples(15.75 + s), circle, towards, s).unwrap();
         assert_eq!(found.points, 300);
@@ -337,7 +336,7 @@ mod tests {
         );
         // A rounded rim's roll-off in the same place deepens inwards: not a veil.
         let roll_off = below(300, |k| {
-            let u = (k * 37 % 101) as f64 / 100.0;
+            let (u, _) = scramble(k);
             (15.75 - 1.5 * s * u, 0.1 + 0.5 * u)
         });
         assert_eq!(
@@ -354,11 +353,7 @@ mod tests {
         // As a depth averaged over each pixel's footprint leaves it: the pixels mostly on the
         // face, crossing within 0.28 spacings outside the edge, 50 of them (0.2 per edge pixel,
         // too few for a straddling veil), depths at random through the first millimetre.
-        let strip = below(50, |k| {
-            let u = (k * 37 % 101) as f64 / 100.0;
-            let v = (k * 53 % 97) as f64 / 96.0;
-            (15.75 + 0.28 * s * u, 0.1 + 0.9 * v)
-        });
+        let strip = scattered(50, 15.75, 0.28 * s);
         // The near side's samples at the strip's outer end: it lost the strip.
         let edge = 15.75 + 0.3 * s;
         let found = near_side_veil(&strip, &samples(edge), circle, towards, s).unwrap();
@@ -378,11 +373,7 @@ mod tests {
             None
         );
         // Wider than half a spacing, as a sparse rim's roll-off is: not such a strip.
-        let wide = below(50, |k| {
-            let u = (k * 37 % 101) as f64 / 100.0;
-            let v = (k * 53 % 97) as f64 / 96.0;
-            (15.75 + 0.8 * s * u, 0.1 + 0.9 * v)
-        });
+        let wide = scattered(50, 15.75, 0.8 * s);
         assert_eq!(
             near_side_veil(&wide, &samples(15.75 + 0.85 * s), circle, towards, s),
             None
