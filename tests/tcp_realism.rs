@@ -12,7 +12,7 @@
 //! set, and the case says so. (Four positions of one seed were once used here: their figures
 //! moved by up to a factor of two with the simulator's seeds, so they said little.)
 
-use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpSettings};
+use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpEstimate, TcpSettings};
 use flangecal::io::{read_cloud, Format, ReadOptions};
 use flangecal::sim::{generate, Export, FlangeModel, Part, RobotError, ScannerModel, SessionSpec};
 use nalgebra::Point3;
@@ -42,6 +42,51 @@ fn sensor(spacing_mm: f64, noise_mm: f64) -> ScannerModel {
     }
 }
 
+/// An eight-position session of `part` seen by `scanner`: tilts up to 20°, the robot's
+/// repeatability 0.02 mm, no table, binary PLY, a plain export (a test names what it changes).
+fn session(part: Part, scanner: ScannerModel, seed: u64) -> SessionSpec {
+    SessionSpec {
+        part,
+        positions: 8,
+        scanner,
+        tilt_deg: 20.0,
+        robot_noise_mm: 0.02,
+        robot_axis_noise_deg: 0.0,
+        robot_error: RobotError::None,
+        background: false,
+        format: Format::Ply,
+        export: Export::default(),
+        seed,
+    }
+}
+
+/// Position `k` of the session `spec`, generated into a folder of its own: its name, its
+/// cloud's points and its TCP (scanner frame, mm).
+fn position(spec: &SessionSpec, k: usize) -> (String, Vec<Point3<f64>>, Point3<f64>) {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = generate(spec, dir.path(), true, &|_, _| {}).unwrap();
+    let p = &truth.positions[k];
+    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
+    (
+        p.name.clone(),
+        cloud.cloud.points,
+        Point3::from(p.tcp_scanner),
+    )
+}
+
+/// The TCP of `points` measured with the nominal flange `flange` and every other setting left
+/// as it is.
+fn measured_with(points: &[Point3<f64>], flange: &FlangeSpec) -> TcpEstimate {
+    measure_tcp(
+        points,
+        &TcpSettings {
+            flange: Some(flange.clone()),
+            ..TcpSettings::default()
+        },
+    )
+    .unwrap()
+}
+
 /// One position measured.
 struct Measured {
     /// Centre error (µm).
@@ -65,17 +110,9 @@ fn measure(case: &Case) -> Vec<Measured> {
 fn measure_at(case: &Case, tilt_deg: f64) -> Vec<Measured> {
     let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
-        part: Part::Flange(case.flange.clone()),
-        positions: 8,
-        scanner: case.scanner.clone(),
         tilt_deg,
-        robot_noise_mm: 0.02,
-        robot_axis_noise_deg: 0.0,
-        robot_error: RobotError::None,
-        background: false,
-        format: Format::Ply,
         export: case.export,
-        seed: 5,
+        ..session(Part::Flange(case.flange.clone()), case.scanner.clone(), 5)
     };
     let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
     truth
@@ -364,46 +401,38 @@ fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan
     // position the first camera's lattice is clear (the evidence chooses the lattice method),
     // but the second camera's face points sit between its nodes and no pair across the edge is
     // found: `tcp` used to fail with "only 0 point pairs straddle the hole edge". The boundary
-    // method needs no lattice and measures it (17.8 µm off, standard error 10.4 µm).
-    let dir = tempfile::tempdir().unwrap();
+    // method needs no lattice and measures it (20.3 µm off, standard error 10.4 µm; 17.8 µm when
+    // this was written).
     let model = FlangeModel {
         round_mm: 0.4,
         ..flange()
     };
     let spec = SessionSpec {
-        part: Part::Flange(model.clone()),
         positions: 4,
-        scanner: ScannerModel {
-            spacing_mm: 0.25,
-            noise_mm: 0.01,
-            flying_probability: 0.0,
-            baseline_mm: Some(80.0),
-            ..ScannerModel::default()
-        },
         tilt_deg: 10.0,
-        robot_noise_mm: 0.02,
-        robot_axis_noise_deg: 0.0,
-        robot_error: RobotError::None,
         background: true,
-        format: Format::Ply,
         export: Export {
             shuffle: true,
             ..Export::default()
         },
-        seed: 328,
+        ..session(
+            Part::Flange(model.clone()),
+            ScannerModel {
+                spacing_mm: 0.25,
+                noise_mm: 0.01,
+                flying_probability: 0.0,
+                baseline_mm: Some(80.0),
+                ..ScannerModel::default()
+            },
+            328,
+        )
     };
-    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
-    let p = &truth.positions[2];
-    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
-    let settings = TcpSettings {
-        flange: Some(model.spec.clone()),
-        ..TcpSettings::default()
-    };
-    let t = measure_tcp(&cloud.cloud.points, &settings).unwrap();
-    let e = (t.center - Point3::from(p.tcp_scanner)).norm();
+    let (name, points, tcp) = position(&spec, 2);
+    let t = measured_with(&points, &model.spec);
+    let e = (t.center - tcp).norm();
     println!(
         "{}: {:.1} µm off, standard error {:.1} µm, edge {} ({})",
-        p.name,
+        name,
         e * 1000.0,
         t.center_std_mm.norm() * 1000.0,
         t.edge.name.name(),
@@ -425,10 +454,11 @@ fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan
     assert!(e <= 4.0 * t.center_std_mm.norm(), "{e} mm off");
     // Asked for, the lattice method's error stands.
     let asked = measure_tcp(
-        &cloud.cloud.points,
+        &points,
         &TcpSettings {
             edge: flangecal::flange::EdgeChoice::Lattice,
-            ..settings
+            flange: Some(model.spec.clone()),
+            ..TcpSettings::default()
         },
     );
     assert!(
@@ -441,45 +471,31 @@ fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan
 fn a_rounded_wall_facing_the_scanner_does_not_set_the_face_thresholds() {
     // Found after a random sweep of the realism options (2026-12-24) refused a rounded, then
     // resampled scan 2 mm off: coordinates rounded to 0.05 mm, 8 µm noise, a table behind the
-    // flange facing the scanner. Lined up with the axes,
-    // the table rounds to one value and shows no scatter at all; its noise set every threshold
+    // flange facing the scanner. Lined up with the axes, the table rounds to one value and
+    // shows no scatter at all; its noise set every threshold
     // (1.5 µm), and the face at an angle to the axes (scattered by the rounding's 14 µm) fell
     // apart into slabs smaller than a plane may be. On this position no face was found at all
     // ("no empty circular hole of plausible size" in the table, the only plane); without the
     // nominal flange the table, with the flange's shadow as its hole, was chosen and the gate
     // refused it (fit RMS, coverage). The noise is now at least the rounding's σ q/√12.
-    let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
-        part: Part::Flange(flange()),
         positions: 3,
-        scanner: ScannerModel {
-            quantisation_mm: Some(0.05),
-            ..sensor(0.15, 0.008)
-        },
-        tilt_deg: 20.0,
-        robot_noise_mm: 0.02,
-        robot_axis_noise_deg: 0.0,
-        robot_error: RobotError::None,
         background: true,
-        format: Format::Ply,
-        export: Export::default(),
-        seed: 11,
+        ..session(
+            Part::Flange(flange()),
+            ScannerModel {
+                quantisation_mm: Some(0.05),
+                ..sensor(0.15, 0.008)
+            },
+            11,
+        )
     };
-    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
-    let p = &truth.positions[2];
-    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
-    let t = measure_tcp(
-        &cloud.cloud.points,
-        &TcpSettings {
-            flange: Some(flange().spec),
-            ..TcpSettings::default()
-        },
-    )
-    .unwrap();
-    let e = (t.center - Point3::from(p.tcp_scanner)).norm();
+    let (name, points, tcp) = position(&spec, 2);
+    let t = measured_with(&points, &flange().spec);
+    let e = (t.center - tcp).norm();
     println!(
         "{}: noise {:.4} mm, face {} points, {:.1} µm off, standard error {:.1} µm, gate {:?}",
-        p.name,
+        name,
         t.scan.noise_mm,
         t.face_points,
         e * 1000.0,
@@ -498,47 +514,34 @@ fn where_the_rim_profile_takes_the_centre_the_near_sides_veil_stays_in_its_stand
     // 17° from the scanner. The veil test takes the points below the near edge for mixed
     // pixels and the rim profile refines the centre; the profile's standard errors used to
     // replace the boundary method's, veil term and all, while the warning said it was in them.
-    let dir = tempfile::tempdir().unwrap();
     let model = FlangeModel {
         chamfer_mm: 0.3,
         ..flange()
     };
     let spec = SessionSpec {
-        part: Part::Flange(model.clone()),
         positions: 2,
-        scanner: ScannerModel {
-            quantisation_mm: Some(0.1),
-            flying_probability: 0.0,
-            ..sensor(0.06, 0.033)
-        },
         tilt_deg: 27.0,
-        robot_noise_mm: 0.02,
-        robot_axis_noise_deg: 0.0,
-        robot_error: RobotError::None,
-        background: false,
-        format: Format::Ply,
         export: Export {
             face_only_mm: Some(1.0),
             ..Export::default()
         },
-        seed: 728,
+        ..session(
+            Part::Flange(model.clone()),
+            ScannerModel {
+                quantisation_mm: Some(0.1),
+                flying_probability: 0.0,
+                ..sensor(0.06, 0.033)
+            },
+            728,
+        )
     };
-    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
-    let p = &truth.positions[1];
-    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
-    let t = measure_tcp(
-        &cloud.cloud.points,
-        &TcpSettings {
-            flange: Some(model.spec.clone()),
-            ..TcpSettings::default()
-        },
-    )
-    .unwrap();
-    let e = (t.center - Point3::from(p.tcp_scanner)).norm();
+    let (name, points, tcp) = position(&spec, 1);
+    let t = measured_with(&points, &model.spec);
+    let e = (t.center - tcp).norm();
     let std = t.center_std_mm.norm();
     println!(
         "{}: {:.1} µm off, standard error {:.1} µm, rim profile {:?}",
-        p.name,
+        name,
         e * 1000.0,
         std * 1000.0,
         t.rim_profile.as_ref().map(|r| r.used)
@@ -573,25 +576,11 @@ fn a_quiet_table_behind_a_noisier_face_does_not_set_the_face_thresholds() {
     // standard error of 14 µm. The face's own noise now sets the thresholds: 1.4 µm.
     use rand::SeedableRng;
     use rand_distr::{Distribution, Normal};
-    let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
-        part: Part::Flange(flange()),
         positions: 1,
-        scanner: sensor(0.12, 0.04),
-        tilt_deg: 20.0,
-        robot_noise_mm: 0.02,
-        robot_axis_noise_deg: 0.0,
-        robot_error: RobotError::None,
-        background: false,
-        format: Format::Ply,
-        export: Export::default(),
-        seed: 21,
+        ..session(Part::Flange(flange()), sensor(0.12, 0.04), 21)
     };
-    let truth = generate(&spec, dir.path(), true, &|_, _| {}).unwrap();
-    let p = &truth.positions[0];
-    let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
-    let mut points = cloud.cloud.points.clone();
-    let tcp = Point3::from(p.tcp_scanner);
+    let (name, mut points, tcp) = position(&spec, 0);
     // The table: across the line of sight 60 mm behind the flange, tilted by 0.1 rad, on a
     // 0.2 mm grid 260 mm square, with the flange's shadow (45 mm about the line of sight
     // through the TCP) left out.
@@ -616,18 +605,11 @@ fn a_quiet_table_behind_a_noisier_face_does_not_set_the_face_thresholds() {
             }
         }
     }
-    let t = measure_tcp(
-        &points,
-        &TcpSettings {
-            flange: Some(flange().spec),
-            ..TcpSettings::default()
-        },
-    )
-    .unwrap();
+    let t = measured_with(&points, &flange().spec);
     let e = (t.center - tcp).norm();
     println!(
         "{} + table: scan noise {:.4} mm, face {} points, {:.1} µm off, standard error {:.1} µm",
-        p.name,
+        name,
         t.scan.noise_mm,
         t.face_points,
         e * 1000.0,
