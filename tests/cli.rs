@@ -193,6 +193,34 @@ fn usage_errors_exit_2_and_help_has_examples() {
 }
 
 #[test]
+fn simulated_slots_must_be_well_formed_and_on_the_face() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let out = out.to_str().unwrap();
+    for (slots, kind, said) in [
+        ("4:3:19:21", "flange", "R2 − R1 at least W"),
+        ("4:0:18:21", "flange", "expected N:W:R1:R2"),
+        ("0:3:18:22", "flange", "expected N:W:R1:R2"),
+        (
+            "4:3:15:21",
+            "flange",
+            "between the centring hole's edge (15.75 mm",
+        ),
+        ("4:3:25:32", "flange", "the flange's rim (31.5 mm)"),
+        ("4:3:18:22", "ring", "--slots describes a flange"),
+    ] {
+        let run = flangecal(&["simulate", "--out", out, "--kind", kind, "--slots", slots]);
+        assert_eq!(run.status.code(), Some(2), "{slots} {kind}");
+        assert!(
+            stderr(&run).contains(said),
+            "{slots} {kind}: {}",
+            stderr(&run)
+        );
+        assert!(!std::path::Path::new(out).join("truth.json").exists());
+    }
+}
+
+#[test]
 fn empty_missing_directory_and_unknown_inputs() {
     let dir = tempfile::tempdir().unwrap();
     fails_cleanly(&write(dir.path(), "empty.ply", b""), &["empty (0 bytes)"]);

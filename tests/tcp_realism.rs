@@ -1,6 +1,6 @@
 //! The TCP pipeline on scans with what real scanners and their export software do
 //! (`simulate` options): lens distortion, two cameras merged, output shuffled or resampled,
-//! rounded or chamfered rims, face-only exports, extra cut-outs in the face, and a sparse,
+//! rounded or chamfered rims, face-only exports, extra cut-outs and slots in the face, and a sparse,
 //! noisy RGB-D-like sensor. Each case is an eight-position ISO 9409-1-50 session (tilts up to
 //! 20°, 1 % outliers, flying pixels, the wrist in view), measured without any setting but the
 //! nominal flange, against the simulated truth.
@@ -14,7 +14,9 @@
 
 use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpEstimate, TcpSettings};
 use flangecal::io::{read_cloud, Format, ReadOptions};
-use flangecal::sim::{generate, Export, FlangeModel, Part, RobotError, ScannerModel, SessionSpec};
+use flangecal::sim::{
+    generate, Export, FlangeModel, Part, RobotError, ScannerModel, SessionSpec, Slots,
+};
 use nalgebra::Point3;
 
 struct Case {
@@ -191,6 +193,22 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
             target: true,
         },
         Case {
+            name: "six 5 mm radial slots, 0.75 mm land",
+            flange: FlangeModel {
+                slots: Some(Slots {
+                    count: 6,
+                    width_mm: 5.0,
+                    from_mm: 16.5,
+                    to_mm: 23.0,
+                }),
+                ..flange()
+            },
+            scanner: at(0.12, 0.015),
+            export: Export::default(),
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
             name: "0.5 mm chamfer",
             flange: FlangeModel {
                 chamfer_mm: 0.5,
@@ -272,7 +290,8 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
-            bounds: (57.0, 102.0),
+            // Seeds 5–7 (24 scans): session means 25.3, 33.4, 34.6 µm, worst 73.9 (2026-12-24).
+            bounds: (43.0, 92.0),
             target: false,
         },
     ];

@@ -4,7 +4,7 @@
 use flangecal::flange::FlangeSpec;
 use flangecal::io::Format;
 use flangecal::sim::{
-    generate, Export, FlangeModel, Part, RingModel, RobotError, ScannerModel, SessionSpec,
+    generate, Export, FlangeModel, Part, RingModel, RobotError, ScannerModel, SessionSpec, Slots,
 };
 use std::path::PathBuf;
 
@@ -74,6 +74,11 @@ pub struct SimulateArgs {
     /// 3 mm deep (pockets; a narrow land next to the centring hole).
     #[arg(long, value_parser = FlangeModel::parse_holes)]
     pub holes: Option<(usize, f64, f64)>,
+    /// Radial slots in the face, "N:W:R1:R2": N slots W mm wide with round ends, reaching from
+    /// R1 to R2 mm from the flange axis, 3 mm deep, half a step from the bolt holes (a narrow
+    /// land where R1 is just beyond the centring hole).
+    #[arg(long, value_parser = Slots::parse)]
+    pub slots: Option<Slots>,
     /// Radial lens distortion k₁ (on tan θ; e.g. 0.3): a non-uniform ray grid.
     #[arg(long, default_value_t = 0.0, value_parser = parse_distortion, allow_negative_numbers = true)]
     pub distortion: f64,
@@ -122,6 +127,17 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             m.chamfer_mm = args.chamfer;
             m.round_mm = args.round;
             m.extra_holes = args.holes;
+            if let Some(sl) = args.slots {
+                let (inner, outer) = (m.edge_radius_mm(), m.spec.outer_diameter_mm / 2.0);
+                if sl.from_mm <= inner || sl.to_mm >= outer {
+                    anyhow::bail!(
+                        "--slots: the slots must lie on the face, between the centring hole's edge ({inner} mm from the axis) and the flange's rim ({outer} mm); they reach from {} to {} mm",
+                        sl.from_mm,
+                        sl.to_mm
+                    );
+                }
+            }
+            m.slots = args.slots;
             m.wrist = !args.no_wrist;
             m.cable_radius_mm = args.cable;
             m.occluded_sector_rad = args.occlude;
@@ -132,6 +148,7 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
                 (args.chamfer > 0.0, "--chamfer"),
                 (args.round > 0.0, "--round"),
                 (args.holes.is_some(), "--holes"),
+                (args.slots.is_some(), "--slots"),
                 (args.cable.is_some(), "--cable"),
                 (args.occlude.is_some(), "--occlude"),
                 (args.no_wrist, "--no-wrist"),

@@ -12,7 +12,7 @@ pub mod scanner;
 pub mod session;
 pub mod surface;
 
-pub use parts::{background_plane, facing_pose, FlangeModel, Object, RingModel, Scene};
+pub use parts::{background_plane, facing_pose, FlangeModel, Object, RingModel, Scene, Slots};
 pub use scanner::{scan, Scan, ScanStats, ScannerModel};
 pub use session::{
     generate, Export, Part, PartSettings, RobotError, SessionSpec, SimError, Truth, TruthSettings,

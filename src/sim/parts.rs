@@ -1,7 +1,7 @@
 //! The simulated scene: parts built from analytic patches (an ISO 9409-1 flange with its wrist,
 //! a setting ring on its table, clutter) placed in the scanner frame `S`.
 
-use super::surface::{Label, Outline, Surface};
+use super::surface::{Cutout, Label, Outline, Surface};
 use crate::flange::FlangeSpec;
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -38,6 +38,8 @@ pub struct FlangeModel {
     /// Extra cut-outs in the face: (count, diameter, pitch radius) in mm, 3 mm deep, evenly
     /// spaced and turned half a step from the bolt holes (pockets, a narrow land).
     pub extra_holes: Option<(usize, f64, f64)>,
+    /// Radial slots cut into the face, 3 mm deep.
+    pub slots: Option<Slots>,
     /// Whether the robot wrist is modelled behind the flange.
     pub wrist: bool,
     /// Distance of the wrist shoulder behind the face (mm; ISO-style wrists: 10–15).
@@ -48,6 +50,74 @@ pub struct FlangeModel {
     pub cable_radius_mm: Option<f64>,
     /// A plate in front of the face that hides this sector (rad from the flange x axis).
     pub occluded_sector_rad: Option<(f64, f64)>,
+}
+
+/// Radial slots cut into a flange face: `count` slots `width_mm` wide with round ends, each
+/// reaching from `from_mm` to `to_mm` from the flange axis, evenly spaced and turned half a
+/// step from the bolt holes (as [`FlangeModel::extra_holes`] are), 3 mm deep.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Slots {
+    /// How many.
+    pub count: usize,
+    /// Width (mm).
+    pub width_mm: f64,
+    /// Distance of the inner end from the axis (mm).
+    pub from_mm: f64,
+    /// Distance of the outer end from the axis (mm).
+    pub to_mm: f64,
+}
+
+/// Depth of the simulated pockets and slots (mm).
+const CUTOUT_DEPTH_MM: f64 = 3.0;
+
+impl Slots {
+    /// Parses "N:W:R1:R2" (count ≥ 1, width > 0, 0 ≤ R1, R2 − R1 ≥ W, in mm).
+    pub fn parse(s: &str) -> Result<Slots, String> {
+        let bad = || {
+            format!(
+                "expected N:W:R1:R2 (count, width mm, inner and outer end's distance from the axis mm, \
+                 R2 − R1 at least W), found '{s}'"
+            )
+        };
+        let f: Vec<&str> = s.split(':').map(str::trim).collect();
+        let num = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite());
+        match f[..] {
+            [n, w, a, b] => match (n.parse::<usize>(), num(w), num(a), num(b)) {
+                (Ok(count), Some(width_mm), Some(from_mm), Some(to_mm))
+                    if count >= 1
+                        && width_mm > 0.0
+                        && from_mm >= 0.0
+                        && to_mm - from_mm >= width_mm =>
+                {
+                    Ok(Slots {
+                        count,
+                        width_mm,
+                        from_mm,
+                        to_mm,
+                    })
+                }
+                _ => Err(bad()),
+            },
+            _ => Err(bad()),
+        }
+    }
+
+    /// The slots' outlines on the face, the first at `first` rad from the flange x axis
+    /// plus half a step.
+    fn cutouts(&self, first: f64) -> Vec<Cutout> {
+        let r = self.width_mm / 2.0;
+        (0..self.count)
+            .map(|k| {
+                let a = first + (k as f64 + 0.5) * std::f64::consts::TAU / self.count as f64;
+                let at = |d: f64| (d * a.cos(), d * a.sin());
+                Cutout {
+                    a: at(self.from_mm + r),
+                    b: at(self.to_mm - r),
+                    r,
+                }
+            })
+            .collect()
+    }
 }
 
 impl FlangeModel {
@@ -89,6 +159,7 @@ impl FlangeModel {
             chamfer_mm: 0.0,
             round_mm: 0.0,
             extra_holes: None,
+            slots: None,
             wrist: true,
             shoulder_depth_mm: 12.0,
             wrist_extra_radius_mm: 6.0,
@@ -134,9 +205,12 @@ impl FlangeModel {
             let first = s.bolt_angles_rad().first().copied().unwrap_or(0.0);
             for k in 0..n {
                 let a = first + (k as f64 + 0.5) * std::f64::consts::TAU / n.max(1) as f64;
-                small.push((r * a.cos(), r * a.sin(), d / 2.0, 3.0));
+                small.push((r * a.cos(), r * a.sin(), d / 2.0, CUTOUT_DEPTH_MM));
             }
         }
+        let slots = self.slots.map_or_else(Vec::new, |sl| {
+            sl.cutouts(s.bolt_angles_rad().first().copied().unwrap_or(0.0))
+        });
         let mut patches = vec![
             (
                 Surface::Planar {
@@ -145,7 +219,11 @@ impl FlangeModel {
                         r_min: r_c + c,
                         r_max: r_out,
                     },
-                    holes: small.iter().map(|&(x, y, r, _)| (x, y, r)).collect(),
+                    holes: small
+                        .iter()
+                        .map(|&(x, y, r, _)| Cutout::circle(x, y, r))
+                        .chain(slots.iter().copied())
+                        .collect(),
                     sector: None,
                 },
                 Label::Face,
@@ -213,6 +291,25 @@ impl FlangeModel {
                     z_high: 0.0,
                 },
                 Label::Chamfer,
+            ));
+        }
+        for slot in &slots {
+            patches.push((
+                Surface::SlotWall {
+                    slot: *slot,
+                    z_min: -CUTOUT_DEPTH_MM,
+                    z_max: 0.0,
+                },
+                Label::SmallHole,
+            ));
+            patches.push((
+                Surface::Planar {
+                    z: -CUTOUT_DEPTH_MM,
+                    outline: Outline::Cutout(*slot),
+                    holes: vec![],
+                    sector: None,
+                },
+                Label::SmallHole,
             ));
         }
         for &(x, y, r, depth) in &small {

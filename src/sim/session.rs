@@ -3,7 +3,7 @@
 //! plus `truth.json` with everything the tests compare against. Same settings and seed, same
 //! files byte for byte.
 
-use super::parts::{background_plane, facing_pose, FlangeModel, RingModel, Scene};
+use super::parts::{background_plane, facing_pose, FlangeModel, RingModel, Scene, Slots};
 use super::scanner::{scan, ScanStats, ScannerModel};
 use crate::io::{
     write_cloud, CloudError, Format, Position, Session, SessionError, Units, WriteOptions,
@@ -17,8 +17,10 @@ use rand_distr::StandardNormal;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// What is being scanned.
+/// What is being scanned. (One per session: the flange's larger size costs nothing, and boxing
+/// it would only complicate every caller.)
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub enum Part {
     /// A robot flange at each position, reported by the robot.
     Flange(FlangeModel),
@@ -280,6 +282,9 @@ pub enum PartSettings {
         round_mm: f64,
         /// Extra cut-outs: count, diameter and pitch radius (mm).
         extra_holes: Option<(usize, f64, f64)>,
+        /// Radial slots in the face.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        slots: Option<Slots>,
         /// The wrist behind the flange.
         wrist: bool,
         /// Depth of the shoulder behind the face (mm).
@@ -407,6 +412,7 @@ fn truth_settings(spec: &SessionSpec) -> TruthSettings {
             chamfer_mm: f.chamfer_mm,
             round_mm: f.round_mm,
             extra_holes: f.extra_holes,
+            slots: f.slots,
             wrist: f.wrist,
             shoulder_depth_mm: f.shoulder_depth_mm,
             cable_radius_mm: f.cable_radius_mm,

@@ -83,6 +83,48 @@ impl Label {
     }
 }
 
+/// A cut-out of a planar patch: the points within `r` of the segment from `a` to `b` ((x, y)
+/// in mm) — a round hole where the two coincide, a slot with round ends where they do not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cutout {
+    /// One end of the axis segment (mm).
+    pub a: (f64, f64),
+    /// The other end (mm).
+    pub b: (f64, f64),
+    /// Half the width (mm): the radius of a round hole, of a slot's ends.
+    pub r: f64,
+}
+
+impl Cutout {
+    /// A round hole of radius `r` about (`x`, `y`) (mm).
+    pub fn circle(x: f64, y: f64, r: f64) -> Self {
+        Cutout {
+            a: (x, y),
+            b: (x, y),
+            r,
+        }
+    }
+
+    /// Distance (mm) of (`x`, `y`) from the axis segment, and how far along the segment (mm
+    /// from `a`, unclamped) its foot lies.
+    fn axis_distance(&self, x: f64, y: f64) -> (f64, f64) {
+        let (ux, uy) = (self.b.0 - self.a.0, self.b.1 - self.a.1);
+        let len = ux.hypot(uy);
+        let (px, py) = (x - self.a.0, y - self.a.1);
+        if len < 1e-12 {
+            return (px.hypot(py), 0.0);
+        }
+        let along = (px * ux + py * uy) / len;
+        let t = along.clamp(0.0, len) / len;
+        ((px - t * ux).hypot(py - t * uy), along)
+    }
+
+    /// Whether (`x`, `y`) lies strictly inside.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        self.axis_distance(x, y).0 < self.r
+    }
+}
+
 /// Outline of a planar patch.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outline {
@@ -109,20 +151,22 @@ pub enum Outline {
         /// Half size along y (mm).
         half_y: f64,
     },
+    /// The inside of a cut-out (a slot's bottom).
+    Cutout(Cutout),
 }
 
 /// One bounded surface patch.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Surface {
-    /// Part of the plane z = `z`: inside `outline`, outside every circle of `holes`
-    /// ((x, y, radius) in mm), and within `sector` (angles in rad about z) where given.
+    /// Part of the plane z = `z`: inside `outline`, outside every one of `holes`, and within
+    /// `sector` (angles in rad about z) where given.
     Planar {
         /// Height of the plane (mm).
         z: f64,
         /// Outline.
         outline: Outline,
-        /// Circular cut-outs: centre x, centre y, radius (mm).
-        holes: Vec<(f64, f64, f64)>,
+        /// Cut-outs: round holes and slots.
+        holes: Vec<Cutout>,
         /// Only the angles from `.0` to `.1` (rad, counter-clockwise from x) belong to it.
         sector: Option<(f64, f64)>,
     },
@@ -151,6 +195,16 @@ pub enum Surface {
         r_high: f64,
         /// Upper end (mm).
         z_high: f64,
+    },
+    /// The wall of a slot cut into a plane z = const: the boundary of `slot` between `z_min`
+    /// and `z_max` (mm) — two half cylinders at its ends and two planes along its sides.
+    SlotWall {
+        /// The slot.
+        slot: Cutout,
+        /// Lower end (mm).
+        z_min: f64,
+        /// Upper end (mm).
+        z_max: f64,
     },
     /// A cylinder about an arbitrary axis from `a` to `b` with radius `r` (a cable).
     Rod {
@@ -228,10 +282,9 @@ impl Surface {
                     }
                     Outline::Circle { cx, cy, r } => (x - cx).powi(2) + (y - cy).powi(2) <= r * r,
                     Outline::Rect { half_x, half_y } => x.abs() <= half_x && y.abs() <= half_y,
+                    Outline::Cutout(c) => c.axis_distance(x, y).0 <= c.r,
                 };
-                let in_hole = holes
-                    .iter()
-                    .any(|&(hx, hy, hr)| (x - hx).powi(2) + (y - hy).powi(2) < hr * hr);
+                let in_hole = holes.iter().any(|h| h.contains(x, y));
                 (inside && !in_hole && in_sector(x, y, *sector)).then_some((t, Vector3::z()))
             }
             Surface::Tube {
@@ -273,6 +326,58 @@ impl Surface {
                 let rho = (p.x * p.x + p.y * p.y).sqrt().max(1e-300);
                 let n = Vector3::new(p.x / rho, p.y / rho, -k).normalize();
                 Some((t, n))
+            }
+            Surface::SlotWall { slot, z_min, z_max } => {
+                let (ux, uy) = (slot.b.0 - slot.a.0, slot.b.1 - slot.a.1);
+                let len = ux.hypot(uy);
+                let (ux, uy) = if len > 0.0 {
+                    (ux / len, uy / len)
+                } else {
+                    (1.0, 0.0)
+                };
+                let along =
+                    |t: f64| (o.x + t * d.x - slot.a.0) * ux + (o.y + t * d.y - slot.a.1) * uy;
+                let in_z = |t: f64| (*z_min..=*z_max).contains(&(o.z + t * d.z));
+                let mut best: Option<(f64, Vector3<f64>)> = None;
+                let mut take = |t: f64, n: Vector3<f64>| {
+                    if best.is_none_or(|(b, _)| t < b) {
+                        best = Some((t, n));
+                    }
+                };
+                // The round ends: each half cylinder beyond its end of the segment.
+                for (end, (cx, cy)) in [(false, slot.a), (true, slot.b)] {
+                    let (ox, oy) = (o.x - cx, o.y - cy);
+                    let hit = quadratic_root(
+                        d.x * d.x + d.y * d.y,
+                        2.0 * (ox * d.x + oy * d.y),
+                        ox * ox + oy * oy - slot.r * slot.r,
+                        t_min,
+                        |t| {
+                            in_z(t)
+                                && if end {
+                                    along(t) >= len
+                                } else {
+                                    along(t) <= 0.0
+                                }
+                        },
+                    );
+                    if let Some(t) = hit {
+                        take(t, Vector3::new(ox + t * d.x, oy + t * d.y, 0.0) / slot.r);
+                    }
+                }
+                // The straight sides, at ±r across the segment.
+                let (nx, ny) = (-uy, ux);
+                let across = d.x * nx + d.y * ny;
+                if across.abs() > 1e-15 {
+                    let o_across = (o.x - slot.a.0) * nx + (o.y - slot.a.1) * ny;
+                    for side in [-1.0, 1.0] {
+                        let t = (side * slot.r - o_across) / across;
+                        if t > t_min && in_z(t) && (0.0..=len).contains(&along(t)) {
+                            take(t, Vector3::new(nx, ny, 0.0));
+                        }
+                    }
+                }
+                best
             }
             Surface::Rod { a, b, r } => {
                 let axis = (b - a).normalize();
@@ -316,6 +421,7 @@ impl Surface {
                 let (dr, dz) = (r_high - r_low, z_high - z_low);
                 ((rho - r_low) * dz - (p.z - z_low) * dr).abs() / (dr * dr + dz * dz).sqrt()
             }
+            Surface::SlotWall { slot, .. } => (slot.axis_distance(p.x, p.y).0 - slot.r).abs(),
             Surface::Rod { a, b, r } => {
                 let axis = (b - a).normalize();
                 let rel = p - a;
@@ -328,6 +434,15 @@ impl Surface {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A radial slot 4 mm wide along y, from 18 to 28 mm from the axis.
+    fn slot() -> Cutout {
+        Cutout {
+            a: (0.0, 20.0),
+            b: (0.0, 26.0),
+            r: 2.0,
+        }
+    }
 
     #[test]
     fn rays_hit_each_patch_on_its_surface() {
@@ -372,6 +487,31 @@ mod tests {
                 },
                 Point3::new(7.0, 0.0, 7.0),
             ),
+            (
+                Surface::SlotWall {
+                    slot: slot(),
+                    z_min: -3.0,
+                    z_max: 0.0,
+                },
+                Point3::new(-2.0, 22.0, -1.0),
+            ),
+            (
+                Surface::SlotWall {
+                    slot: slot(),
+                    z_min: -3.0,
+                    z_max: 0.0,
+                },
+                Point3::new(0.0, 28.0, -0.5),
+            ),
+            (
+                Surface::Planar {
+                    z: -3.0,
+                    outline: Outline::Cutout(slot()),
+                    holes: vec![],
+                    sector: None,
+                },
+                Point3::new(1.0, 27.0, -3.0),
+            ),
         ];
         for (s, target) in cases {
             let d = (target - o).normalize();
@@ -392,7 +532,7 @@ mod tests {
                 r_min: 10.0,
                 r_max: 40.0,
             },
-            holes: vec![(25.0, 0.0, 3.0)],
+            holes: vec![Cutout::circle(25.0, 0.0, 3.0)],
             sector: Some((0.0, 1.0)),
         };
         let o = Point3::new(0.0, 0.0, 100.0);
@@ -405,6 +545,42 @@ mod tests {
         assert!(
             face.intersect(&o, &ray(5.0, 1.0), 0.0).is_none(),
             "centring hole"
+        );
+        let slotted = Surface::Planar {
+            z: 0.0,
+            outline: Outline::Annulus {
+                r_min: 10.0,
+                r_max: 40.0,
+            },
+            holes: vec![slot()],
+            sector: None,
+        };
+        for (x, y, inside) in [
+            (0.0, 23.0, true),
+            (1.9, 21.0, true),
+            (1.2, 18.5, true),
+            (0.0, 27.9, true),
+        ] {
+            assert_eq!(
+                slotted.intersect(&o, &ray(x, y), 0.0).is_none(),
+                inside,
+                "slot at ({x}, {y})"
+            );
+        }
+        for (x, y) in [(2.1, 23.0), (1.5, 27.9), (0.0, 28.1), (0.0, 17.9)] {
+            assert!(
+                slotted.intersect(&o, &ray(x, y), 0.0).is_some(),
+                "beside the slot at ({x}, {y})"
+            );
+        }
+        let slot_wall = Surface::SlotWall {
+            slot: slot(),
+            z_min: -3.0,
+            z_max: 0.0,
+        };
+        assert!(
+            slot_wall.intersect(&o, &ray(0.0, 23.0), 0.0).is_none(),
+            "straight down the slot's middle"
         );
         assert!(
             face.intersect(&o, &ray(-20.0, 1.0), 0.0).is_none(),
