@@ -414,6 +414,59 @@ fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
 }
 
 #[test]
+fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
+    // A 0.34 mm rounded rim under 0.1 mm noise at 0.185 mm spacing, tilts up to 35°: the face
+    // band (3.5 σ) holds the roll-off down to its foot, so the rim profile has nothing below the
+    // band to fit, and the lattice method, which takes each face point where its ray crosses
+    // the plane, put all eight centres 52–107 µm towards the scanner, seven of them at 13–37 of
+    // their standard errors (mean |e|²/σ² 19.6). Where the band's points whose rays cross the
+    // plane just outside the near half of the edge lie below the face, the boundary method
+    // measures instead, and its standard errors cover its error. Here that is 4 of the 8
+    // (|e|²/σ² 0.4–1.8); the other three silent ones show their roll-off at 1.8–2.9 of its
+    // standard errors, under the test's 3, and stay silent (mean 8.4: **not met**). On an
+    // independent simulator's scans of the same kind every one was handed over (7.5 → 0.31).
+    let case = Case {
+        name: "0.34 mm round, 0.1 mm noise, 0.185 mm, tilts to 35°",
+        flange: FlangeModel {
+            round_mm: 0.34,
+            ..flange()
+        },
+        scanner: sensor(0.185, 0.1),
+        export: Export::default(),
+        // Not used here: this case is judged by its standard errors, below.
+        bounds: (f64::INFINITY, f64::INFINITY),
+        target: false,
+    };
+    let r = measure_at(&case, 35.0);
+    let mean = mean_squared_z(&r);
+    let handed_over: Vec<&Measured> = r
+        .iter()
+        .filter(|x| {
+            x.warnings
+                .iter()
+                .any(|w| w.contains("holds a rim's roll-off"))
+        })
+        .collect();
+    assert!(
+        handed_over.len() >= 4,
+        "{} of 8 handed over",
+        handed_over.len()
+    );
+    for x in &handed_over {
+        let z = (x.error_um / x.std_um).powi(2);
+        assert!(
+            x.edge == "boundary" && z <= 4.0,
+            "{} off {:.1} µm at {:.1}",
+            x.edge,
+            x.error_um,
+            x.std_um
+        );
+    }
+    // A guard on what is not yet met (19.6 before the hand-over).
+    assert!(mean <= 10.0, "mean |e|²/σ² {mean:.2}");
+}
+
+#[test]
 fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan() {
     // Found by a random sweep of the realism options (2026-12-17): a 0.25 mm scan merged with
     // a second camera 80 mm along x, shuffled, a 0.4 mm rounded rim, a table behind. On its third

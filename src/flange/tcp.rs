@@ -5,6 +5,7 @@
 //! scan was taken ([`super::evidence`]) and the edge method it supports ([`super::edge`]); the
 //! quality gate ([`super::quality`]).
 
+use super::edge::band_roll_off::band_roll_off;
 use super::edge::boundary::{locate_boundary, BoundarySetup};
 use super::edge::coverage_deg;
 use super::edge::lattice::{locate_edge, EdgeSetup};
@@ -602,6 +603,14 @@ impl Located {
 /// and tilts to 30° (it was 0.5 before the ends were moved: docs/TUNING.md).
 const LATTICE_VIEW_BIAS: f64 = 0.15;
 
+/// Where the face band holds a rim's roll-off ([`super::edge::band_roll_off`]) and the shift it
+/// would give the lattice method's centre exceeds this share of that centre's standard error,
+/// the boundary method measures the scan: an independent simulator's 0.34 mm rounds at 0.1 mm
+/// noise were 31–71 µm off with the lattice method at 3–15 standard errors, honest with the
+/// boundary method; below that share the shift is small beside the lattice's own scatter
+/// (docs/TUNING.md).
+const ROLL_OFF_SHIFT_SHARE: f64 = 0.5;
+
 /// Above this share of the lattice method's pairs on the side of the hole away from the scanner
 /// spanning points off any surface on to a surface beyond
 /// ([`super::edge::lattice::Edge::far_span_share`]), the wall there was not resolved and the
@@ -888,7 +897,34 @@ fn measure_valid(
     // the sampling spacing for everything that is not the lattice method's.
     let spacing = face.lattice_step_mm * (1.0 + tan_view * tan_view).sqrt().min(1.0 / 0.3);
     let circumference_spacings = (std::f64::consts::TAU * hole.radius_mm / spacing).ceil() as usize;
-    let located = match settings.method {
+    // The boundary method on this scan, with the evidence gathered.
+    let boundary = |used: EdgeUsed, ev: &Evidence| -> Result<Located, TcpError> {
+        let setup = BoundarySetup {
+            frame,
+            face_band_mm: band,
+            spacing_mm: face.spacing_mm,
+            coarse: (coarse_center, hole.radius_mm),
+            // Orthogonal projection moves each face point by its depth noise × tan θ.
+            lateral_noise_mm: face_noise * tan_view,
+            noise_mm: face_noise,
+            viewpoint: (ev.viewpoint != ViewpointCheck::Contradicted).then_some(viewpoint),
+            // Rounded coordinates hide a lattice but keep the pixels as they are.
+            pixels_kept: ev.lattice || hiding_rounding.is_some(),
+        };
+        let edge = locate_boundary(pts, &setup)?;
+        Ok(Located {
+            fit: edge.fit,
+            samples: edge.samples,
+            lateral_noise_mm: setup.lateral_noise_mm,
+            expected_samples: edge.bins,
+            spacing_mm: face.spacing_mm,
+            // One sample per bin (each partition's bins are whole).
+            sample_arc_mm: std::f64::consts::TAU * edge.fit.circle.radius_mm / edge.bins as f64,
+            used,
+            near_side_veil: edge.near_side_veil,
+        })
+    };
+    let mut located = match settings.method {
         Method::Improved => {
             let ev = evidence.expect("gathered for the improved method");
             // A full scan sees about one lattice node per spacing² of the opening beyond four
@@ -900,33 +936,7 @@ fn measure_valid(
                 .max(30.0) as usize;
             let rounding = hiding_rounding.map(|q| (q, face.lattice_step_mm));
             let used = choose_edge(settings.edge, &ev, expected_inside, rounding);
-            let boundary = |used: EdgeUsed| -> Result<Located, TcpError> {
-                let setup = BoundarySetup {
-                    frame,
-                    face_band_mm: band,
-                    spacing_mm: face.spacing_mm,
-                    coarse: (coarse_center, hole.radius_mm),
-                    // Orthogonal projection moves each face point by its depth noise × tan θ.
-                    lateral_noise_mm: face_noise * tan_view,
-                    noise_mm: face_noise,
-                    viewpoint: (ev.viewpoint != ViewpointCheck::Contradicted).then_some(viewpoint),
-                    // Rounded coordinates hide a lattice but keep the pixels as they are.
-                    pixels_kept: ev.lattice || hiding_rounding.is_some(),
-                };
-                let edge = locate_boundary(pts, &setup)?;
-                Ok(Located {
-                    fit: edge.fit,
-                    samples: edge.samples,
-                    lateral_noise_mm: setup.lateral_noise_mm,
-                    expected_samples: edge.bins,
-                    spacing_mm: face.spacing_mm,
-                    // One sample per bin (each partition's bins are whole).
-                    sample_arc_mm: std::f64::consts::TAU * edge.fit.circle.radius_mm
-                        / edge.bins as f64,
-                    used,
-                    near_side_veil: edge.near_side_veil,
-                })
-            };
+            let boundary = |used: EdgeUsed| boundary(used, &ev);
             if used.name == EdgeMethod::Lattice {
                 let setup = EdgeSetup {
                     frame,
@@ -1034,6 +1044,68 @@ fn measure_valid(
             )
         }
     };
+    // The rim profile about a located edge, judged for the improved method (also where it is
+    // not to be applied: the choice of edge method below does not depend on that option).
+    let profile_of = |located: &Located| match settings.method {
+        Method::Improved => {
+            let circle = located.fit.circle;
+            let setup = ProfileSetup {
+                frame,
+                edge: (frame.to_2d(&circle.center), circle.radius_mm),
+                face_band_mm: band,
+                noise_mm: face_noise,
+                spacing_mm: face.spacing_mm,
+            };
+            let (report, refined) = judge_rim_profile(
+                fit_rim_profile(pts, &setup),
+                &setup,
+                located.fit.center_std_mm.norm(),
+            );
+            (Some(report), refined)
+        }
+        _ => (None, None),
+    };
+    let (mut rim_profile, mut refined) = profile_of(&located);
+    // Chosen by the evidence, the lattice method takes the face points where their rays cross
+    // the plane; where the band holds a rim's roll-off that the rim profile does not measure,
+    // that moves its circle towards the scanner, and the boundary method measures instead.
+    // Asked for, the lattice's answer stands.
+    let roll_off = evidence
+        .filter(|_| {
+            settings.edge == EdgeChoice::Auto
+                && located.used.name == EdgeMethod::Lattice
+                && refined.is_none()
+        })
+        .and_then(|ev| {
+            let c = frame.to_2d(&located.fit.circle.center);
+            band_roll_off(
+                pts,
+                &frame,
+                (c, located.fit.circle.radius_mm),
+                (band, face_noise, face.spacing_mm),
+                &viewpoint,
+            )
+            .filter(|b| b.centre_shift_mm > ROLL_OFF_SHIFT_SHARE * located.fit.center_std_mm.norm())
+            .map(|b| (b, ev))
+        });
+    if let Some((b, ev)) = roll_off {
+        let why = format!(
+            "the face band's points within a spacing outside the edge on the side nearer the scanner lie {:.4} mm below the face on average ({} points): the band holds a rim's roll-off, whose points the lattice method takes where their rays cross the plane, which would move its centre about {:.4} mm towards the scanner",
+            b.depth_mm, b.points, b.centre_shift_mm
+        );
+        warnings.push(format!("{why}; the boundary method was used instead"));
+        located = boundary(
+            EdgeUsed {
+                name: EdgeMethod::Boundary,
+                reason: format!("{}, but {why}", located.used.reason),
+            },
+            &ev,
+        )?;
+        (rim_profile, refined) = profile_of(&located);
+    }
+    if !settings.rim_profile {
+        (rim_profile, refined) = (None, None);
+    }
     if let Some(v) = &located.near_side_veil {
         let lie = match v.kind {
             VeilKind::Straddling => format!(
@@ -1053,28 +1125,15 @@ fn measure_valid(
         ));
     }
     let circle = located.fit.circle;
-    let edge_std_mm = located.fit.center_std_mm.norm();
-    let (rim_profile, refined) = match settings.method {
-        Method::Improved if settings.rim_profile => {
-            let setup = ProfileSetup {
-                frame,
-                edge: (frame.to_2d(&circle.center), circle.radius_mm),
-                face_band_mm: band,
-                noise_mm: face_noise,
-                spacing_mm: face.spacing_mm,
-            };
-            let (report, refined) =
-                judge_rim_profile(fit_rim_profile(pts, &setup), &setup, edge_std_mm);
-            if !report.used && report.depth_mm.is_some() {
-                warnings.push(format!(
-                    "the rim profile's axis was not used: {}",
-                    report.reason
-                ));
-            }
-            (Some(report), refined)
-        }
-        _ => (None, None),
-    };
+    if let Some(report) = rim_profile
+        .as_ref()
+        .filter(|r| !r.used && r.depth_mm.is_some())
+    {
+        warnings.push(format!(
+            "the rim profile's axis was not used: {}",
+            report.reason
+        ));
+    }
     let t3 = Instant::now();
     let bolt_holes = face.bolts.zip(settings.flange.as_ref()).map(|(b, spec)| {
         // The coarse roll of the pattern (a grid match), refined from the holes' own centres

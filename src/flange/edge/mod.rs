@@ -12,11 +12,14 @@
 //!   radius offset between the kinds does to it).
 //! - [`profile`]: not an edge method but a refinement of the centre that follows either of the
 //!   first two where the rim rolls off (rounded or chamfered) and the roll-off is seen all round.
+//! - [`band_roll_off`]: whether the face band holds a rim's roll-off next to the edge, which
+//!   moves the lattice method's circle towards the scanner (the boundary method then measures).
 //! - [`veil`]: whether the mixed pixels below the near side of the edge say that side's
 //!   samples lost the edge's own pixels (the boundary method's standard errors then take it).
 //!
 //! The choice between the first two is made per scan by evidence ([`super::evidence`]).
 
+pub mod band_roll_off;
 pub mod boundary;
 pub mod lattice;
 pub mod outer;
