@@ -467,6 +467,43 @@ fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
 }
 
 #[test]
+fn where_the_rim_profile_takes_the_centre_its_roll_off_seen_all_round_stands_for_the_coverage() {
+    // A 0.96 mm round at 0.262 mm spacing under 80 µm noise, tilts up to 12°, shuffled (found
+    // by a random sweep of an independent simulator, 2026-12-24): the rim profile, seen in at
+    // least 34 of 36 sectors of every depth slice it fits, gives the centre, but the lattice
+    // method's edge samples missed sectors, and two of these eight were refused for coverage
+    // (280°, under 300°) at 29 and 46 µm off with standard errors of 22 and 25 µm. The
+    // estimate the TCP comes from is seen all round: all eight pass, none beyond 4 of its
+    // standard errors.
+    let case = Case {
+        name: "0.96 mm round, 80 µm noise, 0.262 mm, tilts to 12°",
+        flange: FlangeModel {
+            round_mm: 0.96,
+            ..flange()
+        },
+        scanner: sensor(0.262, 0.08),
+        export: Export {
+            shuffle: true,
+            ..Export::default()
+        },
+        // Not used here: this case is judged by its gate and standard errors, below.
+        bounds: (f64::INFINITY, f64::INFINITY),
+        target: false,
+    };
+    let r = measure_at(&case, 12.0);
+    mean_squared_z(&r);
+    for (k, x) in r.iter().enumerate() {
+        assert!(x.passed, "scan {k} refused");
+        assert!(
+            x.error_um <= 4.0 * x.std_um,
+            "scan {k}: {:.1} µm off at {:.1}",
+            x.error_um,
+            x.std_um
+        );
+    }
+}
+
+#[test]
 fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan() {
     // Found by a random sweep of the realism options (2026-12-17): a 0.25 mm scan merged with
     // a second camera 80 mm along x, shuffled, a 0.4 mm rounded rim, a table behind. On its third

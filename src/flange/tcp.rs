@@ -12,7 +12,10 @@ use super::edge::lattice::{locate_edge, EdgeSetup};
 use super::edge::outer::outer_circle;
 use super::edge::paper::{paper_circle, paper_ring};
 pub use super::edge::profile::RimProfileReport;
-use super::edge::profile::{fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup};
+use super::edge::profile::{
+    fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup,
+    MIN_SECTORS as PROFILE_MIN_SECTORS, SECTORS as PROFILE_SECTORS,
+};
 use super::edge::veil::{NearSideVeil, VeilKind};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
@@ -1090,7 +1093,7 @@ fn measure_valid(
         });
     if let Some((b, ev)) = roll_off {
         let why = format!(
-            "the face band's points within a spacing outside the edge on the side nearer the scanner lie {:.4} mm below the face on average ({} points): the band holds a rim's roll-off, whose points the lattice method takes where their rays cross the plane, which would move its centre about {:.4} mm towards the scanner",
+            "on the side of the hole nearer the scanner the face band's points whose rays cross the plane within a spacing outside the edge lie a median {:.4} mm below the face ({} points): the band holds a rim's roll-off, whose points the lattice method takes where their rays cross the plane, which would move its centre about {:.4} mm towards the scanner",
             b.depth_mm, b.points, b.centre_shift_mm
         );
         warnings.push(format!("{why}; the boundary method was used instead"));
@@ -1185,7 +1188,13 @@ fn measure_valid(
         coarse_shift_mm: (frame.to_2d(&circle.center) - coarse_center).norm(),
         ring_points: located.samples.len(),
         expected_ring_points: located.expected_samples,
-        coverage_deg: coverage,
+        // Where the rim profile's axis is the TCP, its roll-off is seen in at least 34 of 36
+        // sectors of every depth slice fitted: no occluder hides more than that from the
+        // estimate, whatever the edge method's samples missed.
+        coverage_deg: match refined {
+            Some(_) => coverage.max(360.0 * PROFILE_MIN_SECTORS as f64 / PROFILE_SECTORS as f64),
+            None => coverage,
+        },
         coverage_bin_deg,
         fit_rms_mm: located.fit.rms_mm,
         // Where the rim rolls off, the depth noise also moves the point where the face ends,
