@@ -420,11 +420,9 @@ fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
     // band to fit, and the lattice method, which takes each face point where its ray crosses
     // the plane, put all eight centres 52–107 µm towards the scanner, seven of them at 13–37 of
     // their standard errors (mean |e|²/σ² 19.6). Where the band's points whose rays cross the
-    // plane just outside the near half of the edge lie below the face, the boundary method
-    // measures instead, and its standard errors cover its error. Here that is 4 of the 8
-    // (|e|²/σ² 0.4–1.8); the other three silent ones show their roll-off at 1.8–2.9 of its
-    // standard errors, under the test's 3, and stay silent (mean 8.4: **not met**). On an
-    // independent simulator's scans of the same kind every one was handed over (7.5 → 0.31).
+    // plane just outside the edge lie below the face, the boundary method measures instead, and
+    // its standard errors cover its error: all eight here, 8–95 µm off, mean |e|²/σ² 1.22 (an
+    // independent simulator's scans of the same kind: 7.5 → 0.31). Honesty, not accuracy.
     let case = Case {
         name: "0.34 mm round, 0.1 mm noise, 0.185 mm, tilts to 35°",
         flange: FlangeModel {
@@ -447,11 +445,7 @@ fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
                 .any(|w| w.contains("holds a rim's roll-off"))
         })
         .collect();
-    assert!(
-        handed_over.len() >= 4,
-        "{} of 8 handed over",
-        handed_over.len()
-    );
+    assert_eq!(handed_over.len(), 8, "all handed over");
     for x in &handed_over {
         let z = (x.error_um / x.std_um).powi(2);
         assert!(
@@ -462,8 +456,7 @@ fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
             x.std_um
         );
     }
-    // A guard on what is not yet met (19.6 before the hand-over).
-    assert!(mean <= 10.0, "mean |e|²/σ² {mean:.2}");
+    assert!(mean <= 2.0, "mean |e|²/σ² {mean:.2}");
 }
 
 #[test]

@@ -1093,7 +1093,7 @@ fn measure_valid(
         });
     if let Some((b, ev)) = roll_off {
         let why = format!(
-            "on the side of the hole nearer the scanner the face band's points whose rays cross the plane within a spacing outside the edge lie a median {:.4} mm below the face ({} points): the band holds a rim's roll-off, whose points the lattice method takes where their rays cross the plane, which would move its centre about {:.4} mm towards the scanner",
+            "the face band's points whose rays cross the plane within a spacing outside the edge lie a median {:.4} mm below the face ({} points): the band holds a rim's roll-off, whose points the lattice method takes where their rays cross the plane, which would move its centre about {:.4} mm towards the scanner",
             b.depth_mm, b.points, b.centre_shift_mm
         );
         warnings.push(format!("{why}; the boundary method was used instead"));

@@ -13,17 +13,17 @@
 //! every gate passed (docs/TUNING.md). The boundary method moves each face point along its ray
 //! onto the rim's surface ([`super::rim_surface`]), which takes that depth out.
 //!
-//! The roll-off is seen on the half of the hole nearer the scanner, where the wall faces away
-//! and no wall top lies in the band: there the band's points whose rays cross the plane within a
-//! spacing outside the edge lie on the face (their median depth 0 ± √(π/2) σ/√n) beside a sharp
-//! edge, and below it on a roll-off: a ring whose median depth lies significantly below the
-//! face, and which holds the face's density of points (one that lost its points to mixing holds
-//! what else lies in the band). The ring is taken where the rays cross the plane, not
-//! orthogonally: there a point's depth noise moves it across the plane, towards the hole where
-//! it is deep; next to the edge no face point lies inwards to be pushed out by shallow noise, so
-//! the ring's inner part holds the deep ones only, and a sharp edge's ring read 0.2 σ deep at
-//! 40 µm noise and tilts to 30°. The far half's ring holds the wall's top
-//! beside a sharp edge too, and is not used.
+//! The test: the band's points whose rays cross the plane within a spacing outside the edge lie
+//! on the face (their median depth 0 ± √(π/2) σ/√n) beside a sharp edge, and below it on a
+//! roll-off — a ring whose median depth lies significantly below the face, and which holds the
+//! face's density of points (one that lost its points to mixing holds what else lies in the
+//! band). The ring is taken where the rays cross the plane, as the lattice method takes them.
+//! There the wall's top, seen going down from the edge on the side of the hole away from the
+//! scanner, lies inside the circle (its rays cross the plane above the opening), and a point's
+//! depth noise does not move it; orthogonally projected, that noise moves points across the
+//! plane, towards the hole where it is deep, and next to the edge no face point lies inwards to
+//! be pushed out by shallow noise: a sharp edge's ring read 0.2 σ deep at 40 µm noise and tilts
+//! to 30°, the far half's deeper still with the wall's top (docs/TUNING.md).
 
 use super::super::hole::PlaneFrame;
 use nalgebra::{Point2, Point3};
@@ -40,10 +40,10 @@ const MIN_SIGNIFICANCE: f64 = 3.0;
 /// on our simulator's scans: 13 % of the face's density) holds what else lies in the band.
 const MIN_DENSITY: f64 = 0.5;
 
-/// The roll-off seen in the face band next to the near half of the edge.
+/// The roll-off seen in the face band next to the edge.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BandRollOff {
-    /// Face-band points within a spacing outside the near half of the edge.
+    /// Face-band points whose rays cross the plane within a spacing outside the edge.
     pub points: usize,
     /// Their median depth below the face plane (mm).
     pub depth_mm: f64,
@@ -53,8 +53,8 @@ pub struct BandRollOff {
     pub centre_shift_mm: f64,
 }
 
-/// The roll-off within the face band (points within `band_mm` of the plane) next to the near
-/// half of the edge circle `(c, r)` (plane coordinates, mm) of `points` seen from `viewpoint`,
+/// The roll-off within the face band (points within `band_mm` of the plane) next to the edge
+/// circle `(c, r)` (plane coordinates, mm) of `points` seen from `viewpoint`,
 /// with depth noise `noise_mm` and point spacing `spacing_mm` on the face; None where the
 /// ring's points do not lie significantly below the face (see the module docs).
 pub fn band_roll_off(
@@ -92,9 +92,6 @@ pub fn band_roll_off(
         else {
             continue;
         };
-        if (q - c).dot(&towards) <= 0.0 {
-            continue;
-        }
         let d = (q - c).norm();
         if d >= ring.0 && d < ring.1 {
             depths.push(depth);
