@@ -105,23 +105,22 @@ impl Cutout {
         }
     }
 
-    /// Distance (mm) of (`x`, `y`) from the axis segment, and how far along the segment (mm
-    /// from `a`, unclamped) its foot lies.
-    fn axis_distance(&self, x: f64, y: f64) -> (f64, f64) {
+    /// Distance (mm) of (`x`, `y`) from the axis segment.
+    fn axis_distance(&self, x: f64, y: f64) -> f64 {
         let (ux, uy) = (self.b.0 - self.a.0, self.b.1 - self.a.1);
-        let len = ux.hypot(uy);
         let (px, py) = (x - self.a.0, y - self.a.1);
-        if len < 1e-12 {
-            return (px.hypot(py), 0.0);
-        }
-        let along = (px * ux + py * uy) / len;
-        let t = along.clamp(0.0, len) / len;
-        ((px - t * ux).hypot(py - t * uy), along)
+        let len2 = ux * ux + uy * uy;
+        let t = if len2 > 0.0 {
+            ((px * ux + py * uy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (px - t * ux).hypot(py - t * uy)
     }
 
     /// Whether (`x`, `y`) lies strictly inside.
     pub fn contains(&self, x: f64, y: f64) -> bool {
-        self.axis_distance(x, y).0 < self.r
+        self.axis_distance(x, y) < self.r
     }
 }
 
@@ -282,7 +281,7 @@ impl Surface {
                     }
                     Outline::Circle { cx, cy, r } => (x - cx).powi(2) + (y - cy).powi(2) <= r * r,
                     Outline::Rect { half_x, half_y } => x.abs() <= half_x && y.abs() <= half_y,
-                    Outline::Cutout(c) => c.axis_distance(x, y).0 <= c.r,
+                    Outline::Cutout(c) => c.axis_distance(x, y) <= c.r,
                 };
                 let in_hole = holes.iter().any(|h| h.contains(x, y));
                 (inside && !in_hole && in_sector(x, y, *sector)).then_some((t, Vector3::z()))
@@ -421,7 +420,7 @@ impl Surface {
                 let (dr, dz) = (r_high - r_low, z_high - z_low);
                 ((rho - r_low) * dz - (p.z - z_low) * dr).abs() / (dr * dr + dz * dz).sqrt()
             }
-            Surface::SlotWall { slot, .. } => (slot.axis_distance(p.x, p.y).0 - slot.r).abs(),
+            Surface::SlotWall { slot, .. } => (slot.axis_distance(p.x, p.y) - slot.r).abs(),
             Surface::Rod { a, b, r } => {
                 let axis = (b - a).normalize();
                 let rel = p - a;
