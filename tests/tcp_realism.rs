@@ -30,6 +30,24 @@ struct Case {
     target: bool,
 }
 
+/// A case judged by its own test's assertions (its gate, its standard errors), not by bounds on
+/// its centre errors.
+fn judged_by_its_test(
+    name: &'static str,
+    flange: FlangeModel,
+    scanner: ScannerModel,
+    export: Export,
+) -> Case {
+    Case {
+        name,
+        flange,
+        scanner,
+        export,
+        bounds: (f64::INFINITY, f64::INFINITY),
+        target: false,
+    }
+}
+
 fn flange() -> FlangeModel {
     FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-50-4-M6").unwrap())
 }
@@ -361,15 +379,7 @@ fn an_interpolated_depth_map_exported_face_only_or_resampled_states_its_doubt() 
         ),
     ];
     for (name, export) in exports {
-        let case = Case {
-            name,
-            flange: flange(),
-            scanner: mixed.clone(),
-            export,
-            // Judged by its standard errors, below.
-            bounds: (f64::INFINITY, f64::INFINITY),
-            target: false,
-        };
+        let case = judged_by_its_test(name, flange(), mixed.clone(), export);
         let r = measure(&case);
         let z = mean_squared_z(&r);
         println!("{name}: mean |e|²/σ² {z:.2}");
@@ -395,18 +405,15 @@ fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     // radius of its own for the near half would do to the centre is now added: 4.10, the
     // centres unchanged, one scan still at 3.7 standard errors. The target (about 1) is not
     // met; the bound is a guard at about 1.5 × the figure measured.
-    let case = Case {
-        name: "0.4 mm, 80 µm noise, 90 % mixed, tilts to 35°",
-        flange: flange(),
-        scanner: ScannerModel {
+    let case = judged_by_its_test(
+        "0.4 mm, 80 µm noise, 90 % mixed, tilts to 35°",
+        flange(),
+        ScannerModel {
             flying_probability: 0.9,
             ..sensor(0.4, 0.08)
         },
-        export: Export::default(),
-        // Not used here: this case is judged by its standard errors, below.
-        bounds: (f64::INFINITY, f64::INFINITY),
-        target: false,
-    };
+        Export::default(),
+    );
     let r = measure_at(&case, 35.0);
     let mean = mean_squared_z(&r);
     assert!(r.iter().all(|x| x.edge == "lattice"), "a full scan");
@@ -423,18 +430,15 @@ fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
     // plane just outside the edge lie below the face, the boundary method measures instead, and
     // its standard errors cover its error: all eight here, 8–95 µm off, mean |e|²/σ² 1.22 (an
     // independent simulator's scans of the same kind: 7.5 → 0.31). Honesty, not accuracy.
-    let case = Case {
-        name: "0.34 mm round, 0.1 mm noise, 0.185 mm, tilts to 35°",
-        flange: FlangeModel {
+    let case = judged_by_its_test(
+        "0.34 mm round, 0.1 mm noise, 0.185 mm, tilts to 35°",
+        FlangeModel {
             round_mm: 0.34,
             ..flange()
         },
-        scanner: sensor(0.185, 0.1),
-        export: Export::default(),
-        // Not used here: this case is judged by its standard errors, below.
-        bounds: (f64::INFINITY, f64::INFINITY),
-        target: false,
-    };
+        sensor(0.185, 0.1),
+        Export::default(),
+    );
     let r = measure_at(&case, 35.0);
     let mean = mean_squared_z(&r);
     let handed_over: Vec<&Measured> = r
@@ -468,21 +472,18 @@ fn where_the_rim_profile_takes_the_centre_its_roll_off_seen_all_round_stands_for
     // (280°, under 300°) at 29 and 46 µm off with standard errors of 22 and 25 µm. The
     // estimate the TCP comes from is seen all round: all eight pass, none beyond 4 of its
     // standard errors.
-    let case = Case {
-        name: "0.96 mm round, 80 µm noise, 0.262 mm, tilts to 12°",
-        flange: FlangeModel {
+    let case = judged_by_its_test(
+        "0.96 mm round, 80 µm noise, 0.262 mm, tilts to 12°",
+        FlangeModel {
             round_mm: 0.96,
             ..flange()
         },
-        scanner: sensor(0.262, 0.08),
-        export: Export {
+        sensor(0.262, 0.08),
+        Export {
             shuffle: true,
             ..Export::default()
         },
-        // Not used here: this case is judged by its gate and standard errors, below.
-        bounds: (f64::INFINITY, f64::INFINITY),
-        target: false,
-    };
+    );
     let r = measure_at(&case, 12.0);
     mean_squared_z(&r);
     for (k, x) in r.iter().enumerate() {

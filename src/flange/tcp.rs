@@ -1047,10 +1047,15 @@ fn measure_valid(
             )
         }
     };
-    // The rim profile about a located edge, judged for the improved method (also where it is
-    // not to be applied: the choice of edge method below does not depend on that option).
+    // The rim profile about a located edge, judged for the improved method where it is applied
+    // or where the lattice method, chosen by the evidence, may hand over below (that choice
+    // does not depend on whether the profile is applied).
     let profile_of = |located: &Located| match settings.method {
-        Method::Improved => {
+        Method::Improved
+            if settings.rim_profile
+                || (settings.edge == EdgeChoice::Auto
+                    && located.used.name == EdgeMethod::Lattice) =>
+        {
             let circle = located.fit.circle;
             let setup = ProfileSetup {
                 frame,
