@@ -70,6 +70,22 @@ pub struct Slots {
 /// Depth of the simulated pockets and slots (mm).
 const CUTOUT_DEPTH_MM: f64 = 3.0;
 
+/// The fields of "N:A:B…": a whole count N and `lengths` finite numbers after it; None where the
+/// form differs.
+fn count_and_lengths(s: &str, lengths: usize) -> Option<(usize, Vec<f64>)> {
+    let fields: Vec<&str> = s.split(':').map(str::trim).collect();
+    let (count, rest) = fields.split_first()?;
+    if rest.len() != lengths {
+        return None;
+    }
+    let count = count.parse::<usize>().ok()?;
+    let rest = rest
+        .iter()
+        .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
+        .collect::<Option<Vec<f64>>>()?;
+    Some((count, rest))
+}
+
 impl Slots {
     /// Parses "N:W:R1:R2" (count ≥ 1, width > 0, 0 ≤ R1, R2 − R1 ≥ W, in mm).
     pub fn parse(s: &str) -> Result<Slots, String> {
@@ -79,25 +95,21 @@ impl Slots {
                  R2 − R1 at least W), found '{s}'"
             )
         };
-        let f: Vec<&str> = s.split(':').map(str::trim).collect();
-        let num = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite());
-        match f[..] {
-            [n, w, a, b] => match (n.parse::<usize>(), num(w), num(a), num(b)) {
-                (Ok(count), Some(width_mm), Some(from_mm), Some(to_mm))
-                    if count >= 1
-                        && width_mm > 0.0
-                        && from_mm >= 0.0
-                        && to_mm - from_mm >= width_mm =>
-                {
-                    Ok(Slots {
-                        count,
-                        width_mm,
-                        from_mm,
-                        to_mm,
-                    })
-                }
-                _ => Err(bad()),
-            },
+        let (count, lengths) = count_and_lengths(s, 3).ok_or_else(bad)?;
+        match lengths[..] {
+            [width_mm, from_mm, to_mm]
+                if count >= 1
+                    && width_mm > 0.0
+                    && from_mm >= 0.0
+                    && to_mm - from_mm >= width_mm =>
+            {
+                Ok(Slots {
+                    count,
+                    width_mm,
+                    from_mm,
+                    to_mm,
+                })
+            }
             _ => Err(bad()),
         }
     }
@@ -125,13 +137,9 @@ impl FlangeModel {
     /// [`FlangeModel::extra_holes`].
     pub fn parse_holes(s: &str) -> Result<(usize, f64, f64), String> {
         let bad = || format!("expected N:D:R (count, diameter mm, pitch radius mm), found '{s}'");
-        let f: Vec<&str> = s.split(':').map(str::trim).collect();
-        let positive = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0);
-        match f[..] {
-            [n, d, r] => match (n.parse::<usize>(), positive(d), positive(r)) {
-                (Ok(n), Some(d), Some(r)) if n >= 1 => Ok((n, d, r)),
-                _ => Err(bad()),
-            },
+        let (n, lengths) = count_and_lengths(s, 2).ok_or_else(bad)?;
+        match lengths[..] {
+            [d, r] if n >= 1 && d > 0.0 && r > 0.0 => Ok((n, d, r)),
             _ => Err(bad()),
         }
     }
@@ -563,5 +571,50 @@ impl Scene {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cut_outs_are_parsed_from_a_count_and_lengths() {
+        assert_eq!(FlangeModel::parse_holes(" 6 : 4.5 :20"), Ok((6, 4.5, 20.0)));
+        assert_eq!(
+            Slots::parse("4:3:18:22"),
+            Ok(Slots {
+                count: 4,
+                width_mm: 3.0,
+                from_mm: 18.0,
+                to_mm: 22.0
+            })
+        );
+        for bad in [
+            "6:4.5",
+            "6:4.5:20:1",
+            "-1:4.5:20",
+            "2.5:4.5:20",
+            "0:4.5:20",
+            "6:0:20",
+            "6:nan:20",
+            "6:4.5:",
+        ] {
+            let e = FlangeModel::parse_holes(bad).unwrap_err();
+            assert!(
+                e.contains("expected N:D:R") && e.contains(bad),
+                "{bad}: {e}"
+            );
+        }
+        for bad in [
+            "4:3:18",
+            "4:3:18:22:1",
+            "4:inf:18:22",
+            "4:3:-1:22",
+            "4:5:18:22",
+        ] {
+            let e = Slots::parse(bad).unwrap_err();
+            assert!(e.contains("expected N:W:R1:R2"), "{bad}: {e}");
+        }
     }
 }
