@@ -1,7 +1,7 @@
 //! The TCP pipeline on scans with what real scanners and their export software do
 //! (`simulate` options): lens distortion, two cameras merged, output shuffled or resampled,
-//! rounded or chamfered rims, face-only exports, extra cut-outs and slots in the face, and a sparse,
-//! noisy RGB-D-like sensor. Each case is an eight-position ISO 9409-1-50 session (tilts up to
+//! rounded or chamfered rims, face-only exports, edge pixels lifted towards the scanner, extra
+//! cut-outs and slots in the face, and a sparse, noisy RGB-D-like sensor. Each case is an eight-position ISO 9409-1-50 session (tilts up to
 //! 20°, 1 % outliers, flying pixels, the wrist in view), measured without any setting but the
 //! nominal flange, against the simulated truth.
 //!
@@ -281,6 +281,35 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
                 face_only_mm: Some(1.0),
                 ..Export::default()
             },
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
+            name: "edge pixels lifted 0.08 mm towards the scanner",
+            flange: flange(),
+            scanner: ScannerModel {
+                edge_lift_mm: 0.08,
+                ..at(0.12, 0.015)
+            },
+            export: Export::default(),
+            // Before the lifted pixels were taken as face points 22.4 / 33.4 µm here (seeds 5–7:
+            // 20.0 / 33.4 µm, mean |e|²/σ² 19.8); after, 1.7 / 3.7 µm (0.24).
+            bounds: (5.0, 10.0),
+            target: true,
+        },
+        Case {
+            name: "edge pixels lifted 0.08 mm, face-only export",
+            flange: flange(),
+            scanner: ScannerModel {
+                edge_lift_mm: 0.08,
+                ..at(0.12, 0.015)
+            },
+            export: Export {
+                face_only_mm: Some(1.0),
+                ..Export::default()
+            },
+            // Before 56.9 / 68.9 µm here (seeds 5–7: 58.1 / 68.9 µm, mean |e|²/σ² 9.4); after,
+            // 4.5 / 8.5 µm (0.88).
             bounds: (5.0, 10.0),
             target: true,
         },

@@ -42,6 +42,10 @@ pub struct SimulateArgs {
     /// Probability that a pixel at a depth jump becomes a flying pixel.
     #[arg(long, default_value_t = 0.3, value_parser = super::fraction, allow_negative_numbers = true)]
     pub flying: f64,
+    /// Lift of the pixels on the nearer surface of a depth jump towards the scanner (mm): a
+    /// structured-light edge artefact, e.g. 0.03.
+    #[arg(long, default_value_t = 0.0, value_parser = super::non_negative, allow_negative_numbers = true)]
+    pub edge_lift: f64,
     /// Largest tilt of the face away from the scanner axis (deg).
     #[arg(long, default_value_t = 20.0, value_parser = super::right_angle, allow_negative_numbers = true)]
     pub tilt: f64,
@@ -175,6 +179,7 @@ pub fn run(args: &SimulateArgs, json: bool, seed: u64) -> anyhow::Result<()> {
             noise_mm: args.noise,
             outlier_fraction: args.outliers,
             flying_probability: args.flying,
+            edge_lift_mm: args.edge_lift,
             max_incidence_deg: args.max_incidence,
             quantisation_mm: args.quantise,
             distortion: args.distortion,

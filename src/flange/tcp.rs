@@ -9,6 +9,7 @@ use super::edge::band_roll_off::band_roll_off;
 use super::edge::boundary::{locate_boundary, BoundarySetup};
 use super::edge::coverage_deg;
 use super::edge::lattice::{locate_edge, EdgeSetup};
+use super::edge::lip::edge_lip;
 use super::edge::outer::outer_circle;
 use super::edge::paper::{paper_circle, paper_ring};
 pub use super::edge::profile::RimProfileReport;
@@ -239,6 +240,10 @@ pub struct Thresholds {
     pub plane_mm: f64,
     /// Points within this distance of the face plane are face points (mm).
     pub face_band_mm: f64,
+    /// Near the edge, points up to this height above the face plane are face points too (mm):
+    /// the face band's, or where the edge's pixels are lifted above it (a lip), the lip's
+    /// median height and the band above it.
+    pub face_ceiling_mm: f64,
     /// The gate's limits.
     #[serde(flatten)]
     pub gate: AppliedLimits,
@@ -900,11 +905,31 @@ fn measure_valid(
     // the sampling spacing for everything that is not the lattice method's.
     let spacing = face.lattice_step_mm * (1.0 + tan_view * tan_view).sqrt().min(1.0 / 0.3);
     let circumference_spacings = (std::f64::consts::TAU * hole.radius_mm / spacing).ceil() as usize;
+    // The face's pixels at the edge lifted above the band (a scanner's edge artefact): both
+    // edge methods take them as face points.
+    let lip = (settings.method == Method::Improved)
+        .then(|| {
+            edge_lip(
+                pts,
+                &frame,
+                (coarse_center, hole.radius_mm),
+                (band, face_noise, face.spacing_mm),
+            )
+        })
+        .flatten();
+    let face_ceiling = lip.map_or(band, |l| l.ceiling_mm);
+    if let Some(l) = lip {
+        warnings.push(format!(
+            "the face's pixels at the hole's edge lie lifted above the face band ({} points within two spacings of the edge, {:.0} expected there from the face's own rate beyond it; a median {:.4} mm above the face): an edge artefact of the scanner; up to {:.4} mm above the face they count as face points at the edge",
+            l.points, l.expected, l.height_mm, l.ceiling_mm
+        ));
+    }
     // The boundary method on this scan, with the evidence gathered.
     let boundary = |used: EdgeUsed, ev: &Evidence| -> Result<Located, TcpError> {
         let setup = BoundarySetup {
             frame,
             face_band_mm: band,
+            face_ceiling_mm: face_ceiling,
             spacing_mm: face.spacing_mm,
             coarse: (coarse_center, hole.radius_mm),
             // Orthogonal projection moves each face point by its depth noise × tan θ.
@@ -945,6 +970,7 @@ fn measure_valid(
                     frame,
                     viewpoint,
                     face_band_mm: band,
+                    face_ceiling_mm: face_ceiling,
                     spacing_mm: spacing,
                     face_spacing_mm: face.lattice_step_mm,
                     coarse: (coarse_center, hole.radius_mm),
@@ -1270,6 +1296,7 @@ fn measure_valid(
         thresholds: Thresholds {
             plane_mm: plane_threshold,
             face_band_mm: band,
+            face_ceiling_mm: face_ceiling,
             gate,
         },
         evidence,

@@ -2,8 +2,10 @@
 //! with a pixel grid that gives the requested point spacing at the working distance. Each pixel
 //! casts one ray into the [`Scene`]; the clean depths then get the effects of a real sensor:
 //! depth noise along the ray growing with the incidence angle (σ = σ₀ / cos θ), dropouts past a
-//! maximum incidence, flying pixels between foreground and background at depth jumps, a fraction
-//! of gross outliers, the measuring volume, and optional quantisation of the coordinates.
+//! maximum incidence, flying pixels between foreground and background at depth jumps (the others
+//! on the nearer surface of a jump optionally lifted towards the scanner: a structured-light
+//! edge artefact), a fraction of gross outliers, the measuring volume, and optional
+//! quantisation of the coordinates.
 //!
 //! Realism beyond an ideal pinhole: radial lens distortion (a non-uniform ray grid:
 //! `distortion` k₁ moves a pixel at angle tan θ from the axis to tan θ (1 + k₁ tan² θ)), and a
@@ -41,6 +43,11 @@ pub struct ScannerModel {
     pub flying_probability: f64,
     /// Depth difference between neighbouring pixels that counts as a jump (mm).
     pub jump_mm: f64,
+    /// A pixel on the nearer surface of a depth jump that is not made a flying pixel is moved
+    /// this far towards the scanner along its ray (mm): the edge artefact ("lip") of a
+    /// structured-light scanner; 0 for none.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub edge_lift_mm: f64,
     /// Fraction of points made gross outliers.
     pub outlier_fraction: f64,
     /// Gross outliers move along the ray by 0.5 mm up to this (mm), either way.
@@ -65,6 +72,7 @@ impl Default for ScannerModel {
             max_incidence_deg: 75.0,
             flying_probability: 0.3,
             jump_mm: 1.0,
+            edge_lift_mm: 0.0,
             outlier_fraction: 0.0,
             outlier_range_mm: 5.0,
             quantisation_mm: None,
@@ -73,6 +81,12 @@ impl Default for ScannerModel {
             baseline_mm: None,
         }
     }
+}
+
+/// Whether a setting is 0 (left out of the written settings, so that files without it stay as
+/// they were).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl ScannerModel {
@@ -301,6 +315,8 @@ fn scan_one(scene: &Scene, model: &ScannerModel, seed: u64) -> Scan {
                         t = fg + u_frac * (bg - fg);
                         st.flying += 1;
                         disturbed = true;
+                    } else if t < other {
+                        t -= model.edge_lift_mm;
                     }
                 }
                 t += gauss * model.noise_mm / hit.cos_incidence.max(0.2);

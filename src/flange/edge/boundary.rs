@@ -109,6 +109,9 @@ pub struct BoundarySetup {
     pub frame: PlaneFrame,
     /// Points within this distance of the face plane are face points (mm).
     pub face_band_mm: f64,
+    /// Near the edge, points up to this height above the face plane are face points too (mm;
+    /// the band's unless the edge's pixels are lifted, [`super::lip`]).
+    pub face_ceiling_mm: f64,
     /// Point spacing on the face (mm).
     pub spacing_mm: f64,
     /// Coarse hole centre (plane coordinates) and radius (mm).
@@ -161,6 +164,7 @@ pub fn locate_boundary(
     let BoundarySetup {
         frame,
         face_band_mm: band,
+        face_ceiling_mm: ceiling,
         spacing_mm: s,
         coarse: (c0, r0),
         lateral_noise_mm: lateral,
@@ -183,15 +187,23 @@ pub fn locate_boundary(
     let mut surface_points: Vec<(Point2<f64>, f64)> = Vec::new();
     for p in points {
         let depth = -frame.plane.signed_distance(p);
-        let is_face = depth.abs() <= band;
+        let is_face = depth <= band && depth >= -ceiling.max(band);
         let is_below = depth > band && depth <= band + ROLL_OFF_MAX_MM;
         if is_face || is_below {
             let q = frame.to_2d(p);
             if ((q - c0).norm() - r0).abs() <= window + 4.0 * s {
+                let lifted = depth < -band;
                 if is_face {
-                    face_orth.push(q);
-                    if let Some(o) = &rays_seen {
-                        face_rays.push(RayPoint::new(&frame, p, o));
+                    let ray = rays_seen.and_then(|o| RayPoint::new(&frame, p, &o));
+                    if lifted {
+                        // A face pixel at the edge lifted along its ray ([`super::lip`]), not a
+                        // surface: where its ray crosses the plane, kept there.
+                        face_orth.push(ray.map_or(q, |r| r.q - r.along * r.depth));
+                    } else {
+                        face_orth.push(q);
+                    }
+                    if rays_seen.is_some() {
+                        face_rays.push(ray.filter(|_| !lifted));
                     }
                 } else {
                     below.push([q.x, q.y]);
@@ -199,7 +211,7 @@ pub fn locate_boundary(
                         below_rays.push(ray);
                     }
                 }
-                if rays_seen.is_some() {
+                if rays_seen.is_some() && !lifted {
                     surface_points.push((q, depth));
                 }
             }
@@ -498,6 +510,7 @@ mod tests {
         BoundarySetup {
             frame,
             face_band_mm: 0.1,
+            face_ceiling_mm: 0.1,
             spacing_mm: a,
             coarse: (frame.to_2d(&Point3::new(x, y, 500.0)), r),
             lateral_noise_mm: 0.0,

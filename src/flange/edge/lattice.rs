@@ -110,6 +110,9 @@ pub struct EdgeSetup {
     pub viewpoint: Point3<f64>,
     /// Points within this distance of the face plane are face samples (mm).
     pub face_band_mm: f64,
+    /// Near the edge, points up to this height above the face plane are face samples too (mm;
+    /// the band's unless the edge's pixels are lifted, [`super::lip`]).
+    pub face_ceiling_mm: f64,
     /// Point spacing along the coarser lattice direction on the face (mm).
     pub spacing_mm: f64,
     /// Nearest-neighbour spacing of the scan (mm).
@@ -216,6 +219,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         frame,
         viewpoint,
         face_band_mm: band,
+        face_ceiling_mm: ceiling,
         spacing_mm: s,
         face_spacing_mm,
         coarse: (c0, r0),
@@ -256,7 +260,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     let mut labels: Vec<NodeLabel> = near
         .iter()
         .map(|n| {
-            if n.2 <= band && n.2 >= -below_slack {
+            if n.2 <= ceiling.max(band) && n.2 >= -below_slack {
                 NodeLabel::Face
             } else {
                 NodeLabel::Unknown

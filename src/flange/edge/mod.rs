@@ -14,6 +14,8 @@
 //!   first two where the rim rolls off (rounded or chamfered) and the roll-off is seen all round.
 //! - [`band_roll_off`]: whether the face band holds a rim's roll-off next to the edge, which
 //!   moves the lattice method's circle towards the scanner (the boundary method then measures).
+//! - [`lip`]: whether the face's pixels at the edge are lifted above the face band (a scanner's
+//!   edge artefact); both edge methods then take them as face points.
 //! - [`veil`]: whether the mixed pixels below the near side of the edge say that side's
 //!   samples lost the edge's own pixels (the boundary method's standard errors then take it).
 //!
@@ -22,6 +24,7 @@
 pub mod band_roll_off;
 pub mod boundary;
 pub mod lattice;
+pub mod lip;
 pub mod outer;
 pub mod paper;
 pub mod profile;
