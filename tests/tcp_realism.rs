@@ -426,6 +426,39 @@ fn an_interpolated_depth_map_exported_face_only_or_resampled_states_its_doubt() 
 }
 
 #[test]
+fn a_noisy_wall_seen_at_grazing_incidence_states_its_doubt() {
+    // 40 µm noise, and walls returned up to 85° incidence (the noise grows as 1 / cos i, up to
+    // five times the face's): on the side of the hole away from the scanner the wall's top
+    // reaches the face band, its points become face nodes over the opening, and the lattice
+    // method's centres lie 11–14 µm off towards the scanner (seeds 5–6, 16 scans), at mean
+    // |e|²/σ² 4.2 and 7.7, four of them at 11–21 standard errors with every gate passed. Where
+    // face nodes lie over the wall's plane, the edge is located again with them taken as the
+    // wall's and the centres' difference is in the standard errors: 1.09 and 1.39, the centres
+    // unchanged. The target (5 µm) is not met; the bound is a guard at about 1.5 × the figures.
+    let case = judged_by_its_test(
+        "40 µm noise, walls returned to 85° incidence",
+        flange(),
+        ScannerModel {
+            max_incidence_deg: 85.0,
+            ..sensor(0.12, 0.04)
+        },
+        Export::default(),
+    );
+    let r = measure(&case);
+    let z = mean_squared_z(&r);
+    assert!(r.iter().all(|x| x.edge == "lattice"), "full scans");
+    assert!(
+        r.iter().any(|x| x
+            .warnings
+            .iter()
+            .any(|w| w.contains("lie over the hole wall"))),
+        "a scan says its face points lie over the wall"
+    );
+    assert!(r.iter().all(|x| x.passed), "the gate passes every scan");
+    assert!(z <= 2.0, "mean |e|²/σ² {z:.2}");
+}
+
+#[test]
 fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     // 0.4 mm spacing, 80 µm noise, 90 % of the pixels at depth jumps mixed, tilts up to 35° (an
     // RGB-D-like sensor close up; lattice method): at this noise mixed pixels pass for surfaces

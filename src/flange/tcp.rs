@@ -1018,16 +1018,25 @@ fn measure_valid(
                         }
                         located
                     }
-                    Ok(edge) => Located {
-                        fit: edge.fit,
-                        samples: edge.midpoints,
-                        lateral_noise_mm: 0.0,
-                        expected_samples: circumference_spacings,
-                        spacing_mm: spacing,
-                        sample_arc_mm: spacing,
-                        used,
-                        near_side_veil: None,
-                    },
+                    Ok(edge) => {
+                        // Where taking the face nodes over a noisy wall as the wall's moves the
+                        // centre by a material part of its standard error, a warning says so.
+                        if let Some((nodes, shift)) = edge.wall_tops {
+                            warnings.push(format!(
+                                "{nodes} face points next to the edge lie over the hole wall (their rays meet the plane of the wall's points round them below the face: a wall seen at grazing incidence, whose noise reaches the face band); taken as the wall's they move the centre {shift:.4} mm, which is in its standard errors"
+                            ));
+                        }
+                        Located {
+                            fit: edge.fit,
+                            samples: edge.midpoints,
+                            lateral_noise_mm: 0.0,
+                            expected_samples: circumference_spacings,
+                            spacing_mm: spacing,
+                            sample_arc_mm: spacing,
+                            used,
+                            near_side_veil: None,
+                        }
+                    }
                     // Chosen by the evidence, the lattice method may still find too few
                     // samples of the edge (a merged cloud whose second camera's points sit
                     // between the first's lattice nodes): the boundary method needs no

@@ -32,6 +32,17 @@
 //! run in, and the centre towards the scanner: docs/TUNING.md). Only a wall's: a rim's roll-off
 //! is the rim profile's ([`super::profile`]).
 //!
+//! A wall seen going down at grazing incidence scatters far more along its rays than the face
+//! does (the noise grows with the incidence angle), and its top's points reach the face band:
+//! face nodes over the opening, where the wall's plane through the points behind the face round
+//! them meets their rays below the face. Those nodes cannot be told from the edge's own one by
+//! one (where the plane is noisy a true edge node's ray meets it below the face too): where any
+//! are seen, the edge is located again with them taken as the wall's, and how far that moves
+//! the centre is added to its standard errors where it is a material part of them (half or
+//! more; our simulator at 40 µm noise with walls returned
+//! to 85° incidence: centres 11–14 µm off towards the scanner at 2–5 standard errors,
+//! docs/TUNING.md).
+//!
 //! On a rolled-off rim (a chamfer or a round about a pixel wide) the two kinds of pairs find two
 //! edges: pairs of neighbours where the face ends, pairs across mixed pixels the depth jump at
 //! the roll-off's foot, half a pixel and more in. The mixed pixels are where the scanner looks
@@ -98,6 +109,12 @@ const SECTOR_AGREEMENT: f64 = 2.0;
 /// edge anywhere in them: 32.8 µm mean against the midpoints' 5.7 (docs/TUNING.md).
 const MIXED_SECTOR_SHARE: f64 = 0.8;
 
+/// The least share of the centre's standard error (norm) that the difference made by taking
+/// the face nodes over a wall as the wall's must reach to be added to it: below it, adding it
+/// in quadrature would widen them by less than 12 %, and on clean scans, where a few true edge
+/// nodes pass the test by the wall plane's own noise, it only makes them pessimistic.
+const WALL_TOP_SHARE: f64 = 0.5;
+
 /// Neighbours of a point behind the face through which its surface is fitted.
 const SURFACE_NEIGHBOURS: usize = 8;
 
@@ -161,6 +178,11 @@ pub struct Edge {
     /// depth jump is mixed (an interpolated depth map), which the boundary method's face band
     /// loses there.
     pub near_span_share: Option<f64>,
+    /// Face nodes near the edge whose rays meet the wall's plane round them below the face
+    /// (where a noisy wall's top reaches the face band), and how far taking them as the wall's
+    /// moves the centre (mm; in the standard errors); `None` where there are none or that is
+    /// less than [`WALL_TOP_SHARE`] of the standard errors.
+    pub wall_tops: Option<(usize, f64)>,
 }
 
 /// What a point says about the lattice node its ray crosses the face plane at.
@@ -215,6 +237,39 @@ const CONSISTENT_SPACINGS: f64 = 0.75;
 
 /// The improved edge location (see the module docs).
 pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, TcpError> {
+    let (mut edge, over_walls) = located_with(points, setup, WallTops::AsFace)?;
+    if over_walls > 0 {
+        // Located again with the face nodes over a wall taken as the wall's: neither labelling
+        // can be trusted over the other, so where their centres' difference is a material part
+        // of the standard errors, it is added to them.
+        if let Ok((other, _)) = located_with(points, setup, WallTops::AsWall) {
+            let apart = other.fit.circle.center - edge.fit.circle.center;
+            if apart.norm() >= WALL_TOP_SHARE * edge.fit.center_std_mm.norm() {
+                edge.fit.center_std_mm = edge.fit.center_std_mm.zip_map(&apart, |s, d| s.hypot(d));
+                edge.wall_tops = Some((over_walls, apart.norm()));
+            }
+        }
+    }
+    Ok(edge)
+}
+
+/// How [`located_with`] labels the face nodes near the edge whose rays meet the wall's plane
+/// round them below the face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum WallTops {
+    /// As face nodes, as their depths have them.
+    AsFace,
+    /// As the wall's: inside the hole.
+    AsWall,
+}
+
+/// The edge located with the face nodes over a wall labelled as `wall_tops` says, and how many
+/// such nodes there are.
+fn located_with(
+    points: &[Point3<f64>],
+    setup: &EdgeSetup,
+    wall_tops: WallTops,
+) -> Result<(Edge, usize), TcpError> {
     let EdgeSetup {
         frame,
         viewpoint,
@@ -300,22 +355,47 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         };
         surface_of[i] = surface;
     }
+    // Face nodes over a wall (see the module docs): the nearest point within a millimetre that
+    // lies on a wall, and the wall's plane there, meet the node's ray below the face.
+    let wall_cos = WALL_MIN_ANGLE_DEG.to_radians().cos();
+    let depth_on = |surface: &Plane, m: &Point2<f64>| {
+        surface
+            .intersect_ray(&viewpoint, &frame.to_3d(m))
+            .map(|x| -plane.signed_distance(&x))
+    };
+    let over_walls: Vec<(usize, Plane)> = (0..near.len())
+        .into_par_iter()
+        .filter(|&i| labels[i] == NodeLabel::Face && ((near[i].0 - c0).norm() - r0).abs() <= window)
+        .filter_map(|i| {
+            let p = near[i].1;
+            let wall = behind_tree
+                .nearest(&[p.x, p.y, p.z], SURFACE_NEIGHBOURS)
+                .into_iter()
+                .filter(|&(_, d)| d <= ROLL_OFF_MAX_MM)
+                .find_map(|(k, _)| {
+                    surface_of[behind[k]].filter(|w| w.normal.dot(&plane.normal).abs() <= wall_cos)
+                })?;
+            (wall.signed_distance(&p).abs() <= band && depth_on(&wall, &near[i].0)? > 0.0)
+                .then_some((i, wall))
+        })
+        .collect();
+    let wall_top_count = over_walls.len();
+    if wall_tops == WallTops::AsWall {
+        for (i, wall) in over_walls {
+            labels[i] = NodeLabel::Behind;
+            surface_of[i] = Some(wall);
+        }
+    }
     // Where the surface behind rises to the face at the edge (a hole wall seen from above), its
     // points less than `behind_depth` below the face are not inside nodes: the node across from
     // a face node is inside only when the edge lies at least the wall's run to that depth out
     // from it, and the edge is somewhere between the face node and that point, not the node.
-    let wall_cos = WALL_MIN_ANGLE_DEG.to_radians().cos();
     let dead_zone = |p: &Point2<f64>, q: &Point2<f64>, surface: &Plane| -> Option<f64> {
         // A wall only: a rim's roll-off (a chamfer, a round) is left to the rim profile.
         if surface.normal.dot(&plane.normal).abs() > wall_cos {
             return None;
         }
-        let depth_at = |m: &Point2<f64>| {
-            surface
-                .intersect_ray(&viewpoint, &frame.to_3d(m))
-                .map(|x| -plane.signed_distance(&x))
-        };
-        let (dq, dp) = (depth_at(q)?, depth_at(p)?);
+        let (dq, dp) = (depth_on(surface, q)?, depth_on(surface, p)?);
         // Not a surface that reaches the threshold before the face node (a hole bottom).
         if dp >= behind_depth || dq <= dp {
             return None;
@@ -500,6 +580,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
             span_offset_mm: offset,
             far_span_share: None,
             near_span_share: None,
+            wall_tops: None,
         });
         if done {
             break;
@@ -577,7 +658,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         radius_std_mm,
         ..refined[0]
     };
-    Ok(edge)
+    Ok((edge, wall_top_count))
 }
 
 /// The side of the hole away from the scanner: the pairs whose midpoints lie within this cosine
