@@ -433,8 +433,8 @@ fn a_noisy_wall_seen_at_grazing_incidence_states_its_doubt() {
     // method's centres lie 11–14 µm off towards the scanner (seeds 5–6, 16 scans), at mean
     // |e|²/σ² 4.2 and 7.7, four of them at 11–21 standard errors with every gate passed. Where
     // face nodes lie over the wall's plane, the edge is located again with them taken as the
-    // wall's and the centres' difference is in the standard errors: 1.09 and 1.39, the centres
-    // unchanged. The target (5 µm) is not met; the bound is a guard at about 1.5 × the figures.
+    // wall's and the centres' difference is in the standard errors: 1.10 and 1.39, the centres
+    // unchanged. The target (5 µm) is not met; the bound is a guard at about twice seed 5's.
     let case = judged_by_its_test(
         "40 µm noise, walls returned to 85° incidence",
         flange(),
