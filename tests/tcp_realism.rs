@@ -459,6 +459,43 @@ fn a_noisy_wall_seen_at_grazing_incidence_states_its_doubt() {
 }
 
 #[test]
+fn where_the_rim_profile_and_the_edge_disagree_their_difference_is_in_the_standard_errors() {
+    // A 0.67 mm round, the edge pixels lifted 0.099 mm (within the face band at 31 µm noise, so
+    // no lip is found), face-only, 0.15 mm spacing, tilts to 32°: on one scan the boundary
+    // method's centre lay 72.5 µm off, away from the scanner, at about 11 µm standard errors,
+    // and the rim profile's axis, 5 combined standard errors and more from it, was not used
+    // (mean |e|²/σ² 5.78 over the eight). Either may be the one that is off, so their
+    // difference is now in the standard errors: 0.50, the centres unchanged (on a 125 mm
+    // flange 10.8 → 1.9). The bound is a guard at about three times the figure.
+    let case = judged_by_its_test(
+        "0.67 mm round, edge pixels lifted 0.1 mm, face-only, tilts to 32°",
+        FlangeModel {
+            round_mm: 0.67,
+            ..flange()
+        },
+        ScannerModel {
+            edge_lift_mm: 0.099,
+            flying_probability: 0.0,
+            ..sensor(0.15, 0.0314)
+        },
+        Export {
+            face_only_mm: Some(1.0),
+            ..Export::default()
+        },
+    );
+    let r = measure_at(&case, 32.0);
+    let z = mean_squared_z(&r);
+    assert!(
+        r.iter().any(|x| x
+            .warnings
+            .iter()
+            .any(|w| w.contains("the two centres' difference is in the standard errors"))),
+        "a scan says its rim profile and edge disagree"
+    );
+    assert!(z <= 1.5, "mean |e|²/σ² {z:.2}");
+}
+
+#[test]
 fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     // 0.4 mm spacing, 80 µm noise, 90 % of the pixels at depth jumps mixed, tilts up to 35° (an
     // RGB-D-like sensor close up; lattice method): at this noise mixed pixels pass for surfaces

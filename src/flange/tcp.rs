@@ -1099,16 +1099,15 @@ fn measure_valid(
                 noise_mm: face_noise,
                 spacing_mm: face.spacing_mm,
             };
-            let (report, refined) = judge_rim_profile(
-                fit_rim_profile(pts, &setup),
-                &setup,
-                located.fit.center_std_mm.norm(),
-            );
-            (Some(report), refined)
+            let fit = fit_rim_profile(pts, &setup);
+            let axis = fit.as_ref().map(|f| frame.to_3d(&f.center));
+            let (report, refined) =
+                judge_rim_profile(fit, &setup, located.fit.center_std_mm.norm());
+            (Some(report), refined, axis)
         }
-        _ => (None, None),
+        _ => (None, None, None),
     };
-    let (mut rim_profile, mut refined) = profile_of(&located);
+    let (mut rim_profile, mut refined, mut profile_axis) = profile_of(&located);
     // Chosen by the evidence, the lattice method takes the face points where their rays cross
     // the plane; where the band holds a rim's roll-off that the rim profile does not measure,
     // that moves its circle towards the scanner, and the boundary method measures instead.
@@ -1144,10 +1143,10 @@ fn measure_valid(
             },
             &ev,
         )?;
-        (rim_profile, refined) = profile_of(&located);
+        (rim_profile, refined, profile_axis) = profile_of(&located);
     }
     if !settings.rim_profile {
-        (rim_profile, refined) = (None, None);
+        (rim_profile, refined, profile_axis) = (None, None, None);
     }
     if let Some(v) = &located.near_side_veil {
         let lie = match v.kind {
@@ -1168,12 +1167,21 @@ fn measure_valid(
         ));
     }
     let circle = located.fit.circle;
+    // Where the rim profile was fitted but its axis disagrees with the edge circle's centre past
+    // the agreement limit, either may be the one that is off: a roll-off that is not a surface
+    // of revolution about the hole, or an edge moved by what lies on the roll-off (our
+    // simulator's 0.67 mm rounds with the edge pixels lifted 0.1 mm, within the face band: the
+    // edge 64–70 µm off at 10 µm standard errors, the profile's axis 53–59 µm from it,
+    // docs/TUNING.md). Their difference goes into the standard errors.
+    let disagreement = profile_axis
+        .filter(|_| rim_profile.as_ref().is_some_and(|r| !r.used))
+        .map(|axis| axis - circle.center);
     if let Some(report) = rim_profile
         .as_ref()
         .filter(|r| !r.used && r.depth_mm.is_some())
     {
         warnings.push(format!(
-            "the rim profile's axis was not used: {}",
+            "the rim profile's axis was not used: {}; the two centres' difference is in the standard errors",
             report.reason
         ));
     }
@@ -1282,6 +1290,9 @@ fn measure_valid(
         ),
         None => located.fit.center_std_mm,
     };
+    let center_std_mm = disagreement.map_or(center_std_mm, |d| {
+        center_std_mm.zip_map(&d, |s, d| s.hypot(d))
+    });
     Ok(TcpEstimate {
         method: settings.method,
         edge: located.used,
