@@ -293,7 +293,7 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
             },
             export: Export::default(),
             // Before the lifted pixels were taken as face points 22.4 / 33.4 µm here (seeds 5–7:
-            // 20.0 / 33.4 µm, mean |e|²/σ² 19.8); after, 1.7 / 3.7 µm (0.24).
+            // 20.0 / 33.4 µm, mean |e|²/σ² 19.8); after, 1.7 / 3.7 µm (0.19).
             bounds: (5.0, 10.0),
             target: true,
         },
