@@ -26,9 +26,11 @@
 //!
 //! Where the near side's samples lie more than [`MIN_EXCESS_SPACINGS`] of a spacing beyond the
 //! veil's median, that side lost its edge pixels. With a share of them mixed, the widest bins
-//! keep an unmixed one and the excess stayed within −0.3 to +0.25 spacings; with every one
-//! mixed it was mostly 0.55–1.0. The boundary method then adds what that excess would do to the
-//! centre to its standard errors.
+//! keep an unmixed one and the excess stayed within −0.3 to +0.25 spacings (once 0.35, at 51 %
+//! mixed); with every one mixed it was mostly 0.55–1.0, on two scans of a random sweep 0.42 and
+//! 0.47 (those scans 45.5 and 53.1 µm off at 3.4 and 13.4 µm standard errors): the limit lies
+//! between. The boundary method then adds what that excess would do to the centre to its
+//! standard errors.
 //!
 //! A veil straddles the edge where a mixed pixel's depth does not depend on how much of its
 //! footprint lies on the face (as for our simulator's flying pixels). Where the depth is the
@@ -74,7 +76,7 @@ pub const MAX_DEPTH_RANK_CORRELATION: f64 = 0.3;
 
 /// Least excess (in spacings) of the near half's samples over the veil's median that counts as
 /// a side that lost its edge pixels (see the module docs).
-pub const MIN_EXCESS_SPACINGS: f64 = 0.5;
+pub const MIN_EXCESS_SPACINGS: f64 = 0.4;
 
 /// A veil that reaches no further than this (in spacings, its 95th percentile crossing) beyond
 /// the near half's samples' median lies wholly inside them (see the module docs).
@@ -320,11 +322,13 @@ mod tests {
         assert_eq!(found.points, 300);
         assert!(found.depth_rank_correlation.abs() < 0.1);
         assert!((found.excess_mm - s).abs() < 0.1 * s, "{found:?}");
-        // The near side's samples where the veil says: nothing lost.
-        assert_eq!(
-            near_side_veil(&veil, &samples(15.75 + 0.3 * s), circle, towards, s),
-            None
-        );
+        // The near side's samples where the veil says: nothing lost; nor at 0.35 of a pixel out
+        // (a share of the pixels mixed has reached that), but at 0.45 (every one mixed has
+        // given as little as 0.42).
+        for (out, lost) in [(0.3, false), (0.35, false), (0.45, true)] {
+            let found = near_side_veil(&veil, &samples(15.75 + out * s), circle, towards, s);
+            assert_eq!(found.is_some(), lost, "{out} of a pixel out: {found:?}");
+        }
         // As thin as 30 % of mixed pixels leave it, or seen on the far side only: no evidence.
         assert_eq!(
             near_side_veil(&veil[..80], &samples(15.75 + s), circle, towards, s),
