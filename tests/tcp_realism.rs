@@ -121,6 +121,13 @@ struct Measured {
     warnings: Vec<String>,
 }
 
+impl Measured {
+    /// Whether one of its warnings says `what`.
+    fn warns(&self, what: &str) -> bool {
+        self.warnings.iter().any(|w| w.contains(what))
+    }
+}
+
 /// Every position of `case` measured, at tilts up to 20°.
 fn measure(case: &Case) -> Vec<Measured> {
     measure_at(case, 20.0)
@@ -417,8 +424,7 @@ fn an_interpolated_depth_map_exported_face_only_or_resampled_states_its_doubt() 
             "{name}: the boundary method"
         );
         assert!(
-            r.iter()
-                .all(|x| x.warnings.iter().any(|w| w.contains("look mixed"))),
+            r.iter().all(|x| x.warns("look mixed")),
             "{name}: every scan says its near side's pixels look mixed"
         );
         assert!(z <= 1.2, "{name}: mean |e|²/σ² {z:.2}");
@@ -448,10 +454,7 @@ fn a_noisy_wall_seen_at_grazing_incidence_states_its_doubt() {
     let z = mean_squared_z(&r);
     assert!(r.iter().all(|x| x.edge == "lattice"), "full scans");
     assert!(
-        r.iter().any(|x| x
-            .warnings
-            .iter()
-            .any(|w| w.contains("lie over the hole wall"))),
+        r.iter().any(|x| x.warns("lie over the hole wall")),
         "a scan says its face points lie over the wall"
     );
     assert!(r.iter().all(|x| x.passed), "the gate passes every scan");
@@ -486,10 +489,8 @@ fn where_the_rim_profile_and_the_edge_disagree_their_difference_is_in_the_standa
     let r = measure_at(&case, 32.0);
     let z = mean_squared_z(&r);
     assert!(
-        r.iter().any(|x| x
-            .warnings
-            .iter()
-            .any(|w| w.contains("the two centres' difference is in the standard errors"))),
+        r.iter()
+            .any(|x| x.warns("the two centres' difference is in the standard errors")),
         "a scan says its rim profile and edge disagree"
     );
     assert!(z <= 1.5, "mean |e|²/σ² {z:.2}");
@@ -542,11 +543,7 @@ fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
     let mean = mean_squared_z(&r);
     let handed_over: Vec<&Measured> = r
         .iter()
-        .filter(|x| {
-            x.warnings
-                .iter()
-                .any(|w| w.contains("holds a rim's roll-off"))
-        })
+        .filter(|x| x.warns("holds a rim's roll-off"))
         .collect();
     assert_eq!(handed_over.len(), 8, "all handed over");
     for x in &handed_over {

@@ -25,7 +25,7 @@ use super::quality::{AppliedLimits, Figures, Quality, QualityLimits};
 use super::scan::{robust_sigma, scan_stats, settled_noise, ScanStats};
 use super::FlangeSpec;
 use crate::filter::{radius_outliers, statistical_outliers, voxel_thin, Crop};
-use crate::geometry::{fit_circle_geometric, fit_plane, Circle3, CircleFit};
+use crate::geometry::{fit_circle_geometric, fit_plane, with_shift, Circle3, CircleFit};
 use crate::spatial::Tree;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -1009,7 +1009,7 @@ fn measure_valid(
                         if let Some(near) = edge.near_span_share.filter(|&n| n > NEAR_MIXED_LIMIT) {
                             let apart = edge.fit.circle.center - located.fit.circle.center;
                             located.fit.center_std_mm =
-                                located.fit.center_std_mm.zip_map(&apart, |s, d| s.hypot(d));
+                                with_shift(located.fit.center_std_mm, &apart);
                             located.used.reason.push_str(&format!(
                                 "; {:.0} % of the pairs on the side nearer the scanner span mixed pixels, which the boundary method loses: the two methods' centres, {:.4} mm apart, are in the standard errors",
                                 100.0 * near,
@@ -1290,9 +1290,7 @@ fn measure_valid(
         ),
         None => located.fit.center_std_mm,
     };
-    let center_std_mm = disagreement.map_or(center_std_mm, |d| {
-        center_std_mm.zip_map(&d, |s, d| s.hypot(d))
-    });
+    let center_std_mm = disagreement.map_or(center_std_mm, |d| with_shift(center_std_mm, &d));
     Ok(TcpEstimate {
         method: settings.method,
         edge: located.used,

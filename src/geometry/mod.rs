@@ -18,6 +18,15 @@ pub use offset_circle::{fit_offset_circle, OffsetCircle};
 pub use plane::{fit_plane, fit_plane_refs, Plane, PlaneFit};
 pub use rigid::{fit_rigid_with_directions, fit_similarity, isometry_rows, RigidError, Similarity};
 
+/// Standard errors `std` (per axis) with a possible systematic shift `shift` (per axis, same
+/// unit) added in quadrature: what a model the fit could not rule out would move the estimate by.
+pub fn with_shift(
+    std: nalgebra::Vector3<f64>,
+    shift: &nalgebra::Vector3<f64>,
+) -> nalgebra::Vector3<f64> {
+    std.zip_map(shift, f64::hypot)
+}
+
 /// A point from its text form "x,y,z" (mm; three finite numbers).
 pub fn parse_point(s: &str) -> Result<nalgebra::Point3<f64>, String> {
     let v: Vec<f64> = s.split(',').filter_map(|t| t.trim().parse().ok()).collect();

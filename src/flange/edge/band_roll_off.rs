@@ -26,6 +26,7 @@
 //! to 30°, the far half's deeper still with the wall's top (docs/TUNING.md).
 
 use super::super::hole::PlaneFrame;
+use super::quantile;
 use nalgebra::{Point2, Point3};
 
 /// Fewest ring points for a median depth.
@@ -107,7 +108,7 @@ pub fn band_roll_off(
         return None;
     }
     depths.sort_by(f64::total_cmp);
-    let depth_mm = 0.5 * (depths[(n - 1) / 2] + depths[n / 2]);
+    let depth_mm = quantile(&depths, 0.5);
     // The median of n normal values scatters by √(π/2) σ/√n.
     let std_mm = std::f64::consts::FRAC_PI_2.sqrt() * noise_mm / (n as f64).sqrt();
     (depth_mm > MIN_SIGNIFICANCE * std_mm).then_some(BandRollOff {

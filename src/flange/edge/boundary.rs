@@ -98,7 +98,7 @@ use super::profile::ROLL_OFF_MAX_MM;
 use super::rim_surface::{RayPoint, RimSurface};
 use super::two_kinds::fit_halves;
 use super::veil::{near_side_veil, NearSideVeil};
-use crate::geometry::{fit_circle_geometric, Circle3, CircleFit};
+use crate::geometry::{fit_circle_geometric, with_shift, Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
 use nalgebra::{Point2, Point3, Vector3};
 
@@ -356,7 +356,7 @@ pub fn locate_boundary(
         CircleSamples::Boundary,
     )?
     .model_shift;
-    fit.center_std_mm = fit.center_std_mm.zip_map(&model_shift, |s, d| s.hypot(d));
+    fit.center_std_mm = with_shift(fit.center_std_mm, &model_shift);
     Ok(BoundaryEdge {
         fit,
         samples: pooled.iter().map(|q| frame.to_3d(q)).collect(),

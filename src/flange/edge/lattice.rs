@@ -39,9 +39,8 @@
 //! one (where the plane is noisy a true edge node's ray meets it below the face too): where any
 //! are seen, the edge is located again with them taken as the wall's, and how far that moves
 //! the centre is added to its standard errors where it is a material part of them (half or
-//! more; our simulator at 40 µm noise with walls returned
-//! to 85° incidence: centres 11–14 µm off towards the scanner at 2–5 standard errors,
-//! docs/TUNING.md).
+//! more; our simulator at 40 µm noise with walls returned to 85° incidence: centres 11–14 µm
+//! off towards the scanner at 2–5 standard errors, docs/TUNING.md).
 //!
 //! On a rolled-off rim (a chamfer or a round about a pixel wide) the two kinds of pairs find two
 //! edges: pairs of neighbours where the face ends, pairs across mixed pixels the depth jump at
@@ -77,7 +76,9 @@ use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, Tc
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
 use super::two_kinds::{fit_halves, fit_two_kinds, OffsetPolicy, TwoKindFit, TwoKinds};
-use crate::geometry::{fit_circle_geometric, fit_plane_refs, Circle3, CircleFit, Plane};
+use crate::geometry::{
+    fit_circle_geometric, fit_plane_refs, with_shift, Circle3, CircleFit, Plane,
+};
 use crate::spatial::Tree;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
@@ -245,7 +246,7 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
         if let Ok((other, _)) = located_with(points, setup, WallTops::AsWall) {
             let apart = other.fit.circle.center - edge.fit.circle.center;
             if apart.norm() >= WALL_TOP_SHARE * edge.fit.center_std_mm.norm() {
-                edge.fit.center_std_mm = edge.fit.center_std_mm.zip_map(&apart, |s, d| s.hypot(d));
+                edge.fit.center_std_mm = with_shift(edge.fit.center_std_mm, &apart);
                 edge.wall_tops = Some((over_walls, apart.norm()));
             }
         }
@@ -638,15 +639,14 @@ fn located_with(
         CircleSamples::Pairs,
     )
     .map_or(Vector3::zeros(), |h| h.model_shift);
-    let center_std_mm = edge
-        .fit
-        .center_std_mm
-        .zip_map(&model_shift, |s, d| s.hypot(d))
-        .zip_map(&halves_shift, |s, d| s.hypot(d));
+    let center_std_mm = with_shift(
+        with_shift(edge.fit.center_std_mm, &model_shift),
+        &halves_shift,
+    );
     // And what the centre and radius owe to where the edge lies in spans of mixed pixels next
     // to nodes that returned nothing (see [`empty_side_shift`]).
     let (empty_shift, empty_dr) = empty_side_shift(&pairs, &edge.pairs_circle, &frame, s);
-    let center_std_mm = center_std_mm.zip_map(&empty_shift, |s, d| s.hypot(d));
+    let center_std_mm = with_shift(center_std_mm, &empty_shift);
     let radius_std_mm = edge.fit.radius_std_mm.hypot(empty_dr);
     edge.fit = CircleFit {
         circle: Circle3 {

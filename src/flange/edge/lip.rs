@@ -21,6 +21,7 @@
 
 use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
+use super::quantile;
 use nalgebra::{Point2, Point3};
 
 /// Fewest lifted points for a lip.
@@ -76,7 +77,7 @@ pub fn edge_lip(
         return None;
     }
     heights.sort_by(f64::total_cmp);
-    let height_mm = 0.5 * (heights[(n - 1) / 2] + heights[n / 2]);
+    let height_mm = quantile(&heights, 0.5);
     if height_mm < band_mm + noise_mm {
         return None;
     }

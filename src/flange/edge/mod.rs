@@ -50,6 +50,15 @@ fn occupied_bins(points: &[Point3<f64>], circle: &Circle3, bin_deg: f64) -> (Vec
     (occupied, width)
 }
 
+/// The `p` quantile of `sorted` (ascending, not empty), by linear interpolation between ranks
+/// (the median of an even count the mean of the middle two).
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let x = p * (sorted.len() - 1) as f64;
+    let (k, t) = (x.floor() as usize, x.fract());
+    let next = sorted[(k + 1).min(sorted.len() - 1)];
+    (1.0 - t) * sorted[k] + t * next
+}
+
 /// Angular coverage of `points` about `circle` (deg): the total width of the occupied bins, with
 /// bins `bin_deg` wide (at least 1°; callers pass a few point spacings of arc, so sparse but
 /// complete edges count as complete).

@@ -59,6 +59,7 @@
 //! sweeps, the ray-traced ones with a share of the pixels mixed, the real session) two show such
 //! a strip, one of them a ray-traced full scan with every jump pixel mixed (docs/TUNING.md).
 
+use super::quantile;
 use super::rim_surface::RayPoint;
 use nalgebra::{Point2, Vector2};
 
@@ -194,15 +195,6 @@ pub fn near_side_veil(
         && outer - inner <= STRIP_MAX_WIDTH_SPACINGS * spacing
         && edge > inner)
         .then(|| found(VeilKind::Inside, edge - inner))
-}
-
-/// The `p` quantile of `sorted` (ascending, not empty), by linear interpolation between ranks
-/// (the median of an even count the mean of the middle two).
-fn quantile(sorted: &[f64], p: f64) -> f64 {
-    let x = p * (sorted.len() - 1) as f64;
-    let (k, t) = (x.floor() as usize, x.fract());
-    let next = sorted[(k + 1).min(sorted.len() - 1)];
-    (1.0 - t) * sorted[k] + t * next
 }
 
 /// Spearman's rank correlation of `a` and `b` (equal lengths, at least 2; ties take their mean
