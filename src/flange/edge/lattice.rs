@@ -238,12 +238,18 @@ const CONSISTENT_SPACINGS: f64 = 0.75;
 
 /// The improved edge location (see the module docs).
 pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, TcpError> {
-    let (mut edge, over_walls) = located_with(points, setup, WallTops::AsFace)?;
-    if over_walls > 0 {
+    let mut nodes = label_nodes(points, setup);
+    let mut edge = located(&nodes, setup)?;
+    if !nodes.over_walls.is_empty() {
         // Located again with the face nodes over a wall taken as the wall's: neither labelling
         // can be trusted over the other, so where their centres' difference is a material part
         // of the standard errors, it is added to them.
-        if let Ok((other, _)) = located_with(points, setup, WallTops::AsWall) {
+        let over_walls = nodes.over_walls.len();
+        for (i, wall) in std::mem::take(&mut nodes.over_walls) {
+            nodes.labels[i] = NodeLabel::Behind;
+            nodes.surface_of[i] = Some(wall);
+        }
+        if let Ok(other) = located(&nodes, setup) {
             let apart = other.fit.circle.center - edge.fit.circle.center;
             if apart.norm() >= WALL_TOP_SHARE * edge.fit.center_std_mm.norm() {
                 edge.fit.center_std_mm = with_shift(edge.fit.center_std_mm, &apart);
@@ -254,23 +260,25 @@ pub fn locate_edge(points: &[Point3<f64>], setup: &EdgeSetup) -> Result<Edge, Tc
     Ok(edge)
 }
 
-/// How [`located_with`] labels the face nodes near the edge whose rays meet the wall's plane
-/// round them below the face.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum WallTops {
-    /// As face nodes, as their depths have them.
-    AsFace,
-    /// As the wall's: inside the hole.
-    AsWall,
+/// The points whose rays cross the plane near the coarse edge, labelled.
+struct LabelledNodes {
+    /// Each point's node (plane coordinates, mm), the point, and its signed distance from the
+    /// face plane (mm, positive towards the viewpoint).
+    near: Vec<(Point2<f64>, Point3<f64>, f64)>,
+    /// Each point's label.
+    labels: Vec<NodeLabel>,
+    /// The surface each point behind the face lies on.
+    surface_of: Vec<Option<Plane>>,
+    /// The face nodes next to the edge whose rays meet the plane of a wall round them below the
+    /// face (see the module docs), with that wall's plane.
+    over_walls: Vec<(usize, Plane)>,
+    /// The nodes' tree (plane coordinates).
+    nodes_tree: Tree<2>,
 }
 
-/// The edge located with the face nodes over a wall labelled as `wall_tops` says, and how many
-/// such nodes there are.
-fn located_with(
-    points: &[Point3<f64>],
-    setup: &EdgeSetup,
-    wall_tops: WallTops,
-) -> Result<(Edge, usize), TcpError> {
+/// The nodes near the coarse edge of `setup` and their labels: face, behind (on a surface
+/// behind the face), mixed or unknown.
+fn label_nodes(points: &[Point3<f64>], setup: &EdgeSetup) -> LabelledNodes {
     let EdgeSetup {
         frame,
         viewpoint,
@@ -281,7 +289,7 @@ fn located_with(
         coarse: (c0, r0),
     } = *setup;
     let plane = frame.plane;
-    let window = 4.0 * s + 0.6;
+    let window = edge_window(s);
     // Every point whose ray crosses the plane near the coarse edge: (node, 3D point, distance).
     let near: Vec<(Point2<f64>, Point3<f64>, f64)> = points
         .par_iter()
@@ -297,7 +305,7 @@ fn located_with(
     // where the hole wall is in view, its top lies just below the face, seen at grazing
     // incidence with large depth noise; left unknown, those points hid the inside nodes next to
     // the edge and pulled the edge inwards (docs/TUNING.md).
-    let behind_depth = band * (2.0 / 3.5);
+    let behind_depth = behind_depth(band);
     let behind: Vec<usize> = (0..near.len())
         .filter(|&i| near[i].2 < -behind_depth)
         .collect();
@@ -380,13 +388,56 @@ fn located_with(
                 .then_some((i, wall))
         })
         .collect();
-    let wall_top_count = over_walls.len();
-    if wall_tops == WallTops::AsWall {
-        for (i, wall) in over_walls {
-            labels[i] = NodeLabel::Behind;
-            surface_of[i] = Some(wall);
-        }
+    let nodes_tree = Tree::new(&near.iter().map(|n| [n.0.x, n.0.y]).collect::<Vec<_>>());
+    LabelledNodes {
+        near,
+        labels,
+        surface_of,
+        over_walls,
+        nodes_tree,
     }
+}
+
+/// Half the width (mm) of the strip about the coarse edge whose face nodes pair, at spacing
+/// `s` (mm); nodes are gathered two spacings further out.
+fn edge_window(s: f64) -> f64 {
+    4.0 * s + 0.6
+}
+
+/// How far behind the face plane (mm) a point lies on a surface behind it, for a face band of
+/// `band` (3.5σ): 2σ (see [`label_nodes`]).
+fn behind_depth(band: f64) -> f64 {
+    band * (2.0 / 3.5)
+}
+
+/// The edge located from the labelled `nodes`: pairs across it, the circle through their
+/// midpoints, its refinement by sectors and its standard errors.
+fn located(nodes: &LabelledNodes, setup: &EdgeSetup) -> Result<Edge, TcpError> {
+    let EdgeSetup {
+        frame,
+        viewpoint,
+        face_band_mm: band,
+        spacing_mm: s,
+        face_spacing_mm,
+        coarse: (c0, r0),
+        ..
+    } = *setup;
+    let LabelledNodes {
+        near,
+        labels,
+        surface_of,
+        nodes_tree,
+        ..
+    } = nodes;
+    let plane = frame.plane;
+    let window = edge_window(s);
+    let behind_depth = behind_depth(band);
+    let wall_cos = WALL_MIN_ANGLE_DEG.to_radians().cos();
+    let depth_on = |surface: &Plane, m: &Point2<f64>| {
+        surface
+            .intersect_ray(&viewpoint, &frame.to_3d(m))
+            .map(|x| -plane.signed_distance(&x))
+    };
     // Where the surface behind rises to the face at the edge (a hole wall seen from above), its
     // points less than `behind_depth` below the face are not inside nodes: the node across from
     // a face node is inside only when the edge lies at least the wall's run to that depth out
@@ -404,7 +455,6 @@ fn located_with(
         let run = (p - q).norm() * behind_depth / (dq - dp);
         Some(run.min((p - q).norm()))
     };
-    let nodes_tree = Tree::new(&near.iter().map(|n| [n.0.x, n.0.y]).collect::<Vec<_>>());
     let face: Vec<usize> = (0..near.len())
         .filter(|&i| labels[i] == NodeLabel::Face && ((near[i].0 - c0).norm() - r0).abs() <= window)
         .collect();
@@ -658,7 +708,7 @@ fn located_with(
         radius_std_mm,
         ..refined[0]
     };
-    Ok((edge, wall_top_count))
+    Ok(edge)
 }
 
 /// The side of the hole away from the scanner: the pairs whose midpoints lie within this cosine
