@@ -497,6 +497,42 @@ fn where_the_rim_profile_and_the_edge_disagree_their_difference_is_in_the_standa
 }
 
 #[test]
+fn a_rims_roll_off_whose_axis_drifts_with_depth_states_its_doubt() {
+    // A 0.63 mm round seen at tilts to 11° with 5 µm noise and the pixels next to a depth jump
+    // lifted 0.08 mm towards the scanner: on the side of the hole nearer the scanner those are
+    // the roll-off's lower part, where it turns away from the rays (found by a random sweep of
+    // our simulator). The rim profile's axis moved 5–8 µm away from the scanner at standard
+    // errors of about 1 µm (mean |e|²/σ² 35.3 on seed 5, 29.8 on seed 6), every gate passed.
+    // The axes of the roll-off's upper and lower halves disagree there, and the farther one's
+    // distance from the whole fit's axis is now in the standard errors: 0.33 on both seeds,
+    // the centres unchanged (6.3 / 7.3 µm; the 5 µm target is not met). The bound is a guard at
+    // about three times the figure.
+    let case = judged_by_its_test(
+        "0.63 mm round, pixels at depth jumps lifted 0.08 mm, tilts to 11°",
+        FlangeModel {
+            round_mm: 0.63,
+            ..flange()
+        },
+        ScannerModel {
+            edge_lift_mm: 0.08,
+            flying_probability: 0.0,
+            max_incidence_deg: 85.9,
+            ..sensor(0.14, 0.005)
+        },
+        Export::default(),
+    );
+    let r = measure_at(&case, 11.0);
+    let z = mean_squared_z(&r);
+    assert!(
+        r.iter()
+            .any(|x| x.warns("does not keep one axis down its depth")),
+        "a scan says its roll-off's axis drifts"
+    );
+    assert!(r.iter().all(|x| x.passed), "the gate passes every scan");
+    assert!(z <= 1.0, "mean |e|²/σ² {z:.2}");
+}
+
+#[test]
 fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     // 0.4 mm spacing, 80 µm noise, 90 % of the pixels at depth jumps mixed, tilts up to 35° (an
     // RGB-D-like sensor close up; lattice method): at this noise mixed pixels pass for surfaces

@@ -14,7 +14,7 @@ use super::edge::outer::outer_circle;
 use super::edge::paper::{paper_circle, paper_ring};
 pub use super::edge::profile::RimProfileReport;
 use super::edge::profile::{
-    fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup,
+    fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup, AXIS_DRIFT_SIGMAS,
     MIN_SECTORS as PROFILE_MIN_SECTORS, SECTORS as PROFILE_SECTORS,
 };
 use super::edge::veil::{NearSideVeil, VeilKind};
@@ -1176,6 +1176,13 @@ fn measure_valid(
     let disagreement = profile_axis
         .filter(|_| rim_profile.as_ref().is_some_and(|r| !r.used))
         .map(|axis| axis - circle.center);
+    if let Some(drift) = refined.as_ref().and_then(|r| r.axis_drift_mm) {
+        warnings.push(format!(
+            "the rim's roll-off does not keep one axis down its depth: the axes of its upper and lower halves lie more than {} of their combined standard errors apart (as where a scanner lifts the pixels next to a depth jump towards itself); the farther lies {:.4} mm from the whole roll-off's axis, which is in the standard errors",
+            AXIS_DRIFT_SIGMAS,
+            drift.norm()
+        ));
+    }
     if let Some(report) = rim_profile
         .as_ref()
         .filter(|r| !r.used && r.depth_mm.is_some())
@@ -1273,7 +1280,11 @@ fn measure_valid(
         // The near side's veil of mixed pixels, where one was found, says that side may lie out
         // whichever estimator takes the edge: its term stays.
         Some(r) => frame.with_view_term(
-            plane_std(&frame, &r.center_cov),
+            with_shift(
+                plane_std(&frame, &r.center_cov),
+                &r.axis_drift_mm
+                    .map_or(Vector3::zeros(), |d| frame.e1 * d.x + frame.e2 * d.y),
+            ),
             (face_noise * tan_view).hypot(
                 located
                     .near_side_veil

@@ -69,6 +69,9 @@ pub struct RimProfile {
     pub center: Point2<f64>,
     /// Its covariance (plane coordinates, mm²), from the weighted normal equations.
     pub center_cov: Matrix2<f64>,
+    /// Where the upper and lower halves of the slices disagree on the axis, the farther of
+    /// their axes less this one's (plane coordinates, mm; see [`axis_drift`]).
+    pub axis_drift_mm: Option<Vector2<f64>>,
     /// Depth range below the face the profile was fitted over (mm).
     pub depth_mm: (f64, f64),
     /// Depth slices in it, each seen all round.
@@ -103,6 +106,11 @@ pub struct RimProfileReport {
     /// a fit.
     #[serde(rename = "shift")]
     pub shift_mm: Option<f64>,
+    /// Where the upper and lower halves of the roll-off's depth disagree on the axis, how far
+    /// the farther half's axis lies from the whole fit's (mm; in the standard errors); null
+    /// where they agree or without a fit.
+    #[serde(rename = "axis_drift")]
+    pub axis_drift_mm: Option<f64>,
 }
 
 /// The rim profile's axis is taken as the TCP only where it agrees with the edge circle's
@@ -131,6 +139,7 @@ pub fn judge_rim_profile(
                 points: 0,
                 rms_mm: None,
                 shift_mm: None,
+                axis_drift_mm: None,
             },
             None,
         );
@@ -158,6 +167,7 @@ pub fn judge_rim_profile(
             points: fit.points,
             rms_mm: Some(fit.rms_mm),
             shift_mm: Some(shift),
+            axis_drift_mm: fit.axis_drift_mm.map(|d| d.norm()),
         },
         used.then_some(fit),
     )
@@ -173,6 +183,7 @@ pub fn plane_std(frame: &PlaneFrame, cov: &Matrix2<f64>) -> Vector3<f64> {
 
 /// A point of the roll-off: plane coordinates relative to the edge centre (mm) and depth below
 /// the face (mm).
+#[derive(Clone, Copy)]
 struct RollPoint {
     q: Vector2<f64>,
     depth: f64,
@@ -212,8 +223,10 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
         .filter(|p| p.depth < bottom)
         .collect();
     let fit = fit_axis_and_profile(&roll, band, slice, slices)?;
+    let axis_drift_mm = axis_drift(&roll, band, slice, slices, fit.shift);
     Some(RimProfile {
         center: c0 + fit.shift,
+        axis_drift_mm,
         center_cov: fit.cov,
         depth_mm: (band, bottom),
         slices,
@@ -223,6 +236,54 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
         iterations: fit.iterations,
     })
 }
+
+/// Where the axes of the upper and lower halves of the roll-off's slices differ by more than
+/// [`AXIS_DRIFT_SIGMAS`] of their combined standard errors, the one of the two farther from the
+/// whole fit's axis (`whole`, its shift from the edge centre), less that axis (mm, plane
+/// coordinates): how far off the whole fit is if that half is the right one. `None` where they
+/// agree, or with fewer than 4 slices.
+///
+/// A surface of revolution has one axis at every depth. Where a scanner lifts the pixels next
+/// to a depth jump towards itself (a structured-light edge artefact), the side of the hole
+/// nearer the scanner has such pixels all down the roll-off's lower part, where its surface
+/// turns away from the rays; they lie inside the profile there, in the direction a shift of
+/// the axis would put them, so no residual shows them, but the lower slices' axis moves away
+/// from the scanner and the upper ones' does not (our simulator: a 0.65 mm round, 5 µm noise,
+/// pixels lifted 48 µm: the axis 3.8 µm off at a standard error of 0.5 µm; docs/TUNING.md).
+/// Which half is right the scan does not say, so it is a term of the standard errors.
+fn axis_drift(
+    roll: &[RollPoint],
+    band: f64,
+    slice: f64,
+    slices: usize,
+    whole: Vector2<f64>,
+) -> Option<Vector2<f64>> {
+    if slices < 4 {
+        return None;
+    }
+    let upper_slices = slices / 2;
+    let split = band + upper_slices as f64 * slice;
+    let (upper, lower): (Vec<RollPoint>, Vec<RollPoint>) =
+        roll.iter().copied().partition(|p| p.depth < split);
+    let up = fit_axis_and_profile(&upper, band, slice, upper_slices)?;
+    let down = fit_axis_and_profile(&lower, split, slice, slices - upper_slices)?;
+    let drift = up.shift - down.shift;
+    let m2 = (up.cov + down.cov)
+        .try_inverse()
+        .map(|inv| (drift.transpose() * inv * drift)[(0, 0)])?;
+    (m2 > AXIS_DRIFT_SIGMAS * AXIS_DRIFT_SIGMAS).then(|| {
+        let (a, b) = (up.shift - whole, down.shift - whole);
+        if a.norm() >= b.norm() {
+            a
+        } else {
+            b
+        }
+    })
+}
+
+/// How many combined standard errors apart the upper and lower halves' axes must lie for the
+/// drift between them to count ([`axis_drift`]).
+pub const AXIS_DRIFT_SIGMAS: f64 = 3.0;
 
 /// How many `slice`-thick depth slices from `top` down are, each, seen all round.
 fn slices_seen_all_round(points: &[RollPoint], top: f64, slice: f64) -> usize {
@@ -426,11 +487,43 @@ mod tests {
     }
 
     #[test]
+    fn an_axis_that_drifts_down_the_roll_off_is_found() {
+        let axis = Point2::new(0.0123, -0.0071);
+        let plain = rim(axis, 15.75, 0.5, 0.12, 0.015);
+        let s = setup(Point2::new(0.03, 0.0), 16.05, 0.015);
+        let got = fit_rim_profile(&plain, &s).expect("a chamfer seen all round");
+        assert_eq!(got.axis_drift_mm, None, "one axis at every depth");
+        // The lower part of the chamfer on the −x side pulled 30 µm in towards the axis, as a
+        // scanner's lift of the pixels next to a depth jump does.
+        let lifted: Vec<Point3<f64>> = plain
+            .iter()
+            .map(|p| {
+                let v = Point2::new(p.x, p.y) - axis;
+                if p.z < -0.3 && p.z > -0.5 && v.x < 0.0 {
+                    let inward = v.normalize() * 0.03;
+                    Point3::new(p.x - inward.x, p.y - inward.y, p.z)
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        let got = fit_rim_profile(&lifted, &s).expect("a chamfer seen all round");
+        let drift = got.axis_drift_mm.expect("the lower half's axis moves");
+        // The lower half's axis moves towards +x, away from the points pulled in, and takes
+        // the whole fit's more than half way with it: the upper half's is the farther.
+        assert!(drift.x < -0.002 && drift.x > -0.03, "{drift:?}");
+        assert!(drift.y.abs() < 0.3 * drift.x.abs(), "{drift:?}");
+        let (report, _) = judge_rim_profile(Some(got), &s, 0.002);
+        assert_eq!(report.axis_drift_mm, Some(drift.norm()));
+    }
+
+    #[test]
     fn an_axis_far_from_the_edge_centre_is_reported_not_used() {
         let s = setup(Point2::new(0.0, 0.0), 15.75, 0.015);
         let fit = |x: f64| RimProfile {
             center: Point2::new(x, 0.0),
             center_cov: Matrix2::identity() * 0.001f64.powi(2),
+            axis_drift_mm: None,
             depth_mm: (0.05, 0.3),
             slices: 8,
             points: 1000,
