@@ -337,7 +337,7 @@ pub fn locate_boundary(
             &pooled,
             (c, fit.circle.radius_mm),
             frame.to_2d(&o) - c,
-            s,
+            (s, band),
         )
     });
     if let Some(veil) = &near_side_veil {

@@ -18,7 +18,8 @@
 //! within about half a pixel of the edge, on the face's side or the hole's. So the veil of them
 //! within the first millimetre below the band straddles the edge, and its median crossing is
 //! the near side's edge. The veil is taken as evidence only where it is plain:
-//! - at least [`MIN_POINTS`] points, and [`MIN_PER_EDGE_PIXEL`] per edge pixel of the near half;
+//! - at least [`MIN_POINTS`] points, and [`MIN_PER_EDGE_PIXEL`] per edge pixel of the near half
+//!   (per millimetre of depth the cloud holds below the band: an export may be cut short of it);
 //! - depths that do not follow where the points cross: a rank correlation within
 //!   ±[`MAX_DEPTH_RANK_CORRELATION`]. A rounded or chamfered rim's roll-off, the other thing
 //!   below the band there, deepens inwards: −0.4 to −1 on simulated rims, against −0.1 to
@@ -59,6 +60,7 @@
 //! sweeps, the ray-traced ones with a share of the pixels mixed, the real session) two show such
 //! a strip, one of them a ray-traced full scan with every jump pixel mixed (docs/TUNING.md).
 
+use super::profile::ROLL_OFF_MAX_MM;
 use super::quantile;
 use super::rim_surface::RayPoint;
 use nalgebra::{Point2, Vector2};
@@ -66,7 +68,8 @@ use nalgebra::{Point2, Vector2};
 /// Fewest veil points taken as evidence.
 pub const MIN_POINTS: usize = 20;
 
-/// Fewest veil points per edge pixel of the near half (its arc over the spacing). With every
+/// Fewest veil points per edge pixel of the near half (its arc over the spacing) and millimetre
+/// of depth below the face band that the cloud holds (see `depth_reach_share`). With every
 /// jump pixel mixed the simulated veils held 0.4–0.9, with 30 % mixed 0.13–0.24 (where they
 /// say nothing: the widest bins keep an unmixed pixel) and two merged views 0.13–0.20.
 pub const MIN_PER_EDGE_PIXEL: f64 = 0.3;
@@ -144,7 +147,7 @@ pub fn near_side_veil(
     samples: &[Point2<f64>],
     (c, r): (Point2<f64>, f64),
     towards: Vector2<f64>,
-    spacing: f64,
+    (spacing, band): (f64, f64),
 ) -> Option<NearSideVeil> {
     let near = |q: &Point2<f64>| (q - c).dot(&towards) > 0.0;
     let (from, to) = (
@@ -181,7 +184,7 @@ pub fn near_side_veil(
         excess_mm,
         width_mm: outer - inner,
     };
-    let edge_pixels = std::f64::consts::PI * r / spacing;
+    let edge_pixels = std::f64::consts::PI * r / spacing * depth_reach_share(below, band);
     let straddling = edge - quantile(&distances, 0.5);
     if distances.len() as f64 >= MIN_PER_EDGE_PIXEL * edge_pixels
         && depth_rank_correlation.abs() <= MAX_DEPTH_RANK_CORRELATION
@@ -195,6 +198,20 @@ pub fn near_side_veil(
         && outer - inner <= STRIP_MAX_WIDTH_SPACINGS * spacing
         && edge > inner)
         .then(|| found(VeilKind::Inside, edge - inner))
+}
+
+/// The share of the first millimetre below the face band (`band`, mm) that the points `below`
+/// reach (their 99th percentile depth), at least a quarter. A veil's pixels lie at depths spread
+/// from the face to what lies beyond the edge; an export cut at a depth (a face-only export's
+/// 1 mm band, under a face band of 0.25 mm at 70 µm noise) keeps only those above it, and
+/// [`MIN_PER_EDGE_PIXEL`] counts per millimetre of depth kept.
+fn depth_reach_share(below: &[RayPoint], band: f64) -> f64 {
+    let mut depths: Vec<f64> = below.iter().map(|p| p.depth).collect();
+    if depths.is_empty() {
+        return 1.0;
+    }
+    depths.sort_by(f64::total_cmp);
+    ((quantile(&depths, 0.99) - band) / ROLL_OFF_MAX_MM).clamp(0.25, 1.0)
 }
 
 /// Spearman's rank correlation of `a` and `b` (equal lengths, at least 2; ties take their mean
@@ -310,7 +327,7 @@ mod tests {
         // first millimetre (a fixed scramble), 300 points (0.7 per edge pixel of the half).
         let veil = scattered(300, 15.75 - 0.5 * s, s);
         // The near side's samples a pixel out: found, by the excess.
-        let found = near_side_veil(&veil, &samples(15.75 + s), circle, towards, s).unwrap();
+        let found = near_side_veil(&veil, &samples(15.75 + s), circle, towards, (s, 0.05)).unwrap();
         assert_eq!(found.points, 300);
         assert!(found.depth_rank_correlation.abs() < 0.1);
         assert!((found.excess_mm - s).abs() < 0.1 * s, "{found:?}");
@@ -318,17 +335,41 @@ mod tests {
         // (a share of the pixels mixed has reached that), but at 0.45 (every one mixed has
         // given as little as 0.42).
         for (out, lost) in [(0.3, false), (0.35, false), (0.45, true)] {
-            let found = near_side_veil(&veil, &samples(15.75 + out * s), circle, towards, s);
+            let found =
+                near_side_veil(&veil, &samples(15.75 + out * s), circle, towards, (s, 0.05));
             assert_eq!(found.is_some(), lost, "{out} of a pixel out: {found:?}");
         }
         // As thin as 30 % of mixed pixels leave it, or seen on the far side only: no evidence.
         assert_eq!(
-            near_side_veil(&veil[..80], &samples(15.75 + s), circle, towards, s),
+            near_side_veil(&veil[..80], &samples(15.75 + s), circle, towards, (s, 0.05)),
             None
         );
         assert_eq!(
-            near_side_veil(&veil, &samples(15.75 + s), circle, -towards, s),
+            near_side_veil(&veil, &samples(15.75 + s), circle, -towards, (s, 0.05)),
             None
+        );
+        // 110 points (0.27 per edge pixel of the half) through the first millimetre: too few.
+        let thin = |top: f64| {
+            below(110, |k| {
+                let (u, v) = scramble(k);
+                (15.75 - 0.5 * s + s * u, top + (1.0 - top) * v)
+            })
+        };
+        let thin_face_band = 0.05;
+        assert_eq!(
+            near_side_veil(
+                &thin(0.1),
+                &samples(15.75 + s),
+                circle,
+                towards,
+                (s, thin_face_band)
+            ),
+            None
+        );
+        // The same number under a face band of 0.25 mm in an export cut 1 mm below the face:
+        // the veil had only 0.75 mm of depth to lie in, and is found.
+        assert!(
+            near_side_veil(&thin(0.25), &samples(15.75 + s), circle, towards, (s, 0.25)).is_some()
         );
         // A rounded rim's roll-off in the same place deepens inwards: not a veil.
         let roll_off = below(300, |k| {
@@ -336,7 +377,7 @@ mod tests {
             (15.75 - 1.5 * s * u, 0.1 + 0.5 * u)
         });
         assert_eq!(
-            near_side_veil(&roll_off, &samples(15.75 + s), circle, towards, s),
+            near_side_veil(&roll_off, &samples(15.75 + s), circle, towards, (s, 0.05)),
             None
         );
     }
@@ -352,7 +393,7 @@ mod tests {
         let strip = scattered(50, 15.75, 0.28 * s);
         // The near side's samples at the strip's outer end: it lost the strip.
         let edge = 15.75 + 0.3 * s;
-        let found = near_side_veil(&strip, &samples(edge), circle, towards, s).unwrap();
+        let found = near_side_veil(&strip, &samples(edge), circle, towards, (s, 0.05)).unwrap();
         assert_eq!(found.kind, VeilKind::Inside);
         let inner = 15.75 + 0.05 * 0.28 * s;
         assert!(
@@ -365,13 +406,25 @@ mod tests {
         );
         // The samples among the strip's crossings (some of the pixels there kept): nothing lost.
         assert_eq!(
-            near_side_veil(&strip, &samples(15.75 + 0.1 * s), circle, towards, s),
+            near_side_veil(
+                &strip,
+                &samples(15.75 + 0.1 * s),
+                circle,
+                towards,
+                (s, 0.05)
+            ),
             None
         );
         // Wider than half a spacing, as a sparse rim's roll-off is: not such a strip.
         let wide = scattered(50, 15.75, 0.8 * s);
         assert_eq!(
-            near_side_veil(&wide, &samples(15.75 + 0.85 * s), circle, towards, s),
+            near_side_veil(
+                &wide,
+                &samples(15.75 + 0.85 * s),
+                circle,
+                towards,
+                (s, 0.05)
+            ),
             None
         );
     }
