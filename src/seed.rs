@@ -49,7 +49,7 @@ pub fn derive(seed: u64, stream: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The seed of the work item at `path` under `seed`: [`derive`] applied along the path.
+/// The seed of the work item at `path` under `seed`: [`derive()`] applied along the path.
 pub fn derive_path(seed: u64, path: &[u64]) -> u64 {
     path.iter().fold(seed, |s, &i| derive(s, i))
 }

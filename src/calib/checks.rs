@@ -54,7 +54,7 @@ pub fn check_values(pairs: &[Correspondence]) -> Result<(), CalibError> {
 }
 
 /// The degeneracy of `points` for noise `sigma_mm` per axis, if any: coincident when the whole
-/// set spans less than [`MIN_SPREAD_SIGMAS`] σ, collinear when its second direction does.
+/// set spans less than `MIN_SPREAD_SIGMAS` σ, collinear when its second direction does.
 pub fn degeneracy(points: &[Point3<f64>], sigma_mm: f64) -> Option<(Degeneracy, [f64; 3])> {
     let sv = spread_mm(points);
     let floor = MIN_SPREAD_SIGMAS * sigma_mm;

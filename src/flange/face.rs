@@ -51,7 +51,7 @@ pub struct PlaneCandidate {
     /// Angle between its normal and the direction to the viewpoint (deg).
     pub view_angle_deg: f64,
     /// Sampling spacing on it (mm): the larger of the nearest-neighbour distance and
-    /// √(area per point) ([`sampling_spacing_mm`]).
+    /// √(area per point) (the sampling spacing).
     pub spacing_mm: f64,
     /// Nearest-neighbour distance on it (mm): the step of a pixel lattice.
     pub lattice_step_mm: f64,

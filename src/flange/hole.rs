@@ -251,7 +251,7 @@ impl Occupancy {
         })
     }
 
-    /// Fraction of the positions of [`Occupancy::hits`] that fall in occupied cells.
+    /// Fraction of the positions of `Occupancy::hits` that fall in occupied cells.
     pub fn fill(
         &self,
         center: &Point2<f64>,

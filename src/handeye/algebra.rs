@@ -8,7 +8,7 @@ use nalgebra::{
     Vector3, Vector4,
 };
 
-/// The skew-symmetric matrix [v]× (so that [v]× w = v × w).
+/// The skew-symmetric matrix \[v\]× (so that \[v\]× w = v × w).
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }

@@ -81,7 +81,7 @@ impl Report {
         }
     }
 
-    /// Markdown; chart `stem` is linked as `stem.svg` (write them with [`Report::charts`]).
+    /// Markdown; chart `stem` of [`Section::charts`] is linked as `stem.svg` ([`Report::files`] writes them).
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "# {}\n\nGenerated {}.\n", self.title, self.generated);

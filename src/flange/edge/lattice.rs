@@ -172,7 +172,7 @@ pub struct Edge {
     /// midpoints fall a pixel and more inside the edge (centres up to 100 µm off towards the
     /// scanner, docs/TUNING.md). Where the wall is past the scanner's incidence limit (a setting
     /// ring's bore seen straight on), the rays beyond the mixed pixels return nothing: those
-    /// spans are [`empty_side_shift`]'s and not counted.
+    /// spans are `empty_side_shift`'s and not counted.
     pub far_span_share: Option<f64>,
     /// Of the pairs on the side of the hole nearer the scanner, where it looks over the edge
     /// into the hole, the share that span mixed pixels: nearly all where every pixel at the
@@ -182,7 +182,7 @@ pub struct Edge {
     /// Face nodes near the edge whose rays meet the wall's plane round them below the face
     /// (where a noisy wall's top reaches the face band), and how far taking them as the wall's
     /// moves the centre (mm; in the standard errors); `None` where there are none or that is
-    /// less than [`WALL_TOP_SHARE`] of the standard errors.
+    /// less than `WALL_TOP_SHARE` of the standard errors.
     pub wall_tops: Option<(usize, f64)>,
 }
 

@@ -13,7 +13,7 @@
 //! there are the face's, lifted (or an outlier, as anywhere on the face). The test: the points
 //! within a millimetre above the band that lie within two spacings of the edge circle, against
 //! the rate of such points on the face beyond it. Where the ring holds significantly more
-//! (five Poisson standard errors, and at least [`MIN_POINTS`]) and their median height lies at
+//! (five Poisson standard errors, and at least `MIN_POINTS`) and their median height lies at
 //! least σ above the band — a level of its own, not a tail of noise (which beyond the band's
 //! 3.5 σ has its median 0.2 σ further out; a real scan's edge, noisier than its face, showed 27
 //! such points a median 0.3 σ beyond the band) — they are the lip, and points up to the face

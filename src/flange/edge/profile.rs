@@ -70,7 +70,7 @@ pub struct RimProfile {
     /// Its covariance (plane coordinates, mm²), from the weighted normal equations.
     pub center_cov: Matrix2<f64>,
     /// Where the upper and lower halves of the slices disagree on the axis, the farther of
-    /// their axes less this one's (plane coordinates, mm; see [`axis_drift`]).
+    /// their axes less this one's (plane coordinates, mm; see `axis_drift`).
     pub axis_drift_mm: Option<Vector2<f64>>,
     /// Depth range below the face the profile was fitted over (mm).
     pub depth_mm: (f64, f64),
@@ -282,7 +282,7 @@ fn axis_drift(
 }
 
 /// How many combined standard errors apart the upper and lower halves' axes must lie for the
-/// drift between them to count ([`axis_drift`]).
+/// drift between them to count (`axis_drift`).
 pub const AXIS_DRIFT_SIGMAS: f64 = 3.0;
 
 /// How many `slice`-thick depth slices from `top` down are, each, seen all round.

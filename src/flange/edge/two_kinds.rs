@@ -46,11 +46,11 @@ pub struct TwoKinds<'a> {
 /// What becomes of a clear offset between the kinds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OffsetPolicy {
-    /// Where the offset is more than [`OFFSET_MIN_SPACINGS`] and three of its standard errors,
+    /// Where the offset is more than `OFFSET_MIN_SPACINGS` and three of its standard errors,
     /// the circle is the first kind's with the offset fitted, and the standard errors take what
     /// that centre differs from the first kind's alone; smaller offsets as for `Report`.
     KeepWhereClear,
-    /// The circle is always the one through all; from [`OFFSET_AMBIGUOUS_SPACINGS`] on, how far
+    /// The circle is always the one through all; from `OFFSET_AMBIGUOUS_SPACINGS` on, how far
     /// the offset would move its centre is added to the standard errors.
     Report,
 }
@@ -63,7 +63,7 @@ pub struct TwoKindFit {
     pub offset: f64,
     /// How far the offset moves the centre (scanner frame, mm): kept, its centre less that of
     /// the first kind alone; left out, the centre it would give less that of one circle through
-    /// all where it is at least [`OFFSET_AMBIGUOUS_SPACINGS`]; else zero.
+    /// all where it is at least `OFFSET_AMBIGUOUS_SPACINGS`; else zero.
     pub model_shift: Vector3<f64>,
 }
 
