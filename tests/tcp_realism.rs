@@ -432,6 +432,40 @@ fn an_interpolated_depth_map_exported_face_only_or_resampled_states_its_doubt() 
 }
 
 #[test]
+fn two_views_of_an_interpolated_depth_map_exported_face_only_state_their_doubt() {
+    // An ISO 9409-1-100 flange seen by two cameras 83 mm apart, every pixel at a depth jump
+    // mixed, 70 µm noise at 0.258 mm spacing, exported face-only (found by a random sweep of
+    // our simulator): the near half loses its edge pixels and the centres lie 90–130 µm towards
+    // the scanner. The veils of mixed pixels below the near edge were plain but thinner than
+    // the density asked (the face band, 0.25 mm, leaves 0.75 mm of the export's 1 mm for them,
+    // and two views' near sides differ), and six of the eight scans were silent (mean |e|²/σ²
+    // 16.6). The density is now counted per millimetre of depth the cloud holds (5.05), and a
+    // veil 0.8 spacings or more inside the near samples needs half of it (0.76, seven scans
+    // flagged, the centres unchanged). The target is not met; the bound is a guard at about
+    // 2.5 times the figure.
+    let case = judged_by_its_test(
+        "ISO 100, two cameras, every jump pixel mixed, 70 µm noise, face-only",
+        FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-100-6-M8").unwrap()),
+        ScannerModel {
+            flying_probability: 1.0,
+            baseline_mm: Some(83.0),
+            ..sensor(0.258, 0.0707)
+        },
+        Export {
+            face_only_mm: Some(1.0),
+            ..Export::default()
+        },
+    );
+    let r = measure_at(&case, 19.3);
+    let z = mean_squared_z(&r);
+    assert!(
+        r.iter().filter(|x| x.warns("look mixed")).count() >= 6,
+        "most scans say their near side's pixels look mixed"
+    );
+    assert!(z <= 2.0, "mean |e|²/σ² {z:.2}");
+}
+
+#[test]
 fn a_noisy_wall_seen_at_grazing_incidence_states_its_doubt() {
     // 40 µm noise, and walls returned up to 85° incidence (the noise grows as 1 / cos i, up to
     // five times the face's): on the side of the hole away from the scanner the wall's top

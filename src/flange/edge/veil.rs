@@ -30,8 +30,9 @@
 //! keep an unmixed one and the excess stayed within −0.3 to +0.25 spacings (once 0.35, at 51 %
 //! mixed); with every one mixed it was mostly 0.55–1.0, on two scans of a random sweep 0.42 and
 //! 0.47 (those scans 45.5 and 53.1 µm off at 3.4 and 13.4 µm standard errors): the limit lies
-//! between. The boundary method then adds what that excess would do to the centre to its
-//! standard errors.
+//! between. A veil [`THIN_VEIL_EXCESS_SPACINGS`] or more inside the samples needs only
+//! [`THIN_VEIL_SHARE`] of the density: so far out, it is not the unmixed pixels' case. The
+//! boundary method then adds what that excess would do to the centre to its standard errors.
 //!
 //! A veil straddles the edge where a mixed pixel's depth does not depend on how much of its
 //! footprint lies on the face (as for our simulator's flying pixels). Where the depth is the
@@ -81,6 +82,17 @@ pub const MAX_DEPTH_RANK_CORRELATION: f64 = 0.3;
 /// Least excess (in spacings) of the near half's samples over the veil's median that counts as
 /// a side that lost its edge pixels (see the module docs).
 pub const MIN_EXCESS_SPACINGS: f64 = 0.4;
+
+/// An excess (in spacings) at which a veil of [`THIN_VEIL_SHARE`] of [`MIN_PER_EDGE_PIXEL`]
+/// counts too: where only a share of the jump pixels is mixed the excess stayed within 0.55
+/// spacings (two merged views at 30 % mixed), and veils of every jump pixel mixed, thinned by
+/// two views' differing near sides, lay 0.9–1.2 spacings inside the samples at 0.19–0.28 per
+/// edge pixel (docs/TUNING.md).
+pub const THIN_VEIL_EXCESS_SPACINGS: f64 = 0.8;
+
+/// The share of [`MIN_PER_EDGE_PIXEL`] a veil [`THIN_VEIL_EXCESS_SPACINGS`] inside the samples
+/// needs.
+pub const THIN_VEIL_SHARE: f64 = 0.5;
 
 /// A veil that reaches no further than this (in spacings, its 95th percentile crossing) beyond
 /// the near half's samples' median lies wholly inside them (see the module docs).
@@ -186,10 +198,11 @@ pub fn near_side_veil(
     };
     let edge_pixels = std::f64::consts::PI * r / spacing * depth_reach_share(below, band);
     let straddling = edge - quantile(&distances, 0.5);
-    if distances.len() as f64 >= MIN_PER_EDGE_PIXEL * edge_pixels
-        && depth_rank_correlation.abs() <= MAX_DEPTH_RANK_CORRELATION
-        && straddling >= MIN_EXCESS_SPACINGS * spacing
-    {
+    let needed = MIN_PER_EDGE_PIXEL * edge_pixels;
+    let count = distances.len() as f64;
+    let plain = (count >= needed && straddling >= MIN_EXCESS_SPACINGS * spacing)
+        || (count >= THIN_VEIL_SHARE * needed && straddling >= THIN_VEIL_EXCESS_SPACINGS * spacing);
+    if plain && depth_rank_correlation.abs() <= MAX_DEPTH_RANK_CORRELATION {
         return Some(found(VeilKind::Straddling, straddling));
     }
     (depth_rank_correlation.abs() <= STRIP_MAX_DEPTH_RANK_CORRELATION
@@ -339,16 +352,24 @@ mod tests {
                 near_side_veil(&veil, &samples(15.75 + out * s), circle, towards, (s, 0.05));
             assert_eq!(found.is_some(), lost, "{out} of a pixel out: {found:?}");
         }
-        // As thin as 30 % of mixed pixels leave it, or seen on the far side only: no evidence.
+        // As thin as 30 % of mixed pixels leave it, with the samples 0.6 of a pixel out (such
+        // scans reached 0.55), or seen on the far side only: no evidence.
         assert_eq!(
-            near_side_veil(&veil[..80], &samples(15.75 + s), circle, towards, (s, 0.05)),
+            near_side_veil(
+                &veil[..80],
+                &samples(15.75 + 0.6 * s),
+                circle,
+                towards,
+                (s, 0.05)
+            ),
             None
         );
         assert_eq!(
             near_side_veil(&veil, &samples(15.75 + s), circle, -towards, (s, 0.05)),
             None
         );
-        // 110 points (0.27 per edge pixel of the half) through the first millimetre: too few.
+        // 110 points (0.27 per edge pixel of the half) through the first millimetre, the samples
+        // 0.6 of a pixel out: too few.
         let thin = |top: f64| {
             below(110, |k| {
                 let (u, v) = scramble(k);
@@ -359,7 +380,7 @@ mod tests {
         assert_eq!(
             near_side_veil(
                 &thin(0.1),
-                &samples(15.75 + s),
+                &samples(15.75 + 0.6 * s),
                 circle,
                 towards,
                 (s, thin_face_band)
@@ -368,9 +389,23 @@ mod tests {
         );
         // The same number under a face band of 0.25 mm in an export cut 1 mm below the face:
         // the veil had only 0.75 mm of depth to lie in, and is found.
-        assert!(
-            near_side_veil(&thin(0.25), &samples(15.75 + s), circle, towards, (s, 0.25)).is_some()
-        );
+        assert!(near_side_veil(
+            &thin(0.25),
+            &samples(15.75 + 0.6 * s),
+            circle,
+            towards,
+            (s, 0.25)
+        )
+        .is_some());
+        // Those 110 points a whole spacing inside the near side's samples: so far out, enough.
+        assert!(near_side_veil(
+            &thin(0.1),
+            &samples(15.75 + s),
+            circle,
+            towards,
+            (s, thin_face_band)
+        )
+        .is_some());
         // A rounded rim's roll-off in the same place deepens inwards: not a veil.
         let roll_off = below(300, |k| {
             let (u, _) = scramble(k);
