@@ -366,12 +366,6 @@ fn label_nodes(points: &[Point3<f64>], setup: &EdgeSetup) -> LabelledNodes {
     }
     // Face nodes over a wall (see the module docs): the nearest point within a millimetre that
     // lies on a wall, and the wall's plane there, meet the node's ray below the face.
-    let wall_cos = WALL_MIN_ANGLE_DEG.to_radians().cos();
-    let depth_on = |surface: &Plane, m: &Point2<f64>| {
-        surface
-            .intersect_ray(&viewpoint, &frame.to_3d(m))
-            .map(|x| -plane.signed_distance(&x))
-    };
     let over_walls: Vec<(usize, Plane)> = (0..near.len())
         .into_par_iter()
         .filter(|&i| labels[i] == NodeLabel::Face && ((near[i].0 - c0).norm() - r0).abs() <= window)
@@ -381,10 +375,9 @@ fn label_nodes(points: &[Point3<f64>], setup: &EdgeSetup) -> LabelledNodes {
                 .nearest(&[p.x, p.y, p.z], SURFACE_NEIGHBOURS)
                 .into_iter()
                 .filter(|&(_, d)| d <= ROLL_OFF_MAX_MM)
-                .find_map(|(k, _)| {
-                    surface_of[behind[k]].filter(|w| w.normal.dot(&plane.normal).abs() <= wall_cos)
-                })?;
-            (wall.signed_distance(&p).abs() <= band && depth_on(&wall, &near[i].0)? > 0.0)
+                .find_map(|(k, _)| surface_of[behind[k]].filter(|w| is_wall(w, &plane)))?;
+            (wall.signed_distance(&p).abs() <= band
+                && depth_on(&frame, &viewpoint, &wall, &near[i].0)? > 0.0)
                 .then_some((i, wall))
         })
         .collect();
@@ -396,6 +389,24 @@ fn label_nodes(points: &[Point3<f64>], setup: &EdgeSetup) -> LabelledNodes {
         over_walls,
         nodes_tree,
     }
+}
+
+/// Whether `surface` is a wall: at least [`WALL_MIN_ANGLE_DEG`] from the face plane `face`.
+fn is_wall(surface: &Plane, face: &Plane) -> bool {
+    surface.normal.dot(&face.normal).abs() <= WALL_MIN_ANGLE_DEG.to_radians().cos()
+}
+
+/// How far below the face plane of `frame` (mm) `surface` meets the ray from `viewpoint`
+/// through the plane point `m` (plane coordinates); `None` where the ray runs along it.
+fn depth_on(
+    frame: &PlaneFrame,
+    viewpoint: &Point3<f64>,
+    surface: &Plane,
+    m: &Point2<f64>,
+) -> Option<f64> {
+    surface
+        .intersect_ray(viewpoint, &frame.to_3d(m))
+        .map(|x| -frame.plane.signed_distance(&x))
 }
 
 /// Half the width (mm) of the strip about the coarse edge whose face nodes pair, at spacing
@@ -432,22 +443,19 @@ fn located(nodes: &LabelledNodes, setup: &EdgeSetup) -> Result<Edge, TcpError> {
     let plane = frame.plane;
     let window = edge_window(s);
     let behind_depth = behind_depth(band);
-    let wall_cos = WALL_MIN_ANGLE_DEG.to_radians().cos();
-    let depth_on = |surface: &Plane, m: &Point2<f64>| {
-        surface
-            .intersect_ray(&viewpoint, &frame.to_3d(m))
-            .map(|x| -plane.signed_distance(&x))
-    };
     // Where the surface behind rises to the face at the edge (a hole wall seen from above), its
     // points less than `behind_depth` below the face are not inside nodes: the node across from
     // a face node is inside only when the edge lies at least the wall's run to that depth out
     // from it, and the edge is somewhere between the face node and that point, not the node.
     let dead_zone = |p: &Point2<f64>, q: &Point2<f64>, surface: &Plane| -> Option<f64> {
         // A wall only: a rim's roll-off (a chamfer, a round) is left to the rim profile.
-        if surface.normal.dot(&plane.normal).abs() > wall_cos {
+        if !is_wall(surface, &plane) {
             return None;
         }
-        let (dq, dp) = (depth_on(surface, q)?, depth_on(surface, p)?);
+        let (dq, dp) = (
+            depth_on(&frame, &viewpoint, surface, q)?,
+            depth_on(&frame, &viewpoint, surface, p)?,
+        );
         // Not a surface that reaches the threshold before the face node (a hole bottom).
         if dp >= behind_depth || dq <= dp {
             return None;
