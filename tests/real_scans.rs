@@ -3,16 +3,19 @@
 //! pass the gate, how well their TCPs agree with the robot (the RMS residual of a 12-parameter
 //! affine fit, which absorbs the set-up's linear systematic error; the dataset authors' own
 //! TCPs: 0.371 mm), each position's leave-one-out residual beside its verdict, seed stability,
-//! and the calibration the session gives.
+//! stability when the scans are thinned at random, and the calibration the session gives.
 
 #[path = "support/shared.rs"]
 mod shared;
 
 use flangecal::calib::{CalibSettings, Correspondence, ModelKind};
-use flangecal::flange::TcpSettings;
+use flangecal::flange::{measure_tcp, TcpSettings};
 use flangecal::geometry::fit_similarity;
+use flangecal::io::{read_cloud, ReadOptions, Units};
 use flangecal::pipeline::{measure_session, MeasuredSession};
 use nalgebra::{DMatrix, Point3};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 fn session() -> Option<std::path::PathBuf> {
     shared::shared_dir("real/photoneo-aubo").map(|d| d.join("session.toml"))
@@ -148,6 +151,51 @@ fn acceptance_and_tcps_do_not_depend_on_the_seed() {
             a.name
         );
     }
+}
+
+#[test]
+fn a_real_scan_thinned_at_random_keeps_its_verdict_and_its_tcp() {
+    // The same position sampled more sparsely: each real scan with 60 % of its points kept at
+    // random (two draws), against the whole scan. The thinned scan must keep the whole scan's
+    // verdict, and its TCP lie within two of its own standard errors of the whole scan's: the
+    // two estimate the same centre from nested samples, so their difference scatters less than
+    // the thinner one's error. Measured (2026-12-24): every verdict kept, the TCPs up to 89 µm
+    // apart, at most 0.86 of the thinned scan's standard error (a01; 0.73 over four other
+    // draws per scan).
+    let Some(manifest) = session() else { return };
+    let dir = manifest.parent().unwrap();
+    let options = ReadOptions {
+        units: Some(Units::M),
+        ..ReadOptions::default()
+    };
+    let settings = TcpSettings::default();
+    let mut worst: f64 = 0.0;
+    for k in 1..=27 {
+        let file = dir.join(format!("a{k:02}.pcd"));
+        let points = read_cloud(&file, &options).unwrap().cloud.points;
+        let whole = measure_tcp(&points, &settings).unwrap();
+        for draw in 0..2u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(100 * k + draw);
+            let kept: Vec<Point3<f64>> = points
+                .iter()
+                .copied()
+                .filter(|_| rng.random_bool(0.6))
+                .collect();
+            let thin = measure_tcp(&kept, &settings).unwrap();
+            let name = format!("a{k:02}, draw {draw}");
+            assert_eq!(
+                thin.quality.ok, whole.quality.ok,
+                "{name}: the verdict flips"
+            );
+            let apart = (thin.center - whole.center).norm() / thin.center_std_mm.norm();
+            assert!(
+                apart <= 2.0,
+                "{name}: {apart:.2} standard errors from the whole scan's TCP"
+            );
+            worst = worst.max(apart);
+        }
+    }
+    println!("thinned to 60 %: the TCPs at most {worst:.2} standard errors from the whole scans'");
 }
 
 #[test]

@@ -348,6 +348,21 @@ fn what_real_scanners_do_does_not_break_the_tcp() {
             bounds: (43.0, 92.0),
             target: false,
         },
+        Case {
+            name: "0.5 mm spacing, 0.06 mm noise, 0.5 mm rounded rim, full scan",
+            flange: FlangeModel {
+                round_mm: 0.5,
+                ..flange()
+            },
+            scanner: at(0.5, 0.06),
+            export: Export::default(),
+            // The lattice method (the hole's inside is seen): seeds 5–7 (24 scans) session means
+            // 60.2, 63.1, 55.3 µm, worst 98.9, mean |e|²/σ² 0.95 (2026-12-24). The boundary method
+            // would give 31.2 / 72.8 here, but handing over to it by its smaller standard error or
+            // wherever the band holds a roll-off was worse elsewhere (docs/TUNING.md, session 38).
+            bounds: (79.0, 124.0),
+            target: false,
+        },
     ];
     let mut failures = Vec::new();
     for case in &cases {
