@@ -39,6 +39,8 @@ pub enum Stream {
     SimRing = 0x7c9_000d,
     /// The hand-eye bootstrap of method k: `[HandEye, k]`.
     HandEye = 0x7c9_000e,
+    /// The sample points of the face's noise correlation: `[.., Smoothing]`.
+    Smoothing = 0x7c9_000f,
 }
 
 /// SplitMix64 of `seed` and `stream`: a well-mixed seed for the work item `stream`.

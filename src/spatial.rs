@@ -75,6 +75,8 @@ pub struct PlaneGrid {
     /// Offsets of each cell's points in `points` (one more than there are cells).
     start: Vec<u32>,
     points: Vec<[f64; 2]>,
+    /// Each of `points`' index in the points the grid was built from.
+    index: Vec<u32>,
 }
 
 impl PlaneGrid {
@@ -122,9 +124,11 @@ impl PlaneGrid {
         }
         let mut fill = start.clone();
         let mut sorted = vec![[0.0; 2]; points.len()];
-        for p in points {
+        let mut index = vec![0u32; points.len()];
+        for (k, p) in points.iter().enumerate() {
             let c = cell_of(p);
             sorted[fill[c] as usize] = *p;
+            index[fill[c] as usize] = k as u32;
             fill[c] += 1;
         }
         PlaneGrid {
@@ -135,6 +139,7 @@ impl PlaneGrid {
             ny,
             start,
             points: sorted,
+            index,
         }
     }
 
@@ -178,13 +183,41 @@ impl PlaneGrid {
     /// The distances (mm) from `p` to its `k` nearest points, nearest first, into `out`
     /// (fewer when the grid holds fewer points).
     pub fn nearest_distances(&self, p: &[f64; 2], k: usize, out: &mut Vec<f64>) {
+        let mut best: Vec<f64> = Vec::with_capacity(k + 1);
+        self.k_nearest(p, k, |d2, _| d2, |d2| *d2, &mut best);
         out.clear();
+        out.extend(best.iter().map(|d2| d2.sqrt()));
+    }
+
+    /// The `k` nearest points to `p`, nearest first, into `out`: each one's distance (mm) and
+    /// its index in the points the grid was built from (fewer when the grid holds fewer
+    /// points; ties in the order the grid holds them).
+    pub fn nearest(&self, p: &[f64; 2], k: usize, out: &mut Vec<(f64, usize)>) {
+        let mut best: Vec<(f64, u32)> = Vec::with_capacity(k + 1);
+        self.k_nearest(p, k, |d2, at| (d2, at as u32), |b| b.0, &mut best);
+        out.clear();
+        out.extend(
+            best.iter()
+                .map(|&(d2, at)| (d2.sqrt(), self.index[at as usize] as usize)),
+        );
+    }
+
+    /// The `k` points nearest `p` into `best`, ascending, each as `item(squared distance, its
+    /// place in the grid)`, `d2` reading an item's squared distance back: the cells' rings about
+    /// `p`'s are visited until no nearer point can lie beyond them.
+    fn k_nearest<T: Copy>(
+        &self,
+        p: &[f64; 2],
+        k: usize,
+        item: impl Fn(f64, usize) -> T,
+        d2: impl Fn(&T) -> f64,
+        best: &mut Vec<T>,
+    ) {
+        best.clear();
         if k == 0 || self.points.is_empty() {
             return;
         }
         let k = k.min(self.points.len());
-        // The k least squared distances so far, ascending.
-        let mut best: Vec<f64> = Vec::with_capacity(k + 1);
         let (nx, ny) = (self.nx as i64, self.ny as i64);
         // The cell of p, or the grid's cell nearest to it when p lies outside (the rings then
         // grow from there, at most across the grid).
@@ -197,17 +230,21 @@ impl PlaneGrid {
             }
         };
         let (ci, cj) = (cell_index(p[0], self.x0, nx), cell_index(p[1], self.y0, ny));
-        let visit = |i: i64, j: i64, best: &mut Vec<f64>| {
+        let visit = |i: i64, j: i64, best: &mut Vec<T>| {
             if i < 0 || j < 0 || i >= nx || j >= ny {
                 return;
             }
             let c = (j * nx + i) as usize;
-            for q in &self.points[self.start[c] as usize..self.start[c + 1] as usize] {
+            let from = self.start[c] as usize;
+            for (at, q) in self.points[from..self.start[c + 1] as usize]
+                .iter()
+                .enumerate()
+            {
                 let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
-                let d2 = dx * dx + dy * dy;
-                if best.len() < k || d2 < best[k - 1] {
-                    let at = best.partition_point(|&b| b <= d2);
-                    best.insert(at, d2);
+                let dd = dx * dx + dy * dy;
+                if best.len() < k || dd < d2(&best[k - 1]) {
+                    let to = best.partition_point(|b| d2(b) <= dd);
+                    best.insert(to, item(dd, from + at));
                     best.truncate(k);
                 }
             }
@@ -215,15 +252,15 @@ impl PlaneGrid {
         let mut r = 0i64;
         loop {
             if r == 0 {
-                visit(ci, cj, &mut best);
+                visit(ci, cj, best);
             } else {
                 for i in ci - r..=ci + r {
-                    visit(i, cj - r, &mut best);
-                    visit(i, cj + r, &mut best);
+                    visit(i, cj - r, best);
+                    visit(i, cj + r, best);
                 }
                 for j in cj - r + 1..cj + r {
-                    visit(ci - r, j, &mut best);
-                    visit(ci + r, j, &mut best);
+                    visit(ci - r, j, best);
+                    visit(ci + r, j, best);
                 }
             }
             // Every point within `reach` of p lies in the cells visited so far.
@@ -232,12 +269,11 @@ impl PlaneGrid {
                 .min(p[1] - (self.y0 + (cj - r) as f64 * self.cell))
                 .min(self.y0 + (cj + r + 1) as f64 * self.cell - p[1]);
             let covers_grid = ci - r <= 0 && cj - r <= 0 && ci + r >= nx - 1 && cj + r >= ny - 1;
-            if (best.len() == k && best[k - 1] <= reach * reach) || covers_grid {
+            if (best.len() == k && d2(&best[k - 1]) <= reach * reach) || covers_grid {
                 break;
             }
             r += 1;
         }
-        out.extend(best.iter().map(|d2| d2.sqrt()));
     }
 }
 
@@ -327,6 +363,7 @@ mod tests {
     fn plane_grid_distances_are_the_trees_bit_for_bit() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut out = Vec::new();
+        let mut found = Vec::new();
         for n in [1usize, 3, 17, 500, 8000] {
             // A scanned patch: a jittered lattice far from the origin, some points repeated
             // and a few strays well away from the rest.
@@ -358,6 +395,14 @@ mod tests {
                     grid.nearest_distances(&q, k, &mut out);
                     let want: Vec<f64> = tree.nearest(&q, k).iter().map(|r| r.1).collect();
                     assert_eq!(out, want, "n {n} k {k} q {q:?}");
+                    // Each index names a distinct point at its distance.
+                    grid.nearest(&q, k, &mut found);
+                    let mut seen = std::collections::BTreeSet::new();
+                    for &(d, i) in &found {
+                        let (dx, dy) = (q[0] - points[i][0], q[1] - points[i][1]);
+                        assert_eq!(d, (dx * dx + dy * dy).sqrt(), "n {n} k {k} q {q:?}");
+                        assert!(seen.insert(i), "index {i} twice");
+                    }
                 }
             }
         }

@@ -135,6 +135,15 @@ fn measure(case: &Case) -> Vec<Measured> {
 
 /// [`measure`] at tilts up to `tilt_deg`.
 fn measure_at(case: &Case, tilt_deg: f64) -> Vec<Measured> {
+    measure_exported(case, tilt_deg, &|points| points)
+}
+
+/// [`measure_at`] with each scan's points passed through `export` before they are measured.
+fn measure_exported(
+    case: &Case,
+    tilt_deg: f64,
+    export: &dyn Fn(Vec<Point3<f64>>) -> Vec<Point3<f64>>,
+) -> Vec<Measured> {
     let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
         tilt_deg,
@@ -148,7 +157,7 @@ fn measure_at(case: &Case, tilt_deg: f64) -> Vec<Measured> {
         .map(|p| {
             let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
             let t = measure_tcp(
-                &cloud.cloud.points,
+                &export(cloud.cloud.points),
                 &TcpSettings {
                     flange: Some(case.flange.spec.clone()),
                     ..TcpSettings::default()
@@ -903,4 +912,69 @@ fn a_quiet_table_behind_a_noisier_face_does_not_set_the_face_thresholds() {
     assert!(t.warnings.iter().any(|w| w.contains("extracted again")));
     assert!(t.quality.ok, "{:?}", t.quality.reasons);
     assert!(e < 0.010, "{:.1} µm off", e * 1000.0);
+}
+
+/// The points of a scan of our simulator (a pinhole camera at the origin, no distortion, one
+/// camera) with its depth image smoothed over `sigma_px` pixels, blind to depth jumps: each
+/// point's range replaced by the Gaussian-weighted mean of the ranges its neighbouring pixels
+/// returned, along its own ray.
+fn smoothed(points: Vec<Point3<f64>>, scanner: &ScannerModel, sigma_px: f64) -> Vec<Point3<f64>> {
+    let pitch = scanner.spacing_mm / scanner.working_distance_mm;
+    let pixel = |p: &Point3<f64>| {
+        (
+            (p.x / p.z / pitch).round() as i64,
+            (p.y / p.z / pitch).round() as i64,
+        )
+    };
+    let range: std::collections::HashMap<(i64, i64), f64> =
+        points.iter().map(|p| (pixel(p), p.coords.norm())).collect();
+    let reach = (3.0 * sigma_px).ceil() as i64;
+    points
+        .iter()
+        .map(|p| {
+            let (i, j) = pixel(p);
+            let (mut sum, mut weight) = (0.0, 0.0);
+            for a in -reach..=reach {
+                for b in -reach..=reach {
+                    if let Some(t) = range.get(&(i + a, j + b)) {
+                        let w = (-((a * a + b * b) as f64) / (2.0 * sigma_px * sigma_px)).exp();
+                        sum += w * t;
+                        weight += w;
+                    }
+                }
+            }
+            Point3::from(p.coords.normalize() * (sum / weight))
+        })
+        .collect()
+}
+
+#[test]
+fn a_depth_image_smoothed_across_the_holes_edge_states_its_doubt() {
+    // Scanner software that smooths its depth image blind to depth jumps pulls the face's pixels
+    // next to the hole towards the recess's bottom on the side nearer the scanner, and every
+    // estimator puts the centre towards the scanner by about half the smoothing's width or more.
+    // Here our simulator's scans (0.12 mm, 15 µm noise, flying pixels, outliers) with their
+    // depth image smoothed over 0.8 pixels afterwards: the centres lie 60–183 µm off. Before the
+    // smoothing was read off the face's noise, 6 of the 8 were silent (mean |e|²/σ² 55, every
+    // gate passed; the independent simulator's smoothed scans: 130–470); now the smoothing's
+    // width is in the standard errors on every scan: 0.74. The bound is a guard at about 2 × that;
+    // the centres themselves are not mended (the target, 5 µm, is not met).
+    let scanner = sensor(0.12, 0.015);
+    let case = judged_by_its_test(
+        "smoothed over 0.8 pixels",
+        flange(),
+        scanner.clone(),
+        Export::default(),
+    );
+    let r = measure_exported(&case, 20.0, &|points| smoothed(points, &scanner, 0.8));
+    let mean = mean_squared_z(&r);
+    let said = r
+        .iter()
+        .filter(|x| x.warns("smooths its depth image"))
+        .count();
+    assert_eq!(said, r.len(), "the smear stated on every scan");
+    assert!(mean <= 1.5, "mean |e|²/σ² {mean:.2}");
+    // The same scans unsmoothed: no smoothing read.
+    let r = measure(&case);
+    assert!(r.iter().all(|x| !x.warns("smooths its depth image")));
 }

@@ -18,7 +18,9 @@ jump pixels mixed), lip (mm), faceonly (0/1), k1 (distortion, per (0.1 rad)^2), 
 shuffle (0/1), drop (share of random dropouts), sub (sub-rays per pixel side, 2), size (the
 flange's pitch diameter, mm: 31.5, 40, 50, 63, 80, 100 or 125; default 50), incid (degrees; 0 =
 off: where set, points seen at a larger angle of incidence are lost and the noise grows as
-1 / cos of the incidence angle).
+1 / cos of the incidence angle), smooth (pixels: the range image smoothed by a Gaussian of that
+width over the pixels that returned a range, blind to depth jumps, as scanner software may do;
+0 = off).
 Writes OUTDIR/p01.ply ... (binary, float64, mm) and OUTDIR/truth.json: per position the TCP
 (`tcp_scanner`, mm) and face normal (`normal_scanner`) in the camera frame. About 15 s per
 0.12 mm scan.
@@ -127,7 +129,8 @@ def rot_from_normal(nz, roll):
 def main():
     out, seed, npos = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     kw = dict(spacing=0.12, noise=0.015, tilt=20.0, round=0.0, chamfer=0.0, mixed=0.0, lip=0.0,
-              faceonly=0, k1=0.0, dist=700.0, shuffle=0, drop=0.0, sub=2, size=50.0, incid=0.0)
+              faceonly=0, k1=0.0, dist=700.0, shuffle=0, drop=0.0, sub=2, size=50.0, incid=0.0,
+              smooth=0.0)
     for a in sys.argv[4:]:
         k, v = a.split("=")
         kw[k] = float(v)
@@ -195,6 +198,18 @@ def main():
             valid &= seen | mixed
             sig = sig / np.maximum(np.nan_to_num(cos_i, nan=1.0), 0.05)
         depth_along = depth_along + rng.normal(size=len(t0)) * sig
+        if kw["smooth"] > 0:
+            # the scanner software's smoothing of the range image: a Gaussian of `smooth`
+            # pixels over the pixels that returned a range, blind to depth jumps
+            sg = kw["smooth"]
+            k = np.exp(-0.5 * (np.arange(-math.ceil(3 * sg), math.ceil(3 * sg) + 1) / sg) ** 2)
+            def blur(a):
+                a = np.apply_along_axis(lambda x: np.convolve(x, k, mode="same"), 0, a)
+                return np.apply_along_axis(lambda x: np.convolve(x, k, mode="same"), 1, a)
+            ok = valid & np.isfinite(depth_along)
+            num = blur(np.where(ok, depth_along, 0.0).reshape(U.shape)).ravel()
+            den = blur(ok.astype(float).reshape(U.shape)).ravel()
+            depth_along = np.where(ok, num / np.maximum(den, 1e-12), depth_along)
         if kw["drop"] > 0:
             valid &= rng.uniform(size=len(t0)) >= kw["drop"]
         P = d0[valid] * depth_along[valid][:, None]

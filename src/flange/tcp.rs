@@ -17,6 +17,7 @@ use super::edge::profile::{
     fit_rim_profile, judge_rim_profile, plane_std, ProfileSetup, AXIS_DRIFT_SIGMAS,
     MIN_SECTORS as PROFILE_MIN_SECTORS, SECTORS as PROFILE_SECTORS,
 };
+use super::edge::smear::{smoothing as edge_smoothing, Smoothing};
 use super::edge::veil::{NearSideVeil, VeilKind};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
@@ -26,6 +27,7 @@ use super::scan::{robust_sigma, scan_stats, settled_noise, ScanStats};
 use super::FlangeSpec;
 use crate::filter::{radius_outliers, statistical_outliers, voxel_thin, Crop};
 use crate::geometry::{fit_circle_geometric, fit_plane, with_shift, Circle3, CircleFit};
+use crate::seed::{derive_path, Stream};
 use crate::spatial::Tree;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -309,6 +311,11 @@ pub struct TcpEstimate {
     /// The rim-profile refinement (the improved method only, unless switched off).
     #[serde(default)]
     pub rim_profile: Option<RimProfileReport>,
+    /// What the face's noise shows of a smoothed depth image and the near side of the edge of
+    /// its smear (the improved method only, on unrounded coordinates; where both show it, the
+    /// smoothing's width is in the standard errors).
+    #[serde(default)]
+    pub smoothing: Option<Smoothing>,
     /// The viewpoint.
     pub viewpoint: Viewpoint,
     /// The planes seen.
@@ -1302,6 +1309,36 @@ fn measure_valid(
         None => located.fit.center_std_mm,
     };
     let center_std_mm = disagreement.map_or(center_std_mm, |d| with_shift(center_std_mm, &d));
+    // Where the scanner smooths its depth image and the near side shows the smear all along it,
+    // the edge may lie out there by about the smoothing's width, whichever estimator took it.
+    // Rounded coordinates correlate neighbours' heights too, and move their crossings: there
+    // the correlation says nothing of a smoothing (our simulator's rounded exports read −4.2 to
+    // +0.94 against −0.19 to +0.18 unrounded: docs/TUNING.md).
+    let smoothing = (settings.method == Method::Improved && stats.quantisation_mm.is_none())
+        .then(|| {
+            edge_smoothing(
+                pts,
+                &frame,
+                (frame.to_2d(&circle.center), circle.radius_mm),
+                (band, face.spacing_mm),
+                &viewpoint,
+                derive_path(settings.seed, &[Stream::Smoothing as u64]),
+            )
+        })
+        .flatten();
+    let smear = smoothing
+        .filter(|s| s.in_std)
+        .and_then(|s| s.smoothing_mm.map(|w| (w, s)));
+    let center_std_mm = smear.map_or(center_std_mm, |(w, _)| {
+        frame.with_view_term(center_std_mm, w)
+    });
+    if let Some((w, s)) = smear {
+        warnings.push(format!(
+            "the scanner smooths its depth image (neighbouring face points share their noise: correlation {:.2}, as a smoothing over {w:.4} mm) and the side of the hole nearer the scanner shows the smeared depth jump in {:.0} % of its arc: the edge there may lie out by about that width, which is in the standard errors along the view",
+            s.noise_correlation,
+            100.0 * s.near_cover
+        ));
+    }
     Ok(TcpEstimate {
         method: settings.method,
         edge: located.used,
@@ -1330,6 +1367,7 @@ fn measure_valid(
         },
         evidence,
         rim_profile,
+        smoothing,
         viewpoint: Viewpoint {
             point: viewpoint,
             assumed: settings.viewpoint.is_none(),

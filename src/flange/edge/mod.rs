@@ -18,6 +18,8 @@
 //!   edge artefact); both edge methods then take them as face points.
 //! - [`veil`]: whether the mixed pixels below the near side of the edge say that side's
 //!   samples lost the edge's own pixels (the boundary method's standard errors then take it).
+//! - [`smear`]: whether a smoothed depth image smears the edge along its near side (the
+//!   centre's standard errors then take the smoothing's width, whichever method measured it).
 //!
 //! The choice between the first two is made per scan by evidence ([`super::evidence`]).
 
@@ -29,6 +31,7 @@ pub mod outer;
 pub mod paper;
 pub mod profile;
 pub mod rim_surface;
+pub mod smear;
 pub mod two_kinds;
 pub mod veil;
 

@@ -44,6 +44,21 @@ pub fn tcp_text(file: &Path, t: &TcpEstimate, timings: &Timings) -> String {
             t.face_points, t.points_in, t.plane_rms_mm, t.flatness_mm, t.spacing_mm
         ),
     ];
+    if let Some(s) = &t.smoothing {
+        out.push(format!(
+            "smoothing    noise correlation {:.2} (± {:.2}){}, near side's ramp in {:.0} % of its arc{}",
+            s.noise_correlation,
+            s.noise_correlation_std,
+            s.smoothing_mm
+                .map_or(String::new(), |w| format!(", as a smoothing over {w:.4} mm")),
+            100.0 * s.near_cover,
+            if s.in_std {
+                ": the smoothing's width is in the standard errors"
+            } else {
+                ""
+            }
+        ));
+    }
     if let Some(r) = &t.rim_profile {
         out.push(match (r.depth_mm, r.rms_mm) {
             (Some([top, bottom]), Some(rms)) => format!(
