@@ -957,7 +957,7 @@ fn a_depth_image_smoothed_across_the_holes_edge_states_its_doubt() {
     // depth image smoothed over 0.8 pixels afterwards: the centres lie 60–183 µm off. Before the
     // smoothing was read off the face's noise, 6 of the 8 were silent (mean |e|²/σ² 55, every
     // gate passed; the independent simulator's smoothed scans: 130–470); now the smoothing's
-    // width is in the standard errors on every scan: 0.74. The bound is a guard at about 2 × that;
+    // width is in the standard errors on every scan: 0.72. The bound is a guard at about 2 × that;
     // the centres themselves are not mended (the target, 5 µm, is not met).
     let scanner = sensor(0.12, 0.015);
     let case = judged_by_its_test(

@@ -17,9 +17,9 @@
 //! orthogonally, the noise decides which of two nearly equidistant points is the nearest, and
 //! the pairs chosen differ by more than the noise), and the correlation of their heights is
 //! read between nearest neighbours against neighbours two to three spacings apart
-//! ([`smoothing`]): −0.19 to +0.18 on 1,514 simulated scans of independent noise, 0.20–0.58
-//! smoothed over 0.5–0.7 pixels. Correlated noise alone does not make a smear: the real
-//! Photoneo scans read −0.03 to +0.27, but their near side shows no ramp (a scanner may smooth
+//! ([`smoothing`]): at most 0.18 (2.4 of its standard errors) on 1,514 simulated scans of
+//! independent noise, 0.24–0.65 smoothed over 0.5–0.8 pixels. Correlated noise alone does not
+//! make a smear: the real Photoneo scans read −0.03 to +0.29, but their near side shows no ramp (a scanner may smooth
 //! within surfaces only). So the smear is taken where the near side shows the ramp too: points
 //! below the face band within a millimetre inside the edge in at least [`MIN_NEAR_COVER`] of
 //! the near half's sectors (smoothed scans of either simulator: all of them; the real scans
@@ -89,9 +89,9 @@ enum Found {
 }
 
 /// The noise correlation of the face points `flat` (where their rays cross the plane, plane
-/// coordinates, mm) with heights `heights` (mm): from [`SAMPLES`] seeded points,
-/// 1 − median (h − h₁)² / median (h − h₁₆)² over each one's nearest two and its 15th and 16th
-/// neighbours. Returns it, its standard error where the heights are independent (each median
+/// coordinates, mm) with heights `heights` (mm): from [`SAMPLES`] distinct seeded points (all
+/// of them where there are fewer), 1 − median (h − h₁)² / median (h − h₁₆)² over each one's
+/// nearest two and its 15th and 16th neighbours. Returns it, its standard error where the heights are independent (each median
 /// of n χ²₁-distributed values scatters by 2.33 / √n of itself), the nearest neighbours'
 /// median distance (mm) and the far ones' in nearest ones; None with too few points.
 fn noise_correlation(
@@ -108,8 +108,14 @@ fn noise_correlation(
     let (mut close, mut far) = (Vec::new(), Vec::new());
     let (mut step, mut reach) = (Vec::new(), Vec::new());
     let mut near = Vec::with_capacity(K + 1);
-    for _ in 0..SAMPLES {
-        let i = rng.random_range(0..flat.len());
+    // Distinct sample points (the first of a seeded partial shuffle), so that each median's
+    // values are as many as its standard error counts.
+    let mut order: Vec<usize> = (0..flat.len()).collect();
+    let samples = SAMPLES.min(flat.len());
+    for k in 0..samples {
+        order.swap(k, rng.random_range(k..flat.len()));
+    }
+    for &i in &order[..samples] {
         grid.nearest(&flat[i], K + 1, &mut near);
         if near.len() <= K || near[1].0 <= 0.0 {
             continue;
@@ -131,7 +137,7 @@ fn noise_correlation(
     (far > 0.0).then(|| {
         (
             1.0 - close / far,
-            2.327 * (2.0 / SAMPLES as f64).sqrt(),
+            2.327 * (2.0 / samples as f64).sqrt(),
             median(&mut step),
             median(&mut reach),
         )
