@@ -312,8 +312,8 @@ pub struct TcpEstimate {
     #[serde(default)]
     pub rim_profile: Option<RimProfileReport>,
     /// What the face's noise shows of a smoothed depth image and the near side of the edge of
-    /// its smear (the improved method only, on unrounded coordinates; where both show it, the
-    /// smoothing's width is in the standard errors).
+    /// its smear (the improved method only, on unrounded coordinates from an uncontradicted
+    /// viewpoint; where both show it, the smoothing's width is in the standard errors).
     #[serde(default)]
     pub smoothing: Option<Smoothing>,
     /// The viewpoint.
@@ -1313,8 +1313,14 @@ fn measure_valid(
     // the edge may lie out there by about the smoothing's width, whichever estimator took it.
     // Rounded coordinates correlate neighbours' heights too, and move their crossings: there
     // the correlation says nothing of a smoothing (our simulator's rounded exports read −4.2 to
-    // +0.94 against −0.19 to +0.18 unrounded: docs/TUNING.md).
-    let smoothing = (settings.method == Method::Improved && stats.quantisation_mm.is_none())
+    // +0.94 against at most +0.18 unrounded: docs/TUNING.md); nor along the rays of a viewpoint
+    // the scan contradicts.
+    let read = settings.method == Method::Improved
+        && stats.quantisation_mm.is_none()
+        && evidence
+            .as_ref()
+            .is_none_or(|ev| ev.viewpoint != ViewpointCheck::Contradicted);
+    let smoothing = read
         .then(|| {
             edge_smoothing(
                 pts,

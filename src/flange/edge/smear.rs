@@ -26,7 +26,8 @@
 //! 0.17–0.56; unsmoothed simulated face-only exports 0.06–0.78). Where both hold, the
 //! smoothing's width is added to the centre's standard errors along the in-plane view
 //! direction: the edge is not mended, its doubt is stated. Rounded coordinates correlate
-//! neighbours too, and move where their rays cross: the correlation is not read there.
+//! neighbours too, and move where their rays cross: the correlation is not read there, nor
+//! where the scan contradicts the viewpoint.
 
 use super::super::hole::PlaneFrame;
 use crate::spatial::PlaneGrid;
