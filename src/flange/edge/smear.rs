@@ -192,8 +192,13 @@ pub fn smoothing(
     // A point's crossing lies its height × tan θ from its orthogonal projection: within the
     // band, at most 4 band widths off for rays up to 76° from the normal, which the rays about
     // the hole of a face seen within 60° of it are (beyond that, no prefilter).
-    let view = frame.to_3d(&c) - viewpoint;
-    let slack = if view.normalize().dot(&frame.plane.normal).abs() > 0.5 {
+    let centre = frame.to_3d(&c);
+    let slack = if (centre - viewpoint)
+        .normalize()
+        .dot(&frame.plane.normal)
+        .abs()
+        > 0.5
+    {
         4.0 * band_mm
     } else {
         f64::INFINITY
@@ -201,7 +206,6 @@ pub fn smoothing(
     let towards = frame.to_2d(viewpoint) - c;
     let towards = (towards.norm() > 0.0).then(|| towards.normalize());
     // Nothing farther than this from the edge's centre (mm) counts.
-    let centre = frame.to_3d(&c);
     let farthest = (to + slack).max(r + spacing_mm);
     let found: Vec<Found> = points
         .par_iter()
