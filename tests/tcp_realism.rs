@@ -597,8 +597,12 @@ fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     // on the half of the hole nearer the scanner, and the centres lie 42–232 µm off along the
     // view. With the lattice pairs' standard errors alone mean |e|²/σ² was 6.46 here; what a
     // radius of its own for the near half would do to the centre is now added: 4.10, the
-    // centres unchanged, one scan still at 3.7 standard errors. The target (about 1) is not
-    // met; the bound is a guard at about 1.5 × the figure measured.
+    // centres unchanged, one scan still at 3.7 standard errors; 1.69 before session 39 (the
+    // standard errors' other terms since). Where most of the near side's pairs span mixed
+    // pixels, the veil below that side's edge, taken against the pairs' midpoints, now says
+    // how far out they lie, in the standard errors: 0.71, five of the eight warned, the
+    // centres unchanged. The bound is the sense of honest standard errors (a mean
+    // about 1), which 1.69 did not meet.
     let case = judged_by_its_test(
         "0.4 mm, 80 µm noise, 90 % mixed, tilts to 35°",
         flange(),
@@ -611,7 +615,12 @@ fn a_sparse_noisy_scan_with_mixed_edges_states_more_of_its_doubt() {
     let r = measure_at(&case, 35.0);
     let mean = mean_squared_z(&r);
     assert!(r.iter().all(|x| x.edge == "lattice"), "a full scan");
-    assert!(mean <= 6.0, "mean |e|²/σ² {mean:.2}");
+    assert!(
+        r.iter()
+            .any(|x| x.warns("pixels on the side of the hole nearer the scanner look mixed")),
+        "the near side's veil is seen"
+    );
+    assert!(mean <= 1.2, "mean |e|²/σ² {mean:.2}");
 }
 
 #[test]

@@ -18,7 +18,7 @@ use super::edge::profile::{
     MIN_SECTORS as PROFILE_MIN_SECTORS, SECTORS as PROFILE_SECTORS,
 };
 use super::edge::smear::{smoothing as edge_smoothing, Smoothing};
-use super::edge::veil::{NearSideVeil, VeilKind};
+use super::edge::veil::{near_side_veil_of_midpoints, NearSideVeil, VeilKind};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings, PlaneCandidate};
@@ -1033,15 +1033,37 @@ fn measure_valid(
                                 "{nodes} face points next to the edge lie over the hole wall (their rays meet the plane of the wall's points round them below the face: a wall seen at grazing incidence, whose noise reaches the face band); taken as the wall's they move the centre {shift:.4} mm, which is in its standard errors"
                             ));
                         }
+                        // Where most of the pairs on the side nearer the scanner span mixed
+                        // pixels, the veil below that side's edge says whether its midpoints
+                        // lie out ([`super::edge::veil`]), in the standard errors along the view.
+                        let mut fit = edge.fit;
+                        let veil = edge
+                            .near_span_share
+                            .is_some_and(|n| n > NEAR_MIXED_LIMIT)
+                            .then(|| {
+                                near_side_veil_of_midpoints(
+                                    pts,
+                                    &frame,
+                                    (&fit.circle, &edge.midpoints),
+                                    (coarse_center, hole.radius_mm),
+                                    (face.spacing_mm, band),
+                                    &viewpoint,
+                                )
+                            })
+                            .flatten();
+                        if let Some(v) = &veil {
+                            fit.center_std_mm =
+                                frame.with_view_term(fit.center_std_mm, v.centre_shift_mm());
+                        }
                         Located {
-                            fit: edge.fit,
+                            fit,
                             samples: edge.midpoints,
                             lateral_noise_mm: 0.0,
                             expected_samples: circumference_spacings,
                             spacing_mm: spacing,
                             sample_arc_mm: spacing,
                             used,
-                            near_side_veil: None,
+                            near_side_veil: veil,
                         }
                     }
                     // Chosen by the evidence, the lattice method may still find too few
@@ -1156,13 +1178,17 @@ fn measure_valid(
         (rim_profile, refined, profile_axis) = (None, None, None);
     }
     if let Some(v) = &located.near_side_veil {
+        let samples = match located.used.name {
+            EdgeMethod::Lattice => "pair midpoints",
+            _ => "boundary samples",
+        };
         let lie = match v.kind {
             VeilKind::Straddling => format!(
-                "meet the face plane a median {:.3} mm inside that side's boundary samples",
+                "meet the face plane a median {:.3} mm inside that side's {samples}",
                 v.excess_mm
             ),
             VeilKind::Inside => format!(
-                "meet the face plane in a strip {:.3} mm wide inside that side's boundary samples and not among them, as if the face pixels of that strip were all mixed; its inner end lies {:.3} mm inside the samples",
+                "meet the face plane in a strip {:.3} mm wide inside that side's {samples} and not among them, as if the face pixels of that strip were all mixed; its inner end lies {:.3} mm inside them",
                 v.width_mm, v.excess_mm
             ),
         };

@@ -58,7 +58,9 @@
 //! centre moves towards the scanner by up to a fifth of a millimetre. As in the boundary method,
 //! how far a radius of its own for the near half would move the centre of the final midpoints
 //! ([`super::two_kinds::fit_halves`]) is added to the standard errors; the centre is
-//! unchanged.
+//! unchanged. Where most of the near half's pairs span mixed pixels, the veil of mixed pixels
+//! below that side's edge may say how far out its midpoints lie, and that goes into the
+//! standard errors too ([`super::veil::near_side_veil_of_midpoints`], applied by the pipeline).
 //!
 //! A mixed pixel mixes two returns, so next to a ray that returned nothing (the bore wall of a
 //! ring seen straight on, past the incidence limit) only the face's side of the jump is mixed,

@@ -17,7 +17,8 @@
 //! - [`lip`]: whether the face's pixels at the edge are lifted above the face band (a scanner's
 //!   edge artefact); both edge methods then take them as face points.
 //! - [`veil`]: whether the mixed pixels below the near side of the edge say that side's
-//!   samples lost the edge's own pixels (the boundary method's standard errors then take it).
+//!   samples lost the edge's own pixels (the boundary method's standard errors then take it;
+//!   the lattice method's where most of its near side's pairs span mixed pixels).
 //! - [`smear`]: whether a smoothed depth image smears the edge along its near side (the
 //!   centre's standard errors then take the smoothing's width, whichever method measured it).
 //!

@@ -60,11 +60,22 @@
 //! into cubes from 4.1 and 17.6 to 0.85 and 1.1. Of 975 other scans (our simulator's sets and
 //! sweeps, the ray-traced ones with a share of the pixels mixed, the real session) two show such
 //! a strip, one of them a ray-traced full scan with every jump pixel mixed (docs/TUNING.md).
+//!
+//! The lattice method meets the same veil where the noise is large against the spacing: mixed
+//! pixels on the near side then pass its surface test and end pairs half a pixel out, towards
+//! the scanner. Where most of that side's pairs span mixed pixels (the lattice's own evidence
+//! that its edge pixels are mixed) the veil is taken against its pair midpoints
+//! ([`near_side_veil_of_midpoints`]), and what it says goes into the standard errors the same
+//! way. Without that evidence a rounded rim's roll-off, whose noisy depths correlate with their
+//! crossings by only −0.2 to −0.3, passed for a veil 1.5–1.65 spacings inside the midpoints on
+//! scans 2.5–11.6 µm off (docs/TUNING.md, session 39).
 
+use super::super::hole::PlaneFrame;
 use super::profile::ROLL_OFF_MAX_MM;
 use super::quantile;
 use super::rim_surface::RayPoint;
-use nalgebra::{Point2, Vector2};
+use crate::geometry::Circle3;
+use nalgebra::{Point2, Point3, Vector2};
 
 /// Fewest veil points taken as evidence.
 pub const MIN_POINTS: usize = 20;
@@ -211,6 +222,43 @@ pub fn near_side_veil(
         && outer - inner <= STRIP_MAX_WIDTH_SPACINGS * spacing
         && edge > inner)
         .then(|| found(VeilKind::Inside, edge - inner))
+}
+
+/// The veil under the near half of the lattice method's circle `circle` (scanner frame) from
+/// the points of `points` within the first millimetre below the face band (`band`, mm) near the
+/// coarse edge `(c0, r0)` (plane coordinates of `frame`, mm), followed up their rays from
+/// `viewpoint`, against the pair midpoints `midpoints` (scanner frame); `spacing` is the face's
+/// point spacing (mm). A pair's midpoint lies where the edge is, not a sampling gap beyond it
+/// as a boundary sample does, so the excess over the veil's median counts at least as fully.
+pub fn near_side_veil_of_midpoints(
+    points: &[Point3<f64>],
+    frame: &PlaneFrame,
+    (circle, midpoints): (&Circle3, &[Point3<f64>]),
+    (c0, r0): (Point2<f64>, f64),
+    (spacing, band): (f64, f64),
+    viewpoint: &Point3<f64>,
+) -> Option<NearSideVeil> {
+    // The boundary method's window about the coarse edge.
+    let window = 10.0 * spacing;
+    let below: Vec<RayPoint> = points
+        .iter()
+        .filter(|p| {
+            let depth = -frame.plane.signed_distance(p);
+            depth > band
+                && depth <= band + ROLL_OFF_MAX_MM
+                && ((frame.to_2d(p) - c0).norm() - r0).abs() <= window
+        })
+        .filter_map(|p| RayPoint::new(frame, p, viewpoint))
+        .collect();
+    let samples: Vec<Point2<f64>> = midpoints.iter().map(|m| frame.to_2d(m)).collect();
+    let c = frame.to_2d(&circle.center);
+    near_side_veil(
+        &below,
+        &samples,
+        (c, circle.radius_mm),
+        frame.to_2d(viewpoint) - c,
+        (spacing, band),
+    )
 }
 
 /// The share of the first millimetre below the face band (`band`, mm) that the points `below`
