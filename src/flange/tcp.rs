@@ -6,7 +6,7 @@
 //! quality gate ([`super::quality`]).
 
 use super::edge::band_roll_off::band_roll_off;
-use super::edge::boundary::{locate_boundary, BoundarySetup};
+use super::edge::boundary::{gather_reach_mm, locate_boundary, BoundarySetup};
 use super::edge::coverage_deg;
 use super::edge::lattice::{locate_edge, EdgeSetup};
 use super::edge::lip::edge_lip;
@@ -1045,7 +1045,11 @@ fn measure_valid(
                                     pts,
                                     &frame,
                                     (&fit.circle, &edge.midpoints),
-                                    (coarse_center, hole.radius_mm),
+                                    (
+                                        coarse_center,
+                                        hole.radius_mm,
+                                        gather_reach_mm(face.spacing_mm),
+                                    ),
                                     (face.spacing_mm, band),
                                     &viewpoint,
                                 )

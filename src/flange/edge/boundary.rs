@@ -94,10 +94,9 @@
 
 use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, TcpError};
 use super::super::hole::PlaneFrame;
-use super::profile::ROLL_OFF_MAX_MM;
 use super::rim_surface::{RayPoint, RimSurface};
 use super::two_kinds::fit_halves;
-use super::veil::{near_side_veil, NearSideVeil};
+use super::veil::{below_band, near_side_veil, NearSideVeil};
 use crate::geometry::{fit_circle_geometric, with_shift, Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
 use nalgebra::{Point2, Point3, Vector3};
@@ -173,8 +172,7 @@ pub fn locate_boundary(
         pixels_kept,
     } = *setup;
     let widest = (!pixels_kept).then_some(AVERAGED_BIN_SPACINGS);
-    // The coarse hole is good to about a grid cell (two spacings); look well beyond that.
-    let window = 6.0 * s;
+    let window = WINDOW_SPACINGS * s;
     // In one pass over the cloud, near the coarse edge: the face points (within the band), and
     // the top of what lies below the face (the wall, a rolled-off rim) for the test of each
     // sample; with the viewpoint, the face points' rays and, of both, the depth for the rim's
@@ -188,10 +186,10 @@ pub fn locate_boundary(
     for p in points {
         let depth = -frame.plane.signed_distance(p);
         let is_face = depth <= band && depth >= -ceiling.max(band);
-        let is_below = depth > band && depth <= band + ROLL_OFF_MAX_MM;
+        let is_below = below_band(depth, band);
         if is_face || is_below {
             let q = frame.to_2d(p);
-            if ((q - c0).norm() - r0).abs() <= window + 4.0 * s {
+            if ((q - c0).norm() - r0).abs() <= gather_reach_mm(s) {
                 let lifted = depth < -band;
                 if is_face {
                     let ray = rays_seen.and_then(|o| RayPoint::new(&frame, p, &o));
@@ -245,7 +243,7 @@ pub fn locate_boundary(
         if rays_seen.is_some() && it == ROUNDS_BEFORE_RAYS {
             // The face points moved along their rays onto the rim's surface about this circle.
             let surface =
-                RimSurface::pooled(&surface_points, c, (r - 3.0 * s, r + window + 4.0 * s), s);
+                RimSurface::pooled(&surface_points, c, (r - 3.0 * s, r + gather_reach_mm(s)), s);
             for (i, (q, ray)) in face_orth.iter().zip(&face_rays).enumerate() {
                 let on = ray.as_ref().and_then(|ray| surface.onto(ray, noise_mm));
                 face[i] = on.map_or(*q, |on| on.q);
@@ -384,6 +382,17 @@ fn wall_faces_viewpoint(
         let outward = q - c;
         outward.x * to_scanner.dot(&frame.e1) + outward.y * to_scanner.dot(&frame.e2) < 0.0
     })
+}
+
+/// How far (spacings) about the coarse edge the edge is looked for: the coarse hole is good to
+/// about a grid cell (two spacings), and this reaches well beyond.
+const WINDOW_SPACINGS: f64 = 6.0;
+
+/// How far (mm) about the coarse edge the method gathers the cloud's points, at point spacing
+/// `s` (mm): its window and four spacings more, for the samples' neighbours and the rim's
+/// surface.
+pub fn gather_reach_mm(s: f64) -> f64 {
+    WINDOW_SPACINGS * s + 4.0 * s
 }
 
 /// Fit rounds before the face points are moved along their rays, once: the rim's surface is

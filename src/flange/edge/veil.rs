@@ -224,9 +224,16 @@ pub fn near_side_veil(
         .then(|| found(VeilKind::Inside, edge - inner))
 }
 
+/// Whether a point `depth` mm below the face plane lies within the first millimetre below the
+/// face band (`band`, mm), where a veil's points are looked for (as deep as a rim's roll-off).
+pub fn below_band(depth: f64, band: f64) -> bool {
+    depth > band && depth <= band + ROLL_OFF_MAX_MM
+}
+
 /// The veil under the near half of the lattice method's circle `circle` (scanner frame) from
-/// the points of `points` within the first millimetre below the face band (`band`, mm) near the
-/// coarse edge `(c0, r0)` (plane coordinates of `frame`, mm), followed up their rays from
+/// the points of `points` within the first millimetre below the face band (`band`, mm) and
+/// within `reach_mm` of the coarse edge `(c0, r0)` (plane coordinates of `frame`, mm; the
+/// boundary method's reach, [`super::boundary::gather_reach_mm`]), followed up their rays from
 /// `viewpoint`, against the pair midpoints `midpoints` (scanner frame); `spacing` is the face's
 /// point spacing (mm). A pair's midpoint lies where the edge is, not a sampling gap beyond it
 /// as a boundary sample does, so the excess over the veil's median counts at least as fully.
@@ -234,19 +241,15 @@ pub fn near_side_veil_of_midpoints(
     points: &[Point3<f64>],
     frame: &PlaneFrame,
     (circle, midpoints): (&Circle3, &[Point3<f64>]),
-    (c0, r0): (Point2<f64>, f64),
+    (c0, r0, reach_mm): (Point2<f64>, f64, f64),
     (spacing, band): (f64, f64),
     viewpoint: &Point3<f64>,
 ) -> Option<NearSideVeil> {
-    // The boundary method's window about the coarse edge.
-    let window = 10.0 * spacing;
     let below: Vec<RayPoint> = points
         .iter()
         .filter(|p| {
-            let depth = -frame.plane.signed_distance(p);
-            depth > band
-                && depth <= band + ROLL_OFF_MAX_MM
-                && ((frame.to_2d(p) - c0).norm() - r0).abs() <= window
+            below_band(-frame.plane.signed_distance(p), band)
+                && ((frame.to_2d(p) - c0).norm() - r0).abs() <= reach_mm
         })
         .filter_map(|p| RayPoint::new(frame, p, viewpoint))
         .collect();
