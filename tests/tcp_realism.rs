@@ -16,6 +16,7 @@ use flangecal::flange::{measure_tcp, FlangeSpec, TcpError, TcpEstimate, TcpSetti
 use flangecal::io::{read_cloud, Format, ReadOptions};
 use flangecal::sim::{
     generate, Export, FlangeModel, Part, RobotError, ScannerModel, SessionSpec, Slots,
+    TruthPosition,
 };
 use nalgebra::Point3;
 
@@ -144,6 +145,14 @@ fn measure_exported(
     tilt_deg: f64,
     export: &dyn Fn(Vec<Point3<f64>>) -> Vec<Point3<f64>>,
 ) -> Vec<Measured> {
+    measure_transformed(case, tilt_deg, &|points, _| export(points))
+}
+
+/// An export of a position's points that also knows its truth (the face plane).
+type TruthExport<'a> = &'a dyn Fn(Vec<Point3<f64>>, &TruthPosition) -> Vec<Point3<f64>>;
+
+/// [`measure_exported`] with an export that also knows the position's truth.
+fn measure_transformed(case: &Case, tilt_deg: f64, export: TruthExport) -> Vec<Measured> {
     let dir = tempfile::tempdir().unwrap();
     let spec = SessionSpec {
         tilt_deg,
@@ -157,7 +166,7 @@ fn measure_exported(
         .map(|p| {
             let cloud = read_cloud(&dir.path().join(&p.cloud), &ReadOptions::default()).unwrap();
             let t = measure_tcp(
-                &export(cloud.cloud.points),
+                &export(cloud.cloud.points, p),
                 &TcpSettings {
                     flange: Some(case.flange.spec.clone()),
                     ..TcpSettings::default()
@@ -986,4 +995,83 @@ fn a_depth_image_smoothed_across_the_holes_edge_states_its_doubt() {
     // The same scans unsmoothed: no smoothing read.
     let r = measure(&case);
     assert!(r.iter().all(|x| !x.warns("smooths its depth image")));
+}
+
+/// The points of a scan of our simulator (a pinhole camera at the origin), exported face-only
+/// (the points within 1 mm of the true face plane) by a scanner that lost the face's pixels
+/// straddling the hole's edge where the face runs into the deep hole: the face points whose
+/// rays cross the plane outside the true edge circle of radius `radius` by less than
+/// `share` × `spacing` × (1 + cos φ) / 2 are left out, φ from the in-plane direction to the
+/// scanner. That loss is the independent simulator's, whose pixels average their sub-rays: a
+/// pixel on the near side that straddles the edge takes part of the recess's depth and falls
+/// past the export's cut, one on the far side runs into the wall it sees and is kept (the
+/// pattern fades round the hole as (1 + cos φ) / 2, which a circle's centre and radius absorb
+/// whole).
+fn near_side_pixels_lost_face_only(
+    points: Vec<Point3<f64>>,
+    truth: &TruthPosition,
+    (radius, spacing, share): (f64, f64, f64),
+) -> Vec<Point3<f64>> {
+    let tcp = Point3::from(truth.tcp_scanner);
+    let mut normal = nalgebra::Vector3::from(truth.normal_scanner);
+    if normal.dot(&tcp.coords) > 0.0 {
+        normal = -normal;
+    }
+    let towards = -tcp.coords - normal * normal.dot(&-tcp.coords);
+    let towards = towards.normalize();
+    points
+        .into_iter()
+        .filter(|p| {
+            let crossing = p.coords * (tcp.coords.dot(&normal) / p.coords.dot(&normal));
+            let q = crossing - tcp.coords;
+            let r = q.norm();
+            let cos = q.dot(&towards) / r.max(1e-12);
+            let lost = r >= radius && r < radius + share * spacing * (1.0 + cos) / 2.0;
+            !lost && (p - tcp).dot(&normal).abs() <= 1.0
+        })
+        .collect()
+}
+
+#[test]
+fn a_face_only_export_that_lost_the_near_sides_edge_pixels_states_its_doubt() {
+    // A scanner whose pixels average their footprints loses, in a face-only export, the face's
+    // pixels that straddle the edge on the side of the hole nearer the scanner and keeps the
+    // far side's: the edge circle's centre moves towards the scanner, and no shape of the edge
+    // shows it (an independent simulator's such scans were 24–144 µm off at 12–53 of their
+    // standard errors, every gate passed). Here our simulator's scans of a 100 mm flange
+    // (0.25 mm, 10 µm noise, no flying pixels, tilts to 30°) lose half a pixel so: 62–73 µm
+    // off, |e|²/σ² 90–358 before (all eight silent). With the nominal flange, the bore's wall on
+    // the far side, an arc of its radius, disagrees with the centre, and the difference is in
+    // the standard errors along the view: |e|²/σ² 1.3 on each of the seven that say so. The
+    // one that does not (tilted 9°: its wall lies past the scanner's incidence limit, too few
+    // points) stays at 358, a gap. The bound is a guard.
+    let spec = FlangeSpec::from_designation("ISO 9409-1-100-6-M8").unwrap();
+    let radius = spec.centring_radius_mm();
+    let scanner = ScannerModel {
+        flying_probability: 0.0,
+        ..sensor(0.25, 0.01)
+    };
+    let case = judged_by_its_test(
+        "near side's edge pixels lost, face-only",
+        FlangeModel::new(spec),
+        scanner.clone(),
+        Export::default(),
+    );
+    let r = measure_transformed(&case, 30.0, &|points, truth| {
+        near_side_pixels_lost_face_only(points, truth, (radius, scanner.spacing_mm, 0.5))
+    });
+    mean_squared_z(&r);
+    let said: Vec<&Measured> = r
+        .iter()
+        .filter(|x| x.warns("an arc of the nominal bore's radius"))
+        .collect();
+    println!("{} of {} scans warned", said.len(), r.len());
+    assert!(said.len() >= 6, "the far wall's disagreement stated");
+    assert!(r.iter().all(|x| x.passed), "the gate passes every scan");
+    let z = said
+        .iter()
+        .map(|x| (x.error_um / x.std_um).powi(2))
+        .sum::<f64>()
+        / said.len() as f64;
+    assert!(z <= 2.0, "mean |e|²/σ² {z:.2} where stated");
 }

@@ -67,6 +67,12 @@ impl PlaneFrame {
     pub fn with_view_term(&self, std: Vector3<f64>, term_mm: f64) -> Vector3<f64> {
         Vector3::from_fn(|i, _| std[i].hypot(term_mm * self.e1[i]))
     }
+
+    /// The standard error along the first axis (the in-plane direction to the viewpoint) of
+    /// standard errors `std` per scanner-frame axis (mm), taken as independent.
+    pub fn view_std(&self, std: &Vector3<f64>) -> f64 {
+        std.component_mul(&self.e1).norm()
+    }
 }
 
 /// The spacings of a scanned surface's points `points` (plane coordinates, mm), from (up to)

@@ -146,6 +146,12 @@ impl FlangeSpec {
         self.centring_diameter_mm / 2.0
     }
 
+    /// The width of the centring hole's H7 tolerance zone (mm): IT7 of its diameter (ISO
+    /// 286-1), so that the bore's diameter lies between the nominal and this much above it.
+    pub fn centring_tolerance_mm(&self) -> f64 {
+        it7_mm(self.centring_diameter_mm)
+    }
+
     /// Angles (rad, about the flange z axis from its x axis) of the bolt holes: evenly spaced,
     /// the first at half a spacing from x so the pin hole can sit on x.
     pub fn bolt_angles_rad(&self) -> Vec<f64> {
@@ -165,6 +171,31 @@ impl fmt::Display for FlangeSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.designation)
     }
+}
+
+/// ISO 286-1's standard tolerance IT7 (mm) of a diameter `d` (mm): per size range up to
+/// 500 mm (above it, the last range's).
+fn it7_mm(d: f64) -> f64 {
+    const IT7_UM: [(f64, f64); 13] = [
+        (3.0, 10.0),
+        (6.0, 12.0),
+        (10.0, 15.0),
+        (18.0, 18.0),
+        (30.0, 21.0),
+        (50.0, 25.0),
+        (80.0, 30.0),
+        (120.0, 35.0),
+        (180.0, 40.0),
+        (250.0, 46.0),
+        (315.0, 52.0),
+        (400.0, 57.0),
+        (500.0, 63.0),
+    ];
+    IT7_UM
+        .iter()
+        .find(|(upto, _)| d <= *upto)
+        .map_or(63.0, |(_, um)| *um)
+        / 1000.0
 }
 
 #[cfg(test)]
@@ -194,6 +225,27 @@ mod tests {
         assert!(FlangeSpec::from_designation("ISO 9409-1-50-4-M8").is_err());
         assert!(FlangeSpec::from_designation("ISO 9409-1-55").is_err());
         assert_eq!(FlangeSpec::all().len(), 7);
+    }
+
+    #[test]
+    fn the_centring_holes_h7_zone_is_iso_286s_it7() {
+        // ISO 286-1, table 1: IT7 over 18 up to 30 mm 21 µm, over 30 up to 50 mm 25 µm, over
+        // 50 up to 80 mm 30 µm, over 80 up to 120 mm 35 µm (a range's upper limit included).
+        let it7 = |pitch: &str| {
+            FlangeSpec::from_designation(pitch)
+                .unwrap()
+                .centring_tolerance_mm()
+        };
+        for (pitch, um) in [("31.5", 21.0), ("50", 25.0), ("80", 25.0), ("100", 30.0)] {
+            assert!(
+                (it7(pitch) - um / 1000.0).abs() < 1e-12,
+                "{pitch}: {}",
+                it7(pitch)
+            );
+        }
+        assert!((it7_mm(120.0) - 0.035).abs() < 1e-12);
+        assert!((it7_mm(120.5) - 0.040).abs() < 1e-12);
+        assert!((it7_mm(900.0) - 0.063).abs() < 1e-12);
     }
 
     #[test]

@@ -8,6 +8,7 @@
 use super::edge::band_roll_off::band_roll_off;
 use super::edge::boundary::{gather_reach_mm, locate_boundary, BoundarySetup};
 use super::edge::coverage_deg;
+use super::edge::far_wall::{far_wall, WallSetup, AGREEMENT_SIGMAS as FAR_WALL_AGREEMENT_SIGMAS};
 use super::edge::lattice::{locate_edge, EdgeSetup};
 use super::edge::lip::edge_lip;
 use super::edge::outer::outer_circle;
@@ -1368,6 +1369,46 @@ fn measure_valid(
     let center_std_mm = smear.map_or(center_std_mm, |(w, _)| {
         frame.with_view_term(center_std_mm, w)
     });
+    // With the nominal flange known, the hole's wall on the side away from the scanner, an arc
+    // of the bore's radius, says where the axis lies along the view whatever the edge pixels
+    // did ([`super::edge::far_wall`]); where it disagrees with the centre, their difference is
+    // in the standard errors along the view.
+    let center = refined
+        .as_ref()
+        .map_or(circle.center, |r| frame.to_3d(&r.center));
+    let far_wall = settings
+        .flange
+        .as_ref()
+        .filter(|_| {
+            settings.method == Method::Improved
+                && evidence
+                    .as_ref()
+                    .is_none_or(|ev| ev.viewpoint != ViewpointCheck::Contradicted)
+        })
+        .and_then(|spec| {
+            far_wall(
+                pts,
+                &WallSetup {
+                    frame,
+                    centre: frame.to_2d(&center),
+                    bore: (spec.centring_radius_mm(), spec.centring_tolerance_mm()),
+                    face_band_mm: band,
+                    noise_mm: face_noise,
+                    spacing_mm: face.spacing_mm,
+                    lateral_noise_mm: face_noise * tan_view,
+                },
+            )
+        })
+        .filter(|w| w.disagrees(frame.view_std(&center_std_mm)));
+    let center_std_mm = far_wall.map_or(center_std_mm, |w| {
+        frame.with_view_term(center_std_mm, w.offset_mm)
+    });
+    if let Some(w) = far_wall {
+        warnings.push(format!(
+            "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal; the difference is in the standard errors along the view",
+            w.points, w.offset_mm, w.std_mm, FAR_WALL_AGREEMENT_SIGMAS
+        ));
+    }
     if let Some((w, s)) = smear {
         warnings.push(format!(
             "the scanner smooths its depth image (neighbouring face points share their noise: correlation {:.2}, as a smoothing over {w:.4} mm) and the side of the hole nearer the scanner shows the smeared depth jump in {:.0} % of its arc: the edge there may lie out by about that width, which is in the standard errors along the view",
@@ -1378,9 +1419,7 @@ fn measure_valid(
     Ok(TcpEstimate {
         method: settings.method,
         edge: located.used,
-        center: refined
-            .as_ref()
-            .map_or(circle.center, |r| frame.to_3d(&r.center)),
+        center,
         normal,
         radius_mm: circle.radius_mm,
         diameter_mm: 2.0 * circle.radius_mm,

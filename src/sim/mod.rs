@@ -15,6 +15,7 @@ pub mod surface;
 pub use parts::{background_plane, facing_pose, FlangeModel, Object, RingModel, Scene, Slots};
 pub use scanner::{scan, Scan, ScanStats, ScannerModel};
 pub use session::{
-    generate, Export, Part, PartSettings, RobotError, SessionSpec, SimError, Truth, TruthSettings,
+    generate, Export, Part, PartSettings, RobotError, SessionSpec, SimError, Truth, TruthPosition,
+    TruthSettings,
 };
 pub use surface::Label;

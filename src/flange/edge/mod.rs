@@ -21,11 +21,15 @@
 //!   the lattice method's where most of its near side's pairs span mixed pixels).
 //! - [`smear`]: whether a smoothed depth image smears the edge along its near side (the
 //!   centre's standard errors then take the smoothing's width, whichever method measured it).
+//! - [`far_wall`]: with the nominal flange known, the hole's wall on the side away from the
+//!   scanner fitted as an arc of the bore's radius, a check on the centre along the view that
+//!   does not depend on the edge pixels (their difference enters the standard errors).
 //!
 //! The choice between the first two is made per scan by evidence ([`super::evidence`]).
 
 pub mod band_roll_off;
 pub mod boundary;
+pub mod far_wall;
 pub mod lattice;
 pub mod lip;
 pub mod outer;
