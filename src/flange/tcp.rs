@@ -1369,6 +1369,13 @@ fn measure_valid(
     let center_std_mm = smear.map_or(center_std_mm, |(w, _)| {
         frame.with_view_term(center_std_mm, w)
     });
+    if let Some((w, s)) = smear {
+        warnings.push(format!(
+            "the scanner smooths its depth image (neighbouring face points share their noise: correlation {:.2}, as a smoothing over {w:.4} mm) and the side of the hole nearer the scanner shows the smeared depth jump in {:.0} % of its arc: the edge there may lie out by about that width, which is in the standard errors along the view",
+            s.noise_correlation,
+            100.0 * s.near_cover
+        ));
+    }
     // With the nominal flange known, the hole's wall on the side away from the scanner, an arc
     // of the bore's radius, says where the axis lies along the view whatever the edge pixels
     // did ([`super::edge::far_wall`]); where it disagrees with the centre, their difference is
@@ -1405,15 +1412,8 @@ fn measure_valid(
     });
     if let Some(w) = far_wall {
         warnings.push(format!(
-            "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal; the difference is in the standard errors along the view",
-            w.points, w.offset_mm, w.std_mm, FAR_WALL_AGREEMENT_SIGMAS
-        ));
-    }
-    if let Some((w, s)) = smear {
-        warnings.push(format!(
-            "the scanner smooths its depth image (neighbouring face points share their noise: correlation {:.2}, as a smoothing over {w:.4} mm) and the side of the hole nearer the scanner shows the smeared depth jump in {:.0} % of its arc: the edge there may lie out by about that width, which is in the standard errors along the view",
-            s.noise_correlation,
-            100.0 * s.near_cover
+            "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band, scattered {:.4} mm about it), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal; the difference is in the standard errors along the view",
+            w.points, w.scatter_mm, w.offset_mm, w.std_mm, FAR_WALL_AGREEMENT_SIGMAS
         ));
     }
     Ok(TcpEstimate {

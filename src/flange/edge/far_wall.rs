@@ -71,8 +71,11 @@ pub const AGREEMENT_SIGMAS: f64 = 3.0;
 const FIRST_WINDOW_SPACINGS: f64 = 2.0;
 
 /// Later windows: this many robust scatters about the fitted arc (at least as many lateral
-/// noise σ, and a twentieth of a spacing).
+/// noise σ, and [`MIN_WINDOW_SPACINGS`]).
 const WINDOW_SCATTERS: f64 = 3.0;
+
+/// The narrowest window (in spacings).
+const MIN_WINDOW_SPACINGS: f64 = 0.05;
 
 /// Rounds of fitting and narrowing the window.
 const ROUNDS: usize = 4;
@@ -157,7 +160,7 @@ pub fn far_wall(points: &[Point3<f64>], setup: &WallSetup) -> Option<FarWall> {
         axis = f.axis;
         window = (WINDOW_SCATTERS * f.scatter)
             .max(WINDOW_SCATTERS * setup.lateral_noise_mm)
-            .max(0.05 * s);
+            .max(MIN_WINDOW_SPACINGS * s);
         fit = Some(f);
     }
     let fit = fit?;
