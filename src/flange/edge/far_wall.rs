@@ -37,8 +37,8 @@
 
 use super::super::hole::PlaneFrame;
 use super::super::scan::robust_sigma;
-use super::profile::ROLL_OFF_MAX_MM;
 use super::quantile;
+use super::veil::below_band;
 use nalgebra::{Matrix2, Point2, Point3, Vector2};
 
 /// Fewest wall points taken as evidence.
@@ -133,13 +133,13 @@ pub fn far_wall(points: &[Point3<f64>], setup: &WallSetup) -> Option<FarWall> {
     // The middle of the H7 zone: the diameter lies between the nominal and a tolerance above.
     let radius = bore + 0.25 * tolerance;
     let top = setup.face_band_mm + DEPTH_FROM_BAND_SIGMAS * setup.noise_mm;
-    let bottom = setup.face_band_mm + ROLL_OFF_MAX_MM;
     let candidates: Vec<(Vector2<f64>, f64)> = points
         .iter()
         .filter_map(|p| {
             let depth = -setup.frame.plane.signed_distance(p);
             let q = setup.frame.to_2d(p) - setup.centre;
-            (depth > top && depth <= bottom && q.x < 0.0).then_some((q, depth))
+            (below_band(depth, setup.face_band_mm) && depth > top && q.x < 0.0)
+                .then_some((q, depth))
         })
         .collect();
     let mut axis = Vector2::zeros();
@@ -252,7 +252,8 @@ fn normal_equations(
 }
 
 /// The arc's axis moved along the view only (the first plane axis) from `axis`, and its
-/// standard error (mm); None where fewer than two points are given.
+/// standard error (mm): Gauss–Newton on the first unknown of [`normal_equations`]; None where
+/// fewer than two points are given.
 fn fit_along_view(qs: &[Vector2<f64>], axis: Vector2<f64>, radius: f64) -> Option<(f64, f64)> {
     if qs.len() < 2 {
         return None;
@@ -261,22 +262,14 @@ fn fit_along_view(qs: &[Vector2<f64>], axis: Vector2<f64>, radius: f64) -> Optio
     let mut info = 0.0;
     let mut scatter = 0.0;
     for _ in 0..30 {
-        let residuals: Vec<f64> = qs.iter().map(|q| (q - at).norm() - radius).collect();
-        scatter = robust_scatter(&residuals);
-        let (mut num, mut den) = (0.0, 0.0);
-        for (q, r) in qs.iter().zip(&residuals) {
-            let d = q - at;
-            let j = -d.x / d.norm().max(1e-12);
-            let w = huber_weight(*r, scatter);
-            num -= w * j * r;
-            den += w * j * j;
-        }
-        if den <= 0.0 {
+        let (normal, rhs, s) = normal_equations(qs, at, radius);
+        if normal.m11 <= 0.0 {
             return None;
         }
-        info = den;
-        at.x += num / den;
-        if (num / den).abs() < 1e-9 {
+        (info, scatter) = (normal.m11, s);
+        let step = rhs.x / normal.m11;
+        at.x += step;
+        if step.abs() < 1e-9 {
             break;
         }
     }
