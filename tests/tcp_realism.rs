@@ -1033,7 +1033,7 @@ fn near_side_pixels_lost_face_only(
 }
 
 #[test]
-fn a_face_only_export_that_lost_the_near_sides_edge_pixels_states_its_doubt() {
+fn a_face_only_export_that_lost_the_near_sides_edge_pixels_takes_the_far_wall() {
     // A scanner whose pixels average their footprints loses, in a face-only export, the face's
     // pixels that straddle the edge on the side of the hole nearer the scanner and keeps the
     // far side's: the edge circle's centre moves towards the scanner, and no shape of the edge
@@ -1041,10 +1041,13 @@ fn a_face_only_export_that_lost_the_near_sides_edge_pixels_states_its_doubt() {
     // standard errors, every gate passed). Here our simulator's scans of a 100 mm flange
     // (0.25 mm, 10 µm noise, no flying pixels, tilts to 30°) lose half a pixel so: 62–73 µm
     // off, |e|²/σ² 90–358 before (all eight silent). With the nominal flange, the bore's wall on
-    // the far side, an arc of its radius, disagrees with the centre, and the difference is in
-    // the standard errors along the view: |e|²/σ² 1.3 on each of the seven that say so. The
+    // the far side, an arc of its radius, disagrees with the centre: the centre takes the
+    // wall's axis along the view, and the difference is in the standard errors there. On the
+    // seven that say so the centre comes within 8–10 µm (the arc's radius is the middle of the
+    // H7 zone, a quarter of IT7 = 7.5 µm above this simulator's nominal bore, which moves the
+    // axis about 1.2 times that along the view on a ±70° arc), at |e|²/σ² 0.03 at most. The
     // one that does not (tilted 9°: its wall lies past the scanner's incidence limit, too few
-    // points) stays at 358, a gap. The bound is a guard.
+    // points) stays 62 µm off at 358, a gap. The bounds are guards.
     let spec = FlangeSpec::from_designation("ISO 9409-1-100-6-M8").unwrap();
     let radius = spec.centring_radius_mm();
     let scanner = ScannerModel {
@@ -1068,6 +1071,14 @@ fn a_face_only_export_that_lost_the_near_sides_edge_pixels_states_its_doubt() {
     println!("{} of {} scans warned", said.len(), r.len());
     assert!(said.len() >= 6, "the far wall's disagreement stated");
     assert!(r.iter().all(|x| x.passed), "the gate passes every scan");
+    // The wall's allowance for the bore's zone and its fit: 9 µm and a few more.
+    for x in &said {
+        assert!(
+            x.error_um <= 15.0,
+            "{:.1} µm off after the wall's axis",
+            x.error_um
+        );
+    }
     let z = said
         .iter()
         .map(|x| (x.error_um / x.std_um).powi(2))

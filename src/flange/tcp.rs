@@ -1378,8 +1378,10 @@ fn measure_valid(
     }
     // With the nominal flange known, the hole's wall on the side away from the scanner, an arc
     // of the bore's radius, says where the axis lies along the view whatever the edge pixels
-    // did ([`super::edge::far_wall`]); where it disagrees with the centre, their difference is
-    // in the standard errors along the view.
+    // did ([`super::edge::far_wall`]). Where it disagrees with the centre, the centre takes the
+    // wall's axis along the view (on the simulated scans where it disagreed the wall was the
+    // nearer in 14 of 15: docs/TUNING.md), and their difference is in the standard errors
+    // there, since either may be the one that is off.
     let center = refined
         .as_ref()
         .map_or(circle.center, |r| frame.to_3d(&r.center));
@@ -1407,12 +1409,13 @@ fn measure_valid(
             )
         })
         .filter(|w| w.disagrees(frame.view_std(&center_std_mm)));
+    let center = far_wall.map_or(center, |w| center + frame.e1 * w.offset_mm);
     let center_std_mm = far_wall.map_or(center_std_mm, |w| {
         frame.with_view_term(center_std_mm, w.offset_mm)
     });
     if let Some(w) = far_wall {
         warnings.push(format!(
-            "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band, scattered {:.4} mm about it), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal; the difference is in the standard errors along the view",
+            "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band, scattered {:.4} mm about it), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal: the centre along the view is the wall's axis, and the difference is in the standard errors there",
             w.points, w.scatter_mm, w.offset_mm, w.std_mm, FAR_WALL_AGREEMENT_SIGMAS
         ));
     }

@@ -32,8 +32,10 @@
 //! The wall's own standard error along the view is its fit's, half its halves' difference, and
 //! a quarter of the bore's tolerance (the arc's radius is the middle of the H7 zone, a quarter
 //! of IT7 above the nominal). Where the centre and the wall's axis lie more than
-//! [`AGREEMENT_SIGMAS`] of their combined standard errors apart along the view, either may be
-//! the one that is off, and their difference goes into the centre's standard errors there.
+//! [`AGREEMENT_SIGMAS`] of their combined standard errors apart along the view, the pipeline
+//! takes the wall's axis along the view (where they disagreed on the simulated scans, the wall
+//! was the nearer in 14 of 15), and since either may be the one that is off, their difference
+//! goes into the centre's standard errors there.
 
 use super::super::hole::PlaneFrame;
 use super::super::scan::robust_sigma;
