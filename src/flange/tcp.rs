@@ -8,7 +8,9 @@
 use super::edge::band_roll_off::band_roll_off;
 use super::edge::boundary::{gather_reach_mm, locate_boundary, BoundarySetup};
 use super::edge::coverage_deg;
-use super::edge::far_wall::{far_wall, WallSetup, AGREEMENT_SIGMAS as FAR_WALL_AGREEMENT_SIGMAS};
+use super::edge::far_wall::{
+    far_wall, WallPart, WallSetup, AGREEMENT_SIGMAS as FAR_WALL_AGREEMENT_SIGMAS,
+};
 use super::edge::lattice::{locate_edge, EdgeSetup};
 use super::edge::lip::edge_lip;
 use super::edge::outer::outer_circle;
@@ -1378,10 +1380,11 @@ fn measure_valid(
     }
     // With the nominal flange known, the hole's wall on the side away from the scanner, an arc
     // of the bore's radius, says where the axis lies along the view whatever the edge pixels
-    // did ([`super::edge::far_wall`]). Where it disagrees with the centre, the centre takes the
-    // wall's axis along the view (on the simulated scans where it disagreed the wall was the
-    // nearer in 14 of 15: docs/TUNING.md), and their difference is in the standard errors
-    // there, since either may be the one that is off.
+    // did ([`super::edge::far_wall`]). Where it disagrees with the centre, their difference is
+    // in the standard errors along the view, since either may be the one that is off; and
+    // where the wall was plain as a whole, the centre takes its axis along the view (on the
+    // simulated scans where such a wall disagreed it was the nearer in 14 of 15; where only its
+    // lower half was plain, in 2 of 5: docs/TUNING.md).
     let center = refined
         .as_ref()
         .map_or(circle.center, |r| frame.to_3d(&r.center));
@@ -1409,13 +1412,25 @@ fn measure_valid(
             )
         })
         .filter(|w| w.disagrees(frame.view_std(&center_std_mm)));
-    let center = far_wall.map_or(center, |w| center + frame.e1 * w.offset_mm);
+    let center = far_wall
+        .filter(|w| w.part == WallPart::Whole)
+        .map_or(center, |w| center + frame.e1 * w.offset_mm);
     let center_std_mm = far_wall.map_or(center_std_mm, |w| {
         frame.with_view_term(center_std_mm, w.offset_mm)
     });
     if let Some(w) = far_wall {
+        let (fitted, verdict) = match w.part {
+            WallPart::Whole => (
+                "",
+                "the centre along the view is the wall's axis, and the difference is in the standard errors there",
+            ),
+            WallPart::LowerHalf => (
+                ", its lower half in depth (the whole was not plain)",
+                "the difference is in the standard errors along the view",
+            ),
+        };
         warnings.push(format!(
-            "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band, scattered {:.4} mm about it), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal: the centre along the view is the wall's axis, and the difference is in the standard errors there",
+            "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band{fitted}, scattered {:.4} mm about it), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal: {verdict}",
             w.points, w.scatter_mm, w.offset_mm, w.std_mm, FAR_WALL_AGREEMENT_SIGMAS
         ));
     }

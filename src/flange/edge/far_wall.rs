@@ -29,13 +29,19 @@
 //!   spacing (a rounded or chamfered rim's roll-off, where it reaches the wall, puts the upper
 //!   half further out: the real Photoneo scans' halves lay 65–310 µm apart).
 //!
+//! Where the whole is not plain, its top may be what is disturbed (the pixels where the face
+//! meets the wall mixed, a roll-off's foot): its lower half in depth alone is fitted again and
+//! taken where it is plain by the same tests, as weaker evidence ([`WallPart::LowerHalf`]): a
+//! chamfer's foot can pass for the bore there.
+//!
 //! The wall's own standard error along the view is its fit's, half its halves' difference, and
 //! a quarter of the bore's tolerance (the arc's radius is the middle of the H7 zone, a quarter
 //! of IT7 above the nominal). Where the centre and the wall's axis lie more than
-//! [`AGREEMENT_SIGMAS`] of their combined standard errors apart along the view, the pipeline
-//! takes the wall's axis along the view (where they disagreed on the simulated scans, the wall
-//! was the nearer in 14 of 15), and since either may be the one that is off, their difference
-//! goes into the centre's standard errors there.
+//! [`AGREEMENT_SIGMAS`] of their combined standard errors apart along the view, either may be
+//! the one that is off, and their difference goes into the centre's standard errors there;
+//! where the wall was plain as a whole, the pipeline also takes its axis along the view (where
+//! such a wall disagreed on the simulated scans, it was the nearer in 14 of 15; its lower half
+//! alone in 2 of 5).
 
 use super::super::hole::PlaneFrame;
 use super::super::scan::robust_sigma;
@@ -105,9 +111,23 @@ pub struct WallSetup {
     pub lateral_noise_mm: f64,
 }
 
+/// Which of the wall's points the arc was fitted to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallPart {
+    /// All of the wall's points within the first millimetre below the band: the wall was
+    /// plain as a whole.
+    Whole,
+    /// Only those below the whole's median depth: the whole was not plain (its top disturbed
+    /// by mixed pixels where the face meets it, or a roll-off's or chamfer's foot), its lower
+    /// half was. Weaker evidence: a chamfer's foot can pass for the bore there.
+    LowerHalf,
+}
+
 /// The far wall's arc, where it is plainly a cylinder.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FarWall {
+    /// Which of the wall's points were fitted.
+    pub part: WallPart,
     /// Wall points fitted.
     pub points: usize,
     /// The wall's axis less the centre, along the view (mm; negative: away from the scanner).
@@ -131,9 +151,9 @@ impl FarWall {
 /// [`MIN_POINTS`] lie there or the wall is not plainly a cylinder (see the module docs).
 pub fn far_wall(points: &[Point3<f64>], setup: &WallSetup) -> Option<FarWall> {
     let s = setup.spacing_mm;
-    let (bore, tolerance) = setup.bore;
+    let (nominal, tolerance) = setup.bore;
     // The middle of the H7 zone: the diameter lies between the nominal and a tolerance above.
-    let radius = bore + 0.25 * tolerance;
+    let radius = nominal + 0.25 * tolerance;
     let top = setup.face_band_mm + DEPTH_FROM_BAND_SIGMAS * setup.noise_mm;
     let candidates: Vec<(Vector2<f64>, f64)> = points
         .iter()
@@ -144,12 +164,59 @@ pub fn far_wall(points: &[Point3<f64>], setup: &WallSetup) -> Option<FarWall> {
                 .then_some((q, depth))
         })
         .collect();
-    let mut axis = Vector2::zeros();
-    let mut window = FIRST_WINDOW_SPACINGS * s;
-    let mut wall: Vec<(Vector2<f64>, f64)> = Vec::new();
-    let mut fit = None;
+    let whole = fit_rounds(
+        &candidates,
+        Vector2::zeros(),
+        FIRST_WINDOW_SPACINGS * s,
+        radius,
+        setup,
+    )?;
+    let arc = (radius, tolerance);
+    if let Some(w) = plain(&whole, WallPart::Whole, arc, setup) {
+        return Some(w);
+    }
+    // Where the whole is not plain, the wall's top may be what is disturbed (the pixels where
+    // the face meets it mixed, a roll-off's foot): its lower half in depth alone, from the
+    // whole's axis, plain by the same tests.
+    let median = median_depth(&whole.wall);
+    let lower: Vec<(Vector2<f64>, f64)> = candidates
+        .iter()
+        .filter(|(_, d)| *d > median)
+        .copied()
+        .collect();
+    let part = fit_rounds(
+        &lower,
+        whole.fit.axis,
+        narrowed_window(&whole.fit, setup),
+        radius,
+        setup,
+    )?;
+    plain(&part, WallPart::LowerHalf, arc, setup)
+}
+
+/// The wall points within a window about an arc, and the arc fitted to them.
+struct WallFit {
+    /// The points (plane coordinates relative to the centre, mm) and their depths below the
+    /// face (mm).
+    wall: Vec<(Vector2<f64>, f64)>,
+    /// The arc.
+    fit: ArcFit,
+}
+
+/// [`ROUNDS`] of taking the candidates within `window` (mm) of the arc of `radius` about the
+/// axis, from `start`, and fitting the arc to them, the window narrowing to
+/// [`narrowed_window`]; None where fewer than [`MIN_POINTS`] lie in a window.
+fn fit_rounds(
+    candidates: &[(Vector2<f64>, f64)],
+    start: Vector2<f64>,
+    window: f64,
+    radius: f64,
+    setup: &WallSetup,
+) -> Option<WallFit> {
+    let (mut axis, mut window) = (start, window);
+    let mut last = None;
     for _ in 0..ROUNDS {
-        wall = candidates
+        let wall: Vec<(Vector2<f64>, f64)> = candidates
             .iter()
             .filter(|(q, _)| ((q - axis).norm() - radius).abs() < window)
             .copied()
@@ -158,30 +225,55 @@ pub fn far_wall(points: &[Point3<f64>], setup: &WallSetup) -> Option<FarWall> {
             return None;
         }
         let qs: Vec<Vector2<f64>> = wall.iter().map(|(q, _)| *q).collect();
-        let f = fit_arc(&qs, axis, radius)?;
-        axis = f.axis;
-        window = (WINDOW_SCATTERS * f.scatter)
-            .max(WINDOW_SCATTERS * setup.lateral_noise_mm)
-            .max(MIN_WINDOW_SPACINGS * s);
-        fit = Some(f);
+        let fit = fit_arc(&qs, axis, radius)?;
+        axis = fit.axis;
+        window = narrowed_window(&fit, setup);
+        last = Some(WallFit { wall, fit });
     }
-    let fit = fit?;
+    last
+}
+
+/// The next window about a fitted arc (mm): [`WINDOW_SCATTERS`] of its scatter, at least as
+/// many lateral noise σ, and [`MIN_WINDOW_SPACINGS`].
+fn narrowed_window(fit: &ArcFit, setup: &WallSetup) -> f64 {
+    (WINDOW_SCATTERS * fit.scatter)
+        .max(WINDOW_SCATTERS * setup.lateral_noise_mm)
+        .max(MIN_WINDOW_SPACINGS * setup.spacing_mm)
+}
+
+/// The median depth of wall points (mm).
+fn median_depth(wall: &[(Vector2<f64>, f64)]) -> f64 {
+    let mut depths: Vec<f64> = wall.iter().map(|(_, d)| *d).collect();
+    depths.sort_by(f64::total_cmp);
+    quantile(&depths, 0.5)
+}
+
+/// The wall fitted (`part` of it, to the arc of radius `arc.0` about the axis; `arc.1` the
+/// bore diameter's tolerance IT7, mm), where it is plainly a cylinder: its scatter within the limit
+/// and its upper and lower halves in depth agreeing along the view (see the module docs).
+fn plain(
+    wall: &WallFit,
+    part: WallPart,
+    (radius, tolerance): (f64, f64),
+    setup: &WallSetup,
+) -> Option<FarWall> {
+    let s = setup.spacing_mm;
+    let fit = &wall.fit;
     if fit.scatter
         > MAX_SCATTER_PER_LATERAL_NOISE * setup.lateral_noise_mm + SCATTER_FLOOR_SPACINGS * s
     {
         return None;
     }
     // The upper and lower halves in depth, each along the view only.
-    let mut depths: Vec<f64> = wall.iter().map(|(_, d)| *d).collect();
-    depths.sort_by(f64::total_cmp);
-    let median = quantile(&depths, 0.5);
+    let median = median_depth(&wall.wall);
     let half = |upper: bool| -> Option<(f64, f64)> {
         let qs: Vec<Vector2<f64>> = wall
+            .wall
             .iter()
             .filter(|(_, d)| (*d <= median) == upper)
             .map(|(q, _)| *q)
             .collect();
-        fit_along_view(&qs, axis, radius)
+        fit_along_view(&qs, fit.axis, radius)
     };
     let ((upper, upper_std), (lower, lower_std)) = (half(true)?, half(false)?);
     let apart = (upper - lower).abs();
@@ -189,8 +281,9 @@ pub fn far_wall(points: &[Point3<f64>], setup: &WallSetup) -> Option<FarWall> {
         return None;
     }
     Some(FarWall {
-        points: wall.len(),
-        offset_mm: axis.x,
+        part,
+        points: wall.wall.len(),
+        offset_mm: fit.axis.x,
         std_mm: fit
             .cov
             .m11
@@ -301,13 +394,13 @@ mod tests {
     use nalgebra::Vector3;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
-    use rand_distr::{Distribution, Normal};
+    use rand_distr::{Distribution, Normal, Uniform};
 
     /// Points of a bore of radius 15.75 mm about the origin below the face z = 0 (normal +z),
     /// on the side away from a scanner towards +x (angles 110°–250°), every 0.5° and 0.02 mm of
     /// depth from 0.05 to 1.1 mm, their distance from the axis `profile(depth)` scattered by
     /// 3 µm (a seeded draw).
-    fn far_side(profile: impl Fn(f64) -> f64) -> Vec<Point3<f64>> {
+    fn far_side(mut profile: impl FnMut(f64) -> f64) -> Vec<Point3<f64>> {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let lateral = Normal::new(0.0, 0.003).unwrap();
         let mut pts = Vec::new();
@@ -374,5 +467,23 @@ mod tests {
         let chamfered = far_side(|d: f64| 15.75 + (0.3 - d).max(0.0));
         let w = far_wall(&chamfered, &setup(Point2::new(0.06, 0.0))).expect("the bore below");
         assert!((w.offset_mm + 0.06).abs() < 0.0125, "{w:?}");
+        assert_eq!(w.part, WallPart::Whole);
+    }
+
+    #[test]
+    fn a_wall_whose_top_is_mixed_is_taken_from_its_lower_half() {
+        // The wall's top pixels mix it with the face beside it: down to 0.5 mm every one lies
+        // 30–60 µm further out (a random share). The whole is not plain; its lower half is the
+        // bore, plain, and gives the axis, as weaker evidence.
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let share = Uniform::new(0.03, 0.06).unwrap();
+        let mixed = far_side(|d: f64| 15.75 + if d < 0.5 { share.sample(&mut rng) } else { 0.0 });
+        let w = far_wall(&mixed, &setup(Point2::new(0.06, 0.0))).expect("the lower half");
+        assert_eq!(w.part, WallPart::LowerHalf);
+        assert!((w.offset_mm + 0.06).abs() < 0.0125, "{w:?}");
+        assert!(w.disagrees(0.005));
+        // A sharp bore is plain as a whole.
+        let sharp = far_wall(&far_side(|_| 15.75), &setup(Point2::origin())).expect("plain");
+        assert_eq!(sharp.part, WallPart::Whole);
     }
 }
