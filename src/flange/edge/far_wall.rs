@@ -249,8 +249,8 @@ fn median_depth(wall: &[(Vector2<f64>, f64)]) -> f64 {
 }
 
 /// The wall fitted (`part` of it, to the arc of radius `arc.0` about the axis; `arc.1` the
-/// bore diameter's tolerance IT7, mm), where it is plainly a cylinder: its scatter within the limit
-/// and its upper and lower halves in depth agreeing along the view (see the module docs).
+/// bore diameter's tolerance IT7, mm), where it is plainly a cylinder: its scatter within the
+/// limit and its upper and lower halves in depth agreeing along the view (see the module docs).
 fn plain(
     wall: &WallFit,
     part: WallPart,
