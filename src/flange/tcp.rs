@@ -1348,11 +1348,11 @@ fn measure_valid(
     // the correlation says nothing of a smoothing (our simulator's rounded exports read −4.2 to
     // +0.94 against at most +0.18 unrounded: docs/TUNING.md); nor along the rays of a viewpoint
     // the scan contradicts.
-    let read = settings.method == Method::Improved
-        && stats.quantisation_mm.is_none()
+    let viewpoint_holds = settings.method == Method::Improved
         && evidence
             .as_ref()
             .is_none_or(|ev| ev.viewpoint != ViewpointCheck::Contradicted);
+    let read = viewpoint_holds && stats.quantisation_mm.is_none();
     let smoothing = read
         .then(|| {
             edge_smoothing(
@@ -1391,12 +1391,7 @@ fn measure_valid(
     let far_wall = settings
         .flange
         .as_ref()
-        .filter(|_| {
-            settings.method == Method::Improved
-                && evidence
-                    .as_ref()
-                    .is_none_or(|ev| ev.viewpoint != ViewpointCheck::Contradicted)
-        })
+        .filter(|_| viewpoint_holds)
         .and_then(|spec| {
             far_wall(
                 pts,

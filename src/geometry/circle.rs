@@ -8,6 +8,7 @@
 //!   Levenberg–Marquardt from the algebraic fit, with Huber weights (IRLS) so a few wrong points
 //!   cannot pull it. For (±2, 0, 0), (0, ±1, 0) it gives r = 1.5 where the algebraic fit gives √2.5.
 
+use super::huber_weight;
 use super::lm;
 use super::plane::fit_plane;
 use nalgebra::{Matrix3, Point3, SMatrix, SVector, Vector3};
@@ -74,15 +75,6 @@ pub fn fit_circle_algebraic(points: &[Point3<f64>]) -> Option<Circle3> {
         normal: pf.plane.normal,
         radius_mm: r2.sqrt() / 2.0,
     })
-}
-
-/// Huber weight for residual `e` with threshold `k` (same unit).
-fn huber(e: f64, k: f64) -> f64 {
-    if e.abs() <= k {
-        1.0
-    } else {
-        k / e.abs()
-    }
 }
 
 /// Jacobian rows of the residuals (h, ρ − r) of one point (`d` = point − centre), for the
@@ -155,7 +147,7 @@ impl lm::Problem<6> for CircleProblem<'_> {
             Some(k) => self
                 .local
                 .iter()
-                .map(|p| huber(distance(p, c, n, *r), k))
+                .map(|p| huber_weight(distance(p, c, n, *r), k))
                 .collect(),
         }
     }

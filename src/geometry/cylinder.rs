@@ -1,6 +1,7 @@
 //! Circular cylinders (mm): the closed-form start from oriented points and the geometric
 //! least-squares fit (orthogonal distances, Levenberg–Marquardt).
 
+use super::huber_weight;
 use super::lm::{self, Problem};
 use super::{fit_circle_algebraic, plane::Plane};
 use nalgebra::{Matrix3, Point3, SMatrix, SVector, SymmetricEigen, Vector3};
@@ -110,11 +111,8 @@ impl lm::Problem<5> for CylinderProblem<'_> {
         self.local
             .iter()
             .map(|p| {
-                let e = c.signed_distance(p).abs();
-                match self.huber_k_mm {
-                    Some(k) if e > k => k / e,
-                    _ => 1.0,
-                }
+                let e = c.signed_distance(p);
+                self.huber_k_mm.map_or(1.0, |k| huber_weight(e, k))
             })
             .collect()
     }

@@ -18,6 +18,16 @@ pub use offset_circle::{fit_offset_circle, OffsetCircle};
 pub use plane::{fit_plane, fit_plane_refs, Plane, PlaneFit};
 pub use rigid::{fit_rigid_with_directions, fit_similarity, isometry_rows, RigidError, Similarity};
 
+/// Huber's weight of a residual `e` at threshold `k` (same unit): 1 within it, `k / |e|`
+/// beyond (iteratively reweighted least squares).
+pub fn huber_weight(e: f64, k: f64) -> f64 {
+    if e.abs() <= k {
+        1.0
+    } else {
+        k / e.abs()
+    }
+}
+
 /// Standard errors `std` (per axis) with a possible systematic shift `shift` (per axis, same
 /// unit) added in quadrature: what a model the fit could not rule out would move the estimate by.
 pub fn with_shift(

@@ -12,6 +12,7 @@
 //! Residuals eᵢ = |pᵢ − c| − r − δ·kᵢ (kᵢ = 1 for the second kind), minimised by Gauss–Newton
 //! with Huber weights (IRLS). Plane coordinates, mm.
 
+use super::huber_weight;
 use nalgebra::{Matrix2, Matrix4, Point2, Vector4};
 
 /// The fitted circle and offset.
@@ -62,11 +63,7 @@ pub fn fit_offset_circle(
                 continue;
             }
             let e = rho - r - if k { offset } else { 0.0 };
-            let w = if e.abs() <= huber_k_mm {
-                1.0
-            } else {
-                huber_k_mm / e.abs()
-            };
+            let w = huber_weight(e, huber_k_mm);
             let a = Vector4::new(-v.x / rho, -v.y / rho, -1.0, if k { -1.0 } else { 0.0 });
             ata += a * a.transpose() * w;
             atb -= a * (w * e);

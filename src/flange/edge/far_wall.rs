@@ -47,6 +47,7 @@ use super::super::hole::PlaneFrame;
 use super::super::scan::robust_sigma;
 use super::quantile;
 use super::veil::below_band;
+use crate::geometry::huber_weight;
 use nalgebra::{Matrix2, Point2, Point3, Vector2};
 
 /// Fewest wall points taken as evidence.
@@ -339,7 +340,7 @@ fn normal_equations(
     for (q, r) in qs.iter().zip(&residuals) {
         let d = q - axis;
         let j = -d / d.norm().max(1e-12);
-        let w = huber_weight(*r, scatter);
+        let w = huber_weight(*r, HUBER_SIGMAS * scatter);
         normal += w * j * j.transpose();
         rhs -= w * j * *r;
     }
@@ -375,16 +376,6 @@ fn fit_along_view(qs: &[Vector2<f64>], axis: Vector2<f64>, radius: f64) -> Optio
 /// at least 1e-7 mm.
 fn robust_scatter(v: &[f64]) -> f64 {
     robust_sigma(&mut v.to_vec()).max(1e-7)
-}
-
-/// Huber's weight of residual `r` at robust scatter `scatter`.
-fn huber_weight(r: f64, scatter: f64) -> f64 {
-    let limit = HUBER_SIGMAS * scatter;
-    if r.abs() <= limit {
-        1.0
-    } else {
-        limit / r.abs()
-    }
 }
 
 #[cfg(test)]

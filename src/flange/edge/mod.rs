@@ -23,7 +23,8 @@
 //!   centre's standard errors then take the smoothing's width, whichever method measured it).
 //! - [`far_wall`]: with the nominal flange known, the hole's wall on the side away from the
 //!   scanner fitted as an arc of the bore's radius, a check on the centre along the view that
-//!   does not depend on the edge pixels (their difference enters the standard errors).
+//!   does not depend on the edge pixels (their difference enters the standard errors, and
+//!   where the whole wall is plain the centre takes its axis along the view).
 //!
 //! The choice between the first two is made per scan by evidence ([`super::evidence`]).
 

@@ -23,6 +23,7 @@
 //! point across the axis as often one way as the other and averages out.
 
 use super::super::hole::PlaneFrame;
+use crate::geometry::huber_weight;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3x2, Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -351,11 +352,7 @@ fn fit_axis_and_profile(
             }
             let r = rho - (h * profile[k] + (1.0 - h) * profile[k + 1]);
             residuals[i] = r;
-            let w = if r.abs() <= huber {
-                1.0
-            } else {
-                huber / r.abs()
-            };
+            let w = huber_weight(r, huber);
             // ∂r/∂shift = −v/ρ, ∂r/∂g_k = −h, ∂r/∂g_{k+1} = −(1 − h).
             let a = [
                 (0, -v.x / rho),
