@@ -1033,7 +1033,7 @@ fn near_side_pixels_lost_face_only(
 }
 
 #[test]
-fn a_face_only_export_that_lost_the_near_sides_edge_pixels_takes_the_far_wall() {
+fn a_face_only_export_that_lost_the_near_sides_edge_pixels_takes_the_far_wall_or_the_bore() {
     // A scanner whose pixels average their footprints loses, in a face-only export, the face's
     // pixels that straddle the edge on the side of the hole nearer the scanner and keeps the
     // far side's: the edge circle's centre moves towards the scanner, and no shape of the edge
@@ -1047,7 +1047,9 @@ fn a_face_only_export_that_lost_the_near_sides_edge_pixels_takes_the_far_wall() 
     // H7 zone, a quarter of IT7 = 7.5 µm above this simulator's nominal bore, which moves the
     // axis about 1.2 times that along the view on a ±70° arc), at |e|²/σ² 0.03 at most. The
     // one that does not (tilted 9°: its wall lies past the scanner's incidence limit, too few
-    // points) stays 62 µm off at 358, a gap. The bounds are guards.
+    // points) stays 62 µm off; its edge lies 48 µm beyond the top of the bore's H7 zone while
+    // its near side shows nothing below the face band, and that bound (58 µm along the view)
+    // is in its standard errors: |e|²/σ² 358 → 1.1. The bounds are guards.
     let spec = FlangeSpec::from_designation("ISO 9409-1-100-6-M8").unwrap();
     let radius = spec.centring_radius_mm();
     let scanner = ScannerModel {
@@ -1063,7 +1065,6 @@ fn a_face_only_export_that_lost_the_near_sides_edge_pixels_takes_the_far_wall() 
     let r = measure_transformed(&case, 30.0, &|points, truth| {
         near_side_pixels_lost_face_only(points, truth, (radius, scanner.spacing_mm, 0.5))
     });
-    mean_squared_z(&r);
     let said: Vec<&Measured> = r
         .iter()
         .filter(|x| x.warns("an arc of the nominal bore's radius"))
@@ -1071,6 +1072,14 @@ fn a_face_only_export_that_lost_the_near_sides_edge_pixels_takes_the_far_wall() 
     println!("{} of {} scans warned", said.len(), r.len());
     assert!(said.len() >= 6, "the far wall's disagreement stated");
     assert!(r.iter().all(|x| x.passed), "the gate passes every scan");
+    let beyond = "beyond the top of the nominal bore's H7 zone";
+    assert!(
+        r.iter()
+            .all(|x| x.warns("an arc of the nominal bore's radius") || x.warns(beyond)),
+        "every scan states the far wall or the edge beyond the bore"
+    );
+    let z_all = mean_squared_z(&r);
+    assert!(z_all <= 2.0, "mean |e|²/σ² {z_all:.2} over all the scans");
     // The wall's allowance for the bore's zone and its fit: 9 µm and a few more.
     for x in &said {
         assert!(

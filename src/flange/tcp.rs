@@ -6,6 +6,9 @@
 //! quality gate ([`super::quality`]).
 
 use super::edge::band_roll_off::band_roll_off;
+use super::edge::beyond_bore::{
+    beyond_bore, holds_below_band, RADIUS_SIGMAS as BEYOND_BORE_SIGMAS,
+};
 use super::edge::boundary::{gather_reach_mm, locate_boundary, BoundarySetup};
 use super::edge::coverage_deg;
 use super::edge::far_wall::{
@@ -566,6 +569,9 @@ struct Located {
     used: EdgeUsed,
     /// The boundary method's finding that the near side lost its edge pixels to mixing.
     near_side_veil: Option<NearSideVeil>,
+    /// The boundary method's count of points below the face band under the near half of the
+    /// edge, per edge pixel ([`super::edge::veil::near_side_density`]).
+    near_side_density: Option<f64>,
 }
 
 impl Located {
@@ -605,6 +611,7 @@ impl Located {
             spacing_mm,
             sample_arc_mm: spacing_mm,
             near_side_veil: None,
+            near_side_density: None,
             used: EdgeUsed {
                 name,
                 reason: "asked for".into(),
@@ -960,6 +967,7 @@ fn measure_valid(
             sample_arc_mm: std::f64::consts::TAU * edge.fit.circle.radius_mm / edge.bins as f64,
             used,
             near_side_veil: edge.near_side_veil,
+            near_side_density: edge.near_side_density,
         })
     };
     let mut located = match settings.method {
@@ -1071,6 +1079,7 @@ fn measure_valid(
                             sample_arc_mm: spacing,
                             used,
                             near_side_veil: veil,
+                            near_side_density: None,
                         }
                     }
                     // Chosen by the evidence, the lattice method may still find too few
@@ -1427,6 +1436,39 @@ fn measure_valid(
         warnings.push(format!(
             "the hole's wall on the side away from the scanner ({} points within the first millimetre below the face band{fitted}, scattered {:.4} mm about it), fitted as an arc of the nominal bore's radius (the middle of its H7 zone), puts the hole's axis {:+.4} mm from the centre along the view (± {:.4} mm), more than {} combined standard errors: the edge pixels on the side nearer the scanner may be mixed or lost (a footprint over the edge averaged, an interpolated depth map), or the bore off its nominal: {verdict}",
             w.points, w.scatter_mm, w.offset_mm, w.std_mm, FAR_WALL_AGREEMENT_SIGMAS
+        ));
+    }
+    // With the nominal flange known, a boundary edge beyond the bore whose near side shows
+    // nothing below the face band (no roll-off, no veil) lost edge pixels there
+    // ([`super::edge::beyond_bore`]): what that would do to the centre goes into the standard
+    // errors along the view. Not where the rim profile measured the centre, where the veil
+    // already took that side, or where the far wall said where the axis lies; and only where
+    // the cloud holds points below the band somewhere (the walls of the holes, the outer rim):
+    // an export cut at the face band shows nothing below the near side whatever the rim.
+    let beyond = settings
+        .flange
+        .as_ref()
+        .filter(|_| refined.is_none() && located.near_side_veil.is_none() && far_wall.is_none())
+        .zip(located.near_side_density)
+        .filter(|_| holds_below_band(pts, &frame.plane, band))
+        .and_then(|(spec, density)| {
+            beyond_bore(
+                (circle.radius_mm, located.fit.radius_std_mm),
+                (spec.centring_radius_mm(), spec.centring_tolerance_mm()),
+                (density, located.spacing_mm),
+            )
+        });
+    let center_std_mm = beyond.map_or(center_std_mm, |b| {
+        frame.with_view_term(center_std_mm, b.centre_shift_mm())
+    });
+    if let Some(b) = beyond {
+        warnings.push(format!(
+            "the edge's radius, {:.4} mm, lies {:.4} mm beyond the top of the nominal bore's H7 zone (less {} of its standard errors), while the side of the hole nearer the scanner shows nothing below the face band ({:.2} points per edge pixel) that would put the face's edge outside the bore, as a rim's roll-off would: that side may have lost its edge pixels (mixed with the hole's depth and cut from a face-only export), which would move the centre up to {:.4} mm towards the scanner (in the standard errors)",
+            circle.radius_mm,
+            b.excess_mm,
+            BEYOND_BORE_SIGMAS,
+            b.near_density,
+            b.centre_shift_mm()
         ));
     }
     Ok(TcpEstimate {

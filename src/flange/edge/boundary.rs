@@ -96,7 +96,7 @@ use super::super::error::{CircleSamples, Degeneracy, EdgeMethod, EdgeSamples, Tc
 use super::super::hole::PlaneFrame;
 use super::rim_surface::{RayPoint, RimSurface};
 use super::two_kinds::fit_halves;
-use super::veil::{below_band, near_side_veil, NearSideVeil};
+use super::veil::{below_band, near_side_density, near_side_veil, NearSideVeil};
 use crate::geometry::{fit_circle_geometric, with_shift, Circle3, CircleFit};
 use crate::spatial::PlaneGrid;
 use nalgebra::{Point2, Point3, Vector3};
@@ -148,6 +148,9 @@ pub struct BoundaryEdge {
     /// own pixels: that veil (what its excess would do to the centre is in the standard errors;
     /// see the module docs).
     pub near_side_veil: Option<NearSideVeil>,
+    /// How many points below the face band lie under the near half of the edge, per edge pixel
+    /// ([`near_side_density`]); None where the rays are not known (the viewpoint contradicted).
+    pub near_side_density: Option<f64>,
     /// Bins of a partition about the final circle ([`bin_count`]): the samples one partition
     /// takes on a whole edge.
     pub bins: usize,
@@ -328,11 +331,21 @@ pub fn locate_boundary(
     // Where the mixed pixels below the near side say its samples lost the edge's own pixels,
     // how far that side's excess would move the centre, in its standard errors along the view
     // ([`super::veil`]).
+    let c = frame.to_2d(&fit.circle.center);
     let near_side_veil = rays_seen.and_then(|o| {
-        let c = frame.to_2d(&fit.circle.center);
         near_side_veil(
             &below_rays,
             &pooled,
+            (c, fit.circle.radius_mm),
+            frame.to_2d(&o) - c,
+            (s, band),
+        )
+    });
+    // How much lies below that side at all: with the nominal flange known, an edge beyond the
+    // bore with nothing there lost its pixels ([`super::beyond_bore`]).
+    let near_side_density = rays_seen.map(|o| {
+        near_side_density(
+            &below_rays,
             (c, fit.circle.radius_mm),
             frame.to_2d(&o) - c,
             (s, band),
@@ -361,6 +374,7 @@ pub fn locate_boundary(
         gap_mm,
         wall_samples,
         near_side_veil,
+        near_side_density,
         bins: bin_count(circle.radius_mm, s, lateral, widest),
         iterations,
     })

@@ -25,10 +25,14 @@
 //!   scanner fitted as an arc of the bore's radius, a check on the centre along the view that
 //!   does not depend on the edge pixels (their difference enters the standard errors, and
 //!   where the whole wall is plain the centre takes its axis along the view).
+//! - [`beyond_bore`]: with the nominal flange known, whether the boundary method's edge lies
+//!   beyond the bore while the near side shows nothing below the face band (no roll-off, no
+//!   veil): edge pixels lost there, whose bound on the centre enters the standard errors.
 //!
 //! The choice between the first two is made per scan by evidence ([`super::evidence`]).
 
 pub mod band_roll_off;
+pub mod beyond_bore;
 pub mod boundary;
 pub mod far_wall;
 pub mod lattice;

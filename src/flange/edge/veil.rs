@@ -172,24 +172,13 @@ pub fn near_side_veil(
     towards: Vector2<f64>,
     (spacing, band): (f64, f64),
 ) -> Option<NearSideVeil> {
-    let near = |q: &Point2<f64>| (q - c).dot(&towards) > 0.0;
-    let (from, to) = (
-        r - INSIDE_SPACINGS * spacing,
-        r + OUTSIDE_SPACINGS * spacing,
-    );
-    let (mut distances, depths): (Vec<f64>, Vec<f64>) = below
-        .iter()
-        .map(|p| (p.q - p.along * p.depth, p.depth))
-        .filter(|(x, _)| near(x))
-        .map(|(x, depth)| ((x - c).norm(), depth))
-        .filter(|(d, _)| *d >= from && *d <= to)
-        .unzip();
+    let (mut distances, depths) = near_window(below, (c, r), towards, spacing);
     if distances.len() < MIN_POINTS {
         return None;
     }
     let mut sampled: Vec<f64> = samples
         .iter()
-        .filter(|q| near(q))
+        .filter(|q| (*q - c).dot(&towards) > 0.0)
         .map(|q| (q - c).norm())
         .collect();
     if sampled.is_empty() {
@@ -207,9 +196,8 @@ pub fn near_side_veil(
         excess_mm,
         width_mm: outer - inner,
     };
-    let edge_pixels = std::f64::consts::PI * r / spacing * depth_reach_share(below, band);
     let straddling = edge - quantile(&distances, 0.5);
-    let needed = MIN_PER_EDGE_PIXEL * edge_pixels;
+    let needed = MIN_PER_EDGE_PIXEL * edge_pixels(below, r, (spacing, band));
     let count = distances.len() as f64;
     let plain = (count >= needed && straddling >= MIN_EXCESS_SPACINGS * spacing)
         || (count >= THIN_VEIL_SHARE * needed && straddling >= THIN_VEIL_EXCESS_SPACINGS * spacing);
@@ -222,6 +210,55 @@ pub fn near_side_veil(
         && outer - inner <= STRIP_MAX_WIDTH_SPACINGS * spacing
         && edge > inner)
         .then(|| found(VeilKind::Inside, edge - inner))
+}
+
+/// How many points of `below` (the points within the first millimetre below the face band
+/// `band`, mm, with their rays) lie under the near half of the circle `(c, r)` (plane
+/// coordinates, mm; `towards` the in-plane direction to the scanner), per edge pixel of that
+/// half and millimetre of depth the cloud holds below the band: the density
+/// [`MIN_PER_EDGE_PIXEL`] judges a veil by. Where a rim rolls off, its near side faces the
+/// scanner and shows its roll-off there (simulated face-only rounds 0.6–0.7 median, chamfers
+/// 1.2–1.9; a few sparse rounds less); a veil of mixed pixels shows there too (0.4–0.9 with
+/// every jump pixel mixed, see [`MIN_PER_EDGE_PIXEL`]). A near side that shows neither is a
+/// sharp rim's whose edge pixels were all kept or all cut away (the ray-traced sharp rims'
+/// median 0.006; with every jump pixel mixed 0.22, 5th percentile 0.014: docs/TUNING.md,
+/// session 42).
+pub fn near_side_density(
+    below: &[RayPoint],
+    (c, r): (Point2<f64>, f64),
+    towards: Vector2<f64>,
+    (spacing, band): (f64, f64),
+) -> f64 {
+    near_window(below, (c, r), towards, spacing).0.len() as f64
+        / edge_pixels(below, r, (spacing, band))
+}
+
+/// The distances from the axis `c` and the depths (mm) of the points of `below` whose rays
+/// cross the face plane on the near half of the circle `(c, r)` (`towards` the scanner), from
+/// [`INSIDE_SPACINGS`] spacings inside it to [`OUTSIDE_SPACINGS`] outside.
+fn near_window(
+    below: &[RayPoint],
+    (c, r): (Point2<f64>, f64),
+    towards: Vector2<f64>,
+    spacing: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let (from, to) = (
+        r - INSIDE_SPACINGS * spacing,
+        r + OUTSIDE_SPACINGS * spacing,
+    );
+    below
+        .iter()
+        .map(|p| (p.q - p.along * p.depth, p.depth))
+        .filter(|(x, _)| (x - c).dot(&towards) > 0.0)
+        .map(|(x, depth)| ((x - c).norm(), depth))
+        .filter(|(d, _)| *d >= from && *d <= to)
+        .unzip()
+}
+
+/// The edge pixels of the near half of a circle of radius `r` (mm) at `spacing` (mm), times the
+/// share of the first millimetre below the face band (`band`, mm) that `below` reaches.
+fn edge_pixels(below: &[RayPoint], r: f64, (spacing, band): (f64, f64)) -> f64 {
+    std::f64::consts::PI * r / spacing * depth_reach_share(below, band)
 }
 
 /// Whether a point `depth` mm below the face plane lies within the first millimetre below the
