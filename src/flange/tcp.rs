@@ -1450,14 +1450,14 @@ fn measure_valid(
         .as_ref()
         .filter(|_| refined.is_none() && located.near_side_veil.is_none() && far_wall.is_none())
         .zip(located.near_side_density)
-        .filter(|_| holds_below_band(pts, &frame.plane, band))
         .and_then(|(spec, density)| {
             beyond_bore(
                 (circle.radius_mm, located.fit.radius_std_mm),
                 (spec.centring_radius_mm(), spec.centring_tolerance_mm()),
                 (density, located.spacing_mm),
             )
-        });
+        })
+        .filter(|_| holds_below_band(pts, &frame.plane, band));
     let center_std_mm = beyond.map_or(center_std_mm, |b| {
         frame.with_view_term(center_std_mm, b.centre_shift_mm())
     });
