@@ -31,7 +31,10 @@
 //! mixed); with every one mixed it was mostly 0.55–1.0, on two scans of a random sweep 0.42 and
 //! 0.47 (those scans 45.5 and 53.1 µm off at 3.4 and 13.4 µm standard errors): the limit lies
 //! between. A veil [`THIN_VEIL_EXCESS_SPACINGS`] or more inside the samples needs only
-//! [`THIN_VEIL_SHARE`] of the density: so far out, it is not the unmixed pixels' case. The
+//! [`THIN_VEIL_SHARE`] of the density: so far out, it is not the unmixed pixels' case; between
+//! the two excesses the share needed falls in proportion (a veil 0.78 spacings inside at 0.92 of
+//! the density is as plain as either end: our simulator's face-only scan of a 100 mm flange at
+//! 0.33 mm was 96 µm off at |e|²/σ² 21 by the two ends alone; docs/TUNING.md, session 42). The
 //! boundary method then adds what that excess would do to the centre to its standard errors.
 //!
 //! A veil straddles the edge where a mixed pixel's depth does not depend on how much of its
@@ -102,7 +105,9 @@ pub const MIN_EXCESS_SPACINGS: f64 = 0.4;
 pub const THIN_VEIL_EXCESS_SPACINGS: f64 = 0.8;
 
 /// The share of [`MIN_PER_EDGE_PIXEL`] a veil [`THIN_VEIL_EXCESS_SPACINGS`] inside the samples
-/// needs.
+/// (or further) needs; at [`MIN_EXCESS_SPACINGS`] it needs the whole, and between the two the
+/// share falls in proportion to the excess (at the 0.55 spacings that two merged views at 30 %
+/// mixed reached, 0.81 of it: 0.24 per edge pixel against their 0.13–0.20).
 pub const THIN_VEIL_SHARE: f64 = 0.5;
 
 /// A veil that reaches no further than this (in spacings, its 95th percentile crossing) beyond
@@ -199,8 +204,11 @@ pub fn near_side_veil(
     let straddling = edge - quantile(&distances, 0.5);
     let needed = MIN_PER_EDGE_PIXEL * edge_pixels(below, r, (spacing, band));
     let count = distances.len() as f64;
-    let plain = (count >= needed && straddling >= MIN_EXCESS_SPACINGS * spacing)
-        || (count >= THIN_VEIL_SHARE * needed && straddling >= THIN_VEIL_EXCESS_SPACINGS * spacing);
+    let thinning = ((straddling / spacing - MIN_EXCESS_SPACINGS)
+        / (THIN_VEIL_EXCESS_SPACINGS - MIN_EXCESS_SPACINGS))
+        .clamp(0.0, 1.0);
+    let plain = straddling >= MIN_EXCESS_SPACINGS * spacing
+        && count >= (1.0 - (1.0 - THIN_VEIL_SHARE) * thinning) * needed;
     if plain && depth_rank_correlation.abs() <= MAX_DEPTH_RANK_CORRELATION {
         return Some(found(VeilKind::Straddling, straddling));
     }
@@ -456,10 +464,10 @@ mod tests {
             near_side_veil(&veil, &samples(15.75 + s), circle, -towards, (s, 0.05)),
             None
         );
-        // 110 points (0.27 per edge pixel of the half) through the first millimetre, the samples
-        // 0.6 of a pixel out: too few.
+        // 100 points (0.26 per edge pixel of the half) through the first millimetre, the
+        // samples 0.45 of a pixel out: too few (at that excess a veil needs 0.94 of the density).
         let thin = |top: f64| {
-            below(110, |k| {
+            below(100, |k| {
                 let (u, v) = scramble(k);
                 (15.75 - 0.5 * s + s * u, top + (1.0 - top) * v)
             })
@@ -468,7 +476,7 @@ mod tests {
         assert_eq!(
             near_side_veil(
                 &thin(0.1),
-                &samples(15.75 + 0.6 * s),
+                &samples(15.75 + 0.45 * s),
                 circle,
                 towards,
                 (s, thin_face_band)
@@ -479,21 +487,27 @@ mod tests {
         // the veil had only 0.75 mm of depth to lie in, and is found.
         assert!(near_side_veil(
             &thin(0.25),
-            &samples(15.75 + 0.6 * s),
+            &samples(15.75 + 0.45 * s),
             circle,
             towards,
             (s, 0.25)
         )
         .is_some());
-        // Those 110 points a whole spacing inside the near side's samples: so far out, enough.
-        assert!(near_side_veil(
-            &thin(0.1),
-            &samples(15.75 + s),
-            circle,
-            towards,
-            (s, thin_face_band)
-        )
-        .is_some());
+        // Those 100 points further inside the near side's samples need less of the density
+        // (0.75 of it at 0.6 of a pixel, half from 0.8 on): found at 0.6 and at a whole pixel.
+        for out in [0.6, 1.0] {
+            assert!(
+                near_side_veil(
+                    &thin(0.1),
+                    &samples(15.75 + out * s),
+                    circle,
+                    towards,
+                    (s, thin_face_band)
+                )
+                .is_some(),
+                "{out} of a pixel out"
+            );
+        }
         // A rounded rim's roll-off in the same place deepens inwards: not a veil.
         let roll_off = below(300, |k| {
             let (u, _) = scramble(k);
