@@ -21,9 +21,10 @@
 //! where that side shows nothing there ([`NO_ROLL_OFF_DENSITY`]), an edge beyond the bore by no
 //! more than lost pixels explain ([`MAX_EXCESS_SPACINGS`]) is edge pixels lost. (The real
 //! scans' rolled rims show as little below their near sides, but put the edge 1.04–2.3
-//! spacings beyond the bore.) If one half lost all of it, the radius grew by half that half's excess and
-//! the centre moved 2/π of it: so [`BeyondBore::centre_shift_mm`], 4/π of the radius's excess,
-//! bounds what the centre owes to it along the view, and it goes into the standard errors.
+//! spacings beyond the bore.) If one half lost all of it, the radius grew by half that half's
+//! excess and the centre moved 2/π of it: so [`BeyondBore::centre_shift_mm`], 4/π of the
+//! radius's excess, bounds what the centre owes to it along the view, and it goes into the
+//! standard errors.
 //! Only where the cloud holds points below the band somewhere ([`holds_below_band`]): an export
 //! cut at the face band shows nothing below the near side whatever the rim.
 //!
@@ -41,7 +42,7 @@ use nalgebra::Point3;
 /// below the face band ([`super::veil::near_side_density`], per edge pixel and millimetre of
 /// depth held), that side shows neither a rim's roll-off nor a veil: a third of the least
 /// density [`super::veil::MIN_PER_EDGE_PIXEL`] a veil is taken at. Rounded and chamfered rims
-/// showed 0.7–1.9 median, a few sparse rounds less; the ray-traced sharp rims 0 to 0.006 median
+/// showed 0.6–1.9 median, a few sparse rounds less; the ray-traced sharp rims 0 to 0.006 median
 /// (docs/TUNING.md, session 42).
 pub const NO_ROLL_OFF_DENSITY: f64 = 0.1;
 
