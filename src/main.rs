@@ -6,15 +6,29 @@ mod cli;
 use clap::Parser;
 use std::process::ExitCode;
 
-/// The binary's allocator. With the system's, a `tcp` run of a 300 k-point scan spent about a
-/// fifth of its CPU time in the kernel's page faults (13,000 of 4 KiB). mimalloc takes its memory
-/// from one reserved arena that the kernel backs with 2 MiB pages and reuses what is freed: 300
-/// faults, the same results byte for byte, at a larger peak memory (about 100 MiB against 40).
-#[cfg(feature = "mimalloc")]
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+/// Sets glibc's allocator for a short run over large buffers. By default it hands each buffer
+/// of more than 128 KiB (up to 32 MiB as it adapts) to the kernel anew and gives it back when
+/// freed, and each thread allocates from an arena of its own: the buffers of a run are new
+/// memory to the kernel, zeroed page by page (a 300 k-point `tcp` took 12,000 page faults of
+/// 4 KiB, a fifth of its CPU time). One arena for all threads, serving every size from its heap
+/// and keeping what is freed, reuses that memory: 5,700 faults, the same results byte for byte
+/// (docs/TUNING.md, "Speed history", session 44). Other platforms keep their allocator.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn tune_allocator() {
+    // SAFETY: mallopt only sets the allocator's parameters, and it is called first in main,
+    // before any other thread exists. A parameter it refuses (returning 0) keeps its default.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
+        libc::mallopt(libc::M_MMAP_MAX, 0);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 256 << 20);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn tune_allocator() {}
 
 fn main() -> ExitCode {
+    tune_allocator();
     // Panics inside a guarded third-party decoder become errors naming the file; print nothing
     // for those, and the usual report for any other panic (a bug worth reporting).
     let default_hook = std::panic::take_hook();

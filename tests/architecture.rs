@@ -1,6 +1,6 @@
 //! The module map holds: no import circle between the library's top-level modules (a module
 //! names another as `crate::name` in code, not in comments), and the command line's crates
-//! (clap, anyhow, indicatif, mimalloc) are used only by the binary (`src/cli/`, `src/main.rs`).
+//! (clap, anyhow, indicatif, libc) are used only by the binary (`src/cli/`, `src/main.rs`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -44,7 +44,7 @@ fn the_library_modules_import_without_a_circle_and_without_the_cli_crates() {
         if top == "cli" || top == "main" {
             continue;
         }
-        for krate in ["clap::", "anyhow::", "indicatif::", "mimalloc::"] {
+        for krate in ["clap::", "anyhow::", "indicatif::", "libc::"] {
             assert!(!text.contains(krate), "{}: uses {krate}", rel.display());
         }
         let deps = graph.entry(top.clone()).or_default();

@@ -163,26 +163,33 @@ impl<M: Model> Msac<M> {
             }
         }
         let (mut model, _, _) = best?;
-        let select = |m: &M| -> Vec<usize> {
-            (0..points.len())
-                .filter(|&i| m.distance(&points[i]) < self.threshold_mm)
-                .collect()
+        // The consensus sets are gathered into buffers sized once for all the points, and the
+        // refinement's references into one more: growing them by doubling copied and touched
+        // twice the memory a set needs (most of a large scan's allocations).
+        let select = |m: &M, into: &mut Vec<usize>| {
+            into.clear();
+            into.extend((0..points.len()).filter(|&i| m.distance(&points[i]) < self.threshold_mm));
         };
-        let mut inliers = select(&model);
+        let mut inliers = Vec::with_capacity(points.len());
+        let mut again = Vec::with_capacity(points.len());
+        select(&model, &mut inliers);
+        refs = Vec::with_capacity(inliers.len());
         for _ in 0..2 {
-            let refs: Vec<&M::Point> = inliers.iter().map(|&i| &points[i]).collect();
+            refs.clear();
+            refs.extend(inliers.iter().map(|&i| &points[i]));
             match M::refine(&refs).filter(|m| accept(m)) {
                 Some(refined) => {
-                    let again = select(&refined);
+                    select(&refined, &mut again);
                     if again.len() < M::SAMPLE_SIZE {
                         break;
                     }
                     model = refined;
-                    inliers = again;
+                    std::mem::swap(&mut inliers, &mut again);
                 }
                 None => break,
             }
         }
+        inliers.shrink_to_fit();
         Some(Consensus {
             model,
             inliers,

@@ -14,7 +14,7 @@ use super::hole::{find_hole, spacings_mm, HoleGuess, Occupancy, PlaneFrame};
 use super::iso9409::FlangeSpec;
 use super::pattern::{find_bolt_pattern, BoltPattern};
 use crate::consensus::{Msac, PlaneModel};
-use crate::geometry::{fit_plane, Plane, PlaneFit};
+use crate::geometry::{fit_plane_indexed, Plane, PlaneFit};
 use crate::seed::{derive_path, Stream};
 use nalgebra::{Point2, Point3};
 use rayon::prelude::*;
@@ -123,7 +123,8 @@ fn extract_planes(points: &[Point3<f64>], settings: &FaceSettings) -> Vec<Vec<us
             taken[j] = true;
         }
         if k == 0 {
-            remaining = (0..points.len()).filter(|&i| !taken[i]).collect();
+            remaining = Vec::with_capacity(points.len() - found.inliers.len());
+            remaining.extend((0..points.len()).filter(|&i| !taken[i]));
             rest = remaining.iter().map(|&i| points[i]).collect();
         } else {
             keep_untaken(&mut remaining, &taken);
@@ -151,7 +152,7 @@ fn merge_planes(
     mut planes: Vec<Vec<usize>>,
     noise_mm: f64,
 ) -> Vec<(Vec<usize>, Option<PlaneFit>)> {
-    let fit_of = |set: &[usize]| fit_plane(&set.iter().map(|&i| points[i]).collect::<Vec<_>>());
+    let fit_of = |set: &[usize]| fit_plane_indexed(points, set);
     let mut fits: Vec<Option<PlaneFit>> = planes.iter().map(|set| fit_of(set)).collect();
     let max_sin = 1f64.to_radians().sin();
     loop {
@@ -188,7 +189,6 @@ pub fn select_face(
     let planes = merge_planes(points, extract_planes(points, settings), settings.noise_mm);
     // Each plane is judged on its own (its seeds derive from its index), in parallel.
     let judge = |(k, (inliers, fit)): (usize, (Vec<usize>, Option<PlaneFit>))| -> Result<PlaneCandidate, TcpError> {
-        let in_pts: Vec<Point3<f64>> = inliers.iter().map(|&i| points[i]).collect();
         let fit = fit.ok_or(TcpError::Degenerate(Degeneracy::PlaneCollinear))?;
         let seed = derive_path(settings.seed, &[Stream::Hole as u64, k as u64]);
         let plane = fit.plane.facing(&settings.viewpoint);
@@ -200,7 +200,7 @@ pub fn select_face(
             .acos()
             .to_degrees();
         let frame = PlaneFrame::new(plane, &fit.centroid, &settings.viewpoint);
-        let flat: Vec<Point2<f64>> = in_pts.iter().map(|p| frame.to_2d(p)).collect();
+        let flat: Vec<Point2<f64>> = inliers.iter().map(|&i| frame.to_2d(&points[i])).collect();
         let (step, sampling) = spacings_mm(&flat, derive_path(seed, &[Stream::Spacing as u64]));
         let spacing = step.max(sampling);
         let (lo, hi) = flat.iter().fold(

@@ -118,7 +118,7 @@ pub struct RefinedRoll {
 /// three quarters of the nominal or above it by more than a rounded rim's width
 /// ([`super::quality::MAX_RIM_MM`]), are left out. `None` when no hole could be fitted.
 pub fn refine_roll(
-    face: &[Point2<f64>],
+    face: impl IntoIterator<Item = Point2<f64>>,
     center: &Point2<f64>,
     spec: &FlangeSpec,
     coarse_roll_deg: f64,
@@ -132,9 +132,8 @@ pub fn refine_roll(
     let coarse = coarse_roll_deg.to_radians();
     // Only the annulus of the pitch circle holds the holes' surroundings.
     let annulus: Vec<Point2<f64>> = face
-        .iter()
-        .filter(|q| ((*q - center).norm() - pitch_r).abs() <= reach)
-        .copied()
+        .into_iter()
+        .filter(|q| ((q - center).norm() - pitch_r).abs() <= reach)
         .collect();
     let mut offsets = Vec::new();
     for a in spec.bolt_angles_rad() {
@@ -268,7 +267,7 @@ mod tests {
             let p = find_bolt_pattern(&grid, &Point2::new(3.0, -2.0), &spec).unwrap();
             assert_eq!((p.judged, p.found), (4, 4), "{step}: {p:?}");
             let c = Point2::new(3.0, -2.0);
-            let r = refine_roll(&pts, &c, &spec, p.roll_deg, step).unwrap();
+            let r = refine_roll(pts.iter().copied(), &c, &spec, p.roll_deg, step).unwrap();
             let off = (r.roll_deg - roll_deg + 45.0).rem_euclid(90.0) - 45.0;
             assert_eq!(r.holes, 4, "{step}");
             assert!(
@@ -285,7 +284,7 @@ mod tests {
             let pts = face(&spec, step, f64::to_radians(roll_deg), &[0, 1, 2, 3]);
             let c = Point2::new(3.0, -2.0);
             let coarse = find_bolt_pattern(&Occupancy::new(&pts, 2.0 * step), &c, &spec).unwrap();
-            let r = refine_roll(&pts, &c, &spec, coarse.roll_deg, step).unwrap();
+            let r = refine_roll(pts.iter().copied(), &c, &spec, coarse.roll_deg, step).unwrap();
             let off = (r.roll_deg - roll_deg + 45.0).rem_euclid(90.0) - 45.0;
             println!(
                 "spacing {step}: coarse {:.3}°, refined {:.4}° ± {:.4}° for {roll_deg}°",

@@ -528,13 +528,12 @@ fn flatness(points: &[Point3<f64>], frame: &super::hole::PlaneFrame) -> f64 {
     };
     // The quadric's departure from the best plane through the same points.
     let plane_part = |x: f64, y: f64| c[3] * x + c[4] * y + c[5];
-    let quad: Vec<(f64, f64, f64)> = q
-        .iter()
-        .map(|&(x, y, _)| {
-            let (u, v) = ((x - mx) / scale, (y - my) / scale);
-            (u, v, row(u, v).dot(&c) - plane_part(u, v))
-        })
-        .collect();
+    // In place of the points' coordinates (a second buffer of the face's size is not needed).
+    let mut quad = q;
+    for p in &mut quad {
+        let (u, v) = ((p.0 - mx) / scale, (p.1 - my) / scale);
+        *p = (u, v, row(u, v).dot(&c) - plane_part(u, v));
+    }
     // Remove the plane that best fits the pure quadratic part (a tilt and offset are not sag).
     let mut a3 = nalgebra::Matrix3::<f64>::zeros();
     let mut b3 = nalgebra::Vector3::<f64>::zeros();
@@ -841,11 +840,12 @@ fn measure_valid(
     let face_pts: Vec<Point3<f64>> = face.inliers.iter().map(|&i| pts[i]).collect();
     let face_noise = inliers_noise.max(0.01 * face.spacing_mm);
     let band = BAND_SIGMAS * face_noise;
-    let tight: Vec<Point3<f64>> = face_pts
-        .iter()
-        .filter(|p| face.plane.signed_distance(p).abs() <= band)
-        .copied()
-        .collect();
+    let mut tight: Vec<Point3<f64>> = Vec::with_capacity(face_pts.len());
+    tight.extend(
+        face_pts
+            .iter()
+            .filter(|p| face.plane.signed_distance(p).abs() <= band),
+    );
     let refit = fit_plane(&tight).ok_or(TcpError::Degenerate(Degeneracy::FaceCollinear))?;
     let plane = refit.plane.facing(&viewpoint);
     let frame = super::hole::PlaneFrame::new(plane, &frame0.to_3d(&hole.center), &viewpoint);
@@ -1245,11 +1245,10 @@ fn measure_valid(
     let bolt_holes = face.bolts.zip(settings.flange.as_ref()).map(|(b, spec)| {
         // The coarse roll of the pattern (a grid match), refined from the holes' own centres
         // fitted to the face points about each, all in the face candidate's plane coordinates.
-        let flat: Vec<nalgebra::Point2<f64>> = tight.iter().map(|p| frame0.to_2d(p)).collect();
         let refined = (b.found > 0)
             .then(|| {
                 super::pattern::refine_roll(
-                    &flat,
+                    tight.iter().map(|p| frame0.to_2d(p)),
                     &frame0.to_2d(&circle.center),
                     spec,
                     b.roll_deg,

@@ -15,7 +15,7 @@ pub use circle::{fit_circle_algebraic, fit_circle_geometric, Circle3, CircleFit}
 pub use cylinder::{cylinder_from_normals, fit_cylinder, Cylinder, CylinderFit};
 pub use normals::estimate_normals;
 pub use offset_circle::{fit_offset_circle, OffsetCircle};
-pub use plane::{fit_plane, fit_plane_refs, Plane, PlaneFit};
+pub use plane::{fit_plane, fit_plane_indexed, fit_plane_refs, Plane, PlaneFit};
 pub use rigid::{fit_rigid_with_directions, fit_similarity, isometry_rows, RigidError, Similarity};
 
 /// Huber's weight of a residual `e` at threshold `k` (same unit): 1 within it, `k / |e|`

@@ -98,6 +98,11 @@ pub fn fit_plane_refs(points: &[&Point3<f64>]) -> Option<PlaneFit> {
     fit_plane_of(points.len(), |i| points[i])
 }
 
+/// [`fit_plane`] of the points of `points` at `indices` (no copy of them is made).
+pub fn fit_plane_indexed(points: &[Point3<f64>], indices: &[usize]) -> Option<PlaneFit> {
+    fit_plane_of(indices.len(), |i| &points[indices[i]])
+}
+
 fn fit_plane_of<'a>(len: usize, at: impl Fn(usize) -> &'a Point3<f64>) -> Option<PlaneFit> {
     if len < 3 {
         return None;
