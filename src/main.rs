@@ -11,7 +11,7 @@ use std::process::ExitCode;
 /// freed, and each thread allocates from an arena of its own: the buffers of a run are new
 /// memory to the kernel, zeroed page by page (a 300 k-point `tcp` took 12,000 page faults of
 /// 4 KiB, a fifth of its CPU time). One arena for all threads, serving every size from its heap
-/// and keeping what is freed, reuses that memory: 5,700 faults, the same results byte for byte
+/// and keeping what is freed, reuses that memory: 5,600 faults, the same results byte for byte
 /// (docs/TUNING.md, "Speed history", session 44). Other platforms keep their allocator.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 fn tune_allocator() {
