@@ -21,6 +21,7 @@ while getopts "n:i:a:h" opt; do
     n) runs=$OPTARG ;;
     i) idle=$OPTARG ;;
     a) args=$OPTARG ;;
+    h) sed -n '2,14p' "$0"; exit 0 ;;
     *) sed -n '2,14p' "$0"; exit 2 ;;
   esac
 done
@@ -34,6 +35,11 @@ shift
 [ -f "$cloud" ] || { echo "error: no cloud at $cloud" >&2; exit 2; }
 for b in "$@"; do
   [ -x "$b" ] || { echo "error: $b is not an executable build" >&2; exit 2; }
+  # A run refused as bad input or usage (exit 2) would be timed as if it had measured.
+  rc=0
+  # shellcheck disable=SC2086
+  "$b" tcp "$cloud" $args >/dev/null 2>&1 || rc=$?
+  [ "$rc" -le 1 ] || { echo "error: $b tcp $cloud $args exits $rc (bad input or usage)" >&2; exit 2; }
 done
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT

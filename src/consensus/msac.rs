@@ -173,7 +173,6 @@ impl<M: Model> Msac<M> {
         let mut inliers = Vec::with_capacity(points.len());
         let mut again = Vec::with_capacity(points.len());
         select(&model, &mut inliers);
-        refs = Vec::with_capacity(inliers.len());
         for _ in 0..2 {
             refs.clear();
             refs.extend(inliers.iter().map(|&i| &points[i]));
