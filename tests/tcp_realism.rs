@@ -672,6 +672,45 @@ fn where_the_face_band_holds_a_rims_roll_off_the_boundary_method_measures_it() {
 }
 
 #[test]
+fn where_one_sides_roll_off_ends_first_the_rim_profile_states_its_doubt() {
+    // A 63 mm flange with an 0.85 mm round under 70 µm noise at 0.171 mm spacing, every pixel at
+    // a depth jump flying (found by a held-out sweep of our simulator, 2026-12-25): on the side
+    // of the hole nearer the scanner the roll-off ends a slice below the face band (its last
+    // pixels flown off, the rest past the incidence limit), and the points the depth slices
+    // selected there had been carried down by the noise from further out on the profile, which
+    // moved its axis about 40 µm towards the scanner: centres 41–57 µm off, mean 47.5 µm, one
+    // of them at 3.8 of its standard errors, every gate passed. Taking each point's expected
+    // share of that off (Tweedie's formula, `edge/depth_selection.rs`) would put them 11.7 µm
+    // off on average, but on scans whose noise does not grow with incidence as modelled it
+    // moves centres the wrong way; so how far it would move the axis is in the standard errors:
+    // the centres unchanged, none beyond 2 of its standard errors. The bound is 3.
+    let case = judged_by_its_test(
+        "63 mm, 0.85 mm round, 70 µm noise, 0.171 mm, every jump pixel flying",
+        FlangeModel {
+            round_mm: 0.85,
+            ..FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-63-6-M6").unwrap())
+        },
+        ScannerModel {
+            flying_probability: 1.0,
+            ..sensor(0.171, 0.07)
+        },
+        Export::default(),
+    );
+    let r = measure(&case);
+    mean_squared_z(&r);
+    let passed: Vec<&Measured> = r.iter().filter(|x| x.passed).collect();
+    assert!(passed.len() >= 7, "{} of 8 pass", passed.len());
+    for x in &passed {
+        assert!(
+            x.error_um <= 3.0 * x.std_um,
+            "{:.1} µm off at {:.1}",
+            x.error_um,
+            x.std_um
+        );
+    }
+}
+
+#[test]
 fn where_the_rim_profile_takes_the_centre_its_roll_off_seen_all_round_stands_for_the_coverage() {
     // A 0.96 mm round at 0.262 mm spacing under 80 µm noise, tilts up to 12°, shuffled (found
     // by a random sweep of an independent simulator, 2026-12-24): the rim profile, seen in at

@@ -1143,6 +1143,10 @@ fn measure_valid(
                 face_band_mm: band,
                 noise_mm: face_noise,
                 spacing_mm: face.spacing_mm,
+                viewpoint: evidence
+                    .as_ref()
+                    .is_none_or(|ev| ev.viewpoint != ViewpointCheck::Contradicted)
+                    .then_some(viewpoint),
             };
             let fit = fit_rim_profile(pts, &setup);
             let axis = fit.as_ref().map(|f| frame.to_3d(&f.center));
@@ -1327,12 +1331,15 @@ fn measure_valid(
         // pixels, none without noise (docs/TUNING.md).
         // The near side's veil of mixed pixels, where one was found, says that side may lie out
         // whichever estimator takes the edge: its term stays.
+        // How far the depth selection's correction would move the axis is in them too: its
+        // noise model is the scanner's, not known.
         Some(r) => frame.with_view_term(
-            with_shift(
-                plane_std(&frame, &r.center_cov),
-                &r.axis_drift_mm
-                    .map_or(Vector3::zeros(), |d| frame.e1 * d.x + frame.e2 * d.y),
-            ),
+            [r.axis_drift_mm, r.depth_selection_mm]
+                .iter()
+                .flatten()
+                .fold(plane_std(&frame, &r.center_cov), |std, d| {
+                    with_shift(std, &(frame.e1 * d.x + frame.e2 * d.y))
+                }),
             (face_noise * tan_view).hypot(
                 located
                     .near_side_veil

@@ -12,6 +12,9 @@
 //!   radius offset between the kinds does to it).
 //! - [`profile`]: not an edge method but a refinement of the centre that follows either of the
 //!   first two where the rim rolls off (rounded or chamfered) and the roll-off is seen all round.
+//! - [`depth_selection`]: what selecting the roll-off's points by their noisy depth does to the
+//!   rim profile (Tweedie's formula): each point's expected share of it, and how far taking it
+//!   off would move the axis goes into the profile's standard errors.
 //! - [`band_roll_off`]: whether the face band holds a rim's roll-off next to the edge, which
 //!   moves the lattice method's circle towards the scanner (the boundary method then measures).
 //! - [`lip`]: whether the face's pixels at the edge are lifted above the face band (a scanner's
@@ -34,6 +37,7 @@
 pub mod band_roll_off;
 pub mod beyond_bore;
 pub mod boundary;
+pub mod depth_selection;
 pub mod far_wall;
 pub mod lattice;
 pub mod lip;

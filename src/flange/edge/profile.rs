@@ -19,10 +19,15 @@
 //! from the axis would tell nothing but the profile there, out of the fit.
 //!
 //! Depth is measured orthogonally from the face plane and the distance from the axis in the
-//! plane, so the result does not depend on the viewpoint; depth noise along a tilted ray moves a
-//! point across the axis as often one way as the other and averages out.
+//! plane, so the fit itself does not depend on the viewpoint. Depth noise along a tilted ray
+//! moves a point across the axis as often one way as the other, but the points a depth slice
+//! selects by their noisy depth are not a fair sample where the density of depths changes
+//! (most where one side's rim ends before the others'); where the viewpoint is known, how far
+//! taking each point's expected share of that off would move the axis is in the standard
+//! errors ([`super::depth_selection`]).
 
 use super::super::hole::PlaneFrame;
+use super::depth_selection::{depth_offsets, noise_gain, Ray};
 use crate::geometry::huber_weight;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3x2, Point2, Point3, Vector2, Vector3};
 use rayon::prelude::*;
@@ -45,6 +50,17 @@ const SLICE_SIGMAS: f64 = 2.0;
 /// Most depth slices (knot intervals of the profile); at low noise the slices thicken instead.
 const MAX_SLICES: usize = 32;
 
+/// Most Gauss–Newton iterations of the plain fit.
+const PLAIN_ITERATIONS: usize = 50;
+
+/// Most Gauss–Newton iterations with the depth-selection offsets: they follow the profile's
+/// slope one iteration behind, so the last digits come linearly.
+const MAX_ITERATIONS: usize = 200;
+
+/// Iterations over which the level of the rim's depth noise is taken from the residuals (then
+/// held, so that the iteration settles).
+const NOISE_LEVEL_ITERATIONS: usize = 8;
+
 /// Huber's constant, in robust σ of the residuals.
 const HUBER_SIGMAS: f64 = 2.0;
 
@@ -61,6 +77,10 @@ pub struct ProfileSetup {
     pub noise_mm: f64,
     /// The scan's point spacing on the face (mm).
     pub spacing_mm: f64,
+    /// Where the rays come from (the cloud's frame, mm); `None` where the scan contradicts the
+    /// viewpoint, and then the points are taken as the depths select them
+    /// ([`super::depth_selection`]).
+    pub viewpoint: Option<Point3<f64>>,
 }
 
 /// The fitted roll-off.
@@ -73,6 +93,11 @@ pub struct RimProfile {
     /// Where the upper and lower halves of the slices disagree on the axis, the farther of
     /// their axes less this one's (plane coordinates, mm; see `axis_drift`).
     pub axis_drift_mm: Option<Vector2<f64>>,
+    /// How far taking each point's expected depth-selection error off would move the axis
+    /// (plane coordinates, mm; [`super::depth_selection`]). How the scanner's noise grows with
+    /// incidence is modelled, not known, so the axis is not moved: this is in the standard
+    /// errors. `None` without a viewpoint, or where the corrected fit failed.
+    pub depth_selection_mm: Option<Vector2<f64>>,
     /// Depth range below the face the profile was fitted over (mm).
     pub depth_mm: (f64, f64),
     /// Depth slices in it, each seen all round.
@@ -112,6 +137,10 @@ pub struct RimProfileReport {
     /// where they agree or without a fit.
     #[serde(rename = "axis_drift")]
     pub axis_drift_mm: Option<f64>,
+    /// How far taking off each point's expected error from its selection by a noisy depth
+    /// moved the axis (mm; in the standard errors); null without a viewpoint or a fit.
+    #[serde(rename = "depth_selection")]
+    pub depth_selection_mm: Option<f64>,
 }
 
 /// The rim profile's axis is taken as the TCP only where it agrees with the edge circle's
@@ -141,6 +170,7 @@ pub fn judge_rim_profile(
                 rms_mm: None,
                 shift_mm: None,
                 axis_drift_mm: None,
+                depth_selection_mm: None,
             },
             None,
         );
@@ -169,6 +199,7 @@ pub fn judge_rim_profile(
             rms_mm: Some(fit.rms_mm),
             shift_mm: Some(shift),
             axis_drift_mm: fit.axis_drift_mm.map(|d| d.norm()),
+            depth_selection_mm: fit.depth_selection_mm.map(|d| d.norm()),
         },
         used.then_some(fit),
     )
@@ -182,12 +213,15 @@ pub fn plane_std(frame: &PlaneFrame, cov: &Matrix2<f64>) -> Vector3<f64> {
     Vector3::new(full[(0, 0)], full[(1, 1)], full[(2, 2)]).map(|v| v.max(0.0).sqrt())
 }
 
-/// A point of the roll-off: plane coordinates relative to the edge centre (mm) and depth below
-/// the face (mm).
+/// A point of the roll-off: plane coordinates relative to the edge centre (mm), depth below
+/// the face (mm), its ray, and how much shallower than observed it lies in expectation, at the
+/// face's noise (mm, [`depth_offsets`]; 0 without a viewpoint).
 #[derive(Clone, Copy)]
 struct RollPoint {
     q: Vector2<f64>,
     depth: f64,
+    ray: Ray,
+    shallower: f64,
 }
 
 /// The roll-off's axis and profile, or `None` where no depth slice below the face band is seen
@@ -201,17 +235,26 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
     let slice = (SLICE_SIGMAS * setup.noise_mm).max(ROLL_OFF_MAX_MM / MAX_SLICES as f64);
     let reach = 4.0 * setup.spacing_mm;
     let (inner, outer) = ((r0 - ROLL_OFF_MAX_MM - reach).max(0.0), r0 + reach);
+    let frame = &setup.frame;
+    let ray_of = |p: &Point3<f64>| {
+        setup.viewpoint.map_or_else(Ray::normal, |v| {
+            Ray::new(p, &v, &frame.plane.normal, (&frame.e1, &frame.e2))
+        })
+    };
     let candidates: Vec<RollPoint> = pts
         .par_iter()
         .filter_map(|p| {
-            let depth = -setup.frame.plane.signed_distance(p);
+            let depth = -frame.plane.signed_distance(p);
             if depth <= band || depth >= band + ROLL_OFF_MAX_MM {
                 return None;
             }
-            let q = setup.frame.to_2d(p) - c0;
-            (inner..=outer)
-                .contains(&q.norm())
-                .then_some(RollPoint { q, depth })
+            let q = frame.to_2d(p) - c0;
+            (inner..=outer).contains(&q.norm()).then(|| RollPoint {
+                q,
+                depth,
+                ray: ray_of(p),
+                shallower: 0.0,
+            })
         })
         .collect();
     let slices = slices_seen_all_round(&candidates, band, slice);
@@ -219,15 +262,60 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
         return None;
     }
     let bottom = band + slices as f64 * slice;
-    let roll: Vec<RollPoint> = candidates
+    let mut roll: Vec<RollPoint> = candidates
         .into_iter()
         .filter(|p| p.depth < bottom)
         .collect();
-    let fit = fit_axis_and_profile(&roll, band, slice, slices)?;
-    let axis_drift_mm = axis_drift(&roll, band, slice, slices, fit.shift);
+    if setup.viewpoint.is_some() {
+        // The density of the observed depths about the roll-off's, face points included: their
+        // noise carries them below the band as well.
+        let margin = 4.0 * setup.noise_mm;
+        let density: Vec<(f64, f64)> = pts
+            .par_iter()
+            .filter_map(|p| {
+                let depth = -frame.plane.signed_distance(p);
+                if depth <= band - margin || depth >= bottom + margin {
+                    return None;
+                }
+                let q = frame.to_2d(p) - c0;
+                (inner..=outer)
+                    .contains(&q.norm())
+                    .then(|| (q.y.atan2(q.x), depth))
+            })
+            .collect();
+        let queries: Vec<(f64, f64)> = roll.iter().map(|p| (p.q.y.atan2(p.q.x), p.depth)).collect();
+        let offsets = depth_offsets(&queries, &density, setup.noise_mm);
+        for (p, o) in roll.iter_mut().zip(offsets) {
+            // Tweedie's σ² ∂ ln p/∂d is how much deeper the true depth lies: minus that.
+            p.shallower = -o;
+        }
+    }
+    // The fit takes the points as the depths selected them; taking off each point's expected
+    // selection error says how far that may have moved the axis (in the standard errors).
+    let seen_as_selected: Vec<RollPoint> = roll
+        .iter()
+        .map(|p| RollPoint {
+            shallower: 0.0,
+            ..*p
+        })
+        .collect();
+    let fit = fit_axis_and_profile(&seen_as_selected, band, slice, slices, setup.noise_mm)?;
+    let axis_drift_mm = axis_drift(
+        &seen_as_selected,
+        band,
+        slice,
+        slices,
+        fit.shift,
+        setup.noise_mm,
+    );
+    let depth_selection_mm = setup
+        .viewpoint
+        .and_then(|_| fit_axis_and_profile(&roll, band, slice, slices, setup.noise_mm))
+        .map(|corrected| corrected.shift - fit.shift);
     Some(RimProfile {
         center: c0 + fit.shift,
         axis_drift_mm,
+        depth_selection_mm,
         center_cov: fit.cov,
         depth_mm: (band, bottom),
         slices,
@@ -258,6 +346,7 @@ fn axis_drift(
     slice: f64,
     slices: usize,
     whole: Vector2<f64>,
+    noise: f64,
 ) -> Option<Vector2<f64>> {
     if slices < 4 {
         return None;
@@ -266,8 +355,8 @@ fn axis_drift(
     let split = band + upper_slices as f64 * slice;
     let (upper, lower): (Vec<RollPoint>, Vec<RollPoint>) =
         roll.iter().copied().partition(|p| p.depth < split);
-    let up = fit_axis_and_profile(&upper, band, slice, upper_slices)?;
-    let down = fit_axis_and_profile(&lower, split, slice, slices - upper_slices)?;
+    let up = fit_axis_and_profile(&upper, band, slice, upper_slices, noise)?;
+    let down = fit_axis_and_profile(&lower, split, slice, slices - upper_slices, noise)?;
     let drift = up.shift - down.shift;
     let m2 = (up.cov + down.cov)
         .try_inverse()
@@ -320,6 +409,7 @@ fn fit_axis_and_profile(
     top: f64,
     slice: f64,
     slices: usize,
+    face_noise: f64,
 ) -> Option<AxisFit> {
     let unknowns = 2 + slices + 1;
     if points.len() < 2 * unknowns {
@@ -339,18 +429,43 @@ fn fit_axis_and_profile(
     let mut profile = DVector::<f64>::zeros(slices + 1);
     let mut residuals = vec![0.0; points.len()];
     let mut scale = f64::INFINITY;
+    // The rim's depth noise over what the face's and the incidence give (at most 1: the
+    // residuals, fitted, show less than the noise they had, never more; where they show more,
+    // it is something else than noise).
+    let mut noise_level = 1.0;
+    // Without offsets the fit is the plain one (it settles in a few iterations); with them the
+    // noise level is taken over the first iterations and the offsets follow the slope.
+    let corrected = points.iter().any(|p| p.shallower != 0.0);
+    let (settle, most) = if corrected {
+        (NOISE_LEVEL_ITERATIONS, MAX_ITERATIONS)
+    } else {
+        (2, PLAIN_ITERATIONS)
+    };
     let mut normal = DMatrix::<f64>::zeros(unknowns, unknowns);
-    for iteration in 1..=50 {
+    for iteration in 1..=most {
         normal.fill(0.0);
         let mut rhs = DVector::<f64>::zeros(unknowns);
         let huber = HUBER_SIGMAS * scale;
+        let (mut seen, mut expected) = (0.0, 0.0);
         for (i, (p, &(k, h))) in points.iter().zip(&hats).enumerate() {
             let v = p.q - shift;
             let rho = v.norm();
             if rho <= 0.0 {
                 continue;
             }
-            let r = rho - (h * profile[k] + (1.0 - h) * profile[k + 1]);
+            // A depth error δ moves the point δ × its ray's radial lean from the axis and the
+            // profile δ × its slope (`depth_selection`): the residual by δ κ. Its expected δ,
+            // the point's shallower depth at the face's noise scaled to the rim's, comes off.
+            let slope = (profile[k + 1] - profile[k]) / slice;
+            let kappa = p.ray.lean.dot(&v) / rho - slope;
+            let gain = noise_gain(&p.ray, kappa, slope);
+            let r = rho
+                - (h * profile[k] + (1.0 - h) * profile[k + 1])
+                - p.shallower * noise_level * gain * kappa;
+            if r.abs() <= huber {
+                seen += r * r;
+                expected += gain * kappa * kappa;
+            }
             residuals[i] = r;
             let w = huber_weight(r, huber);
             // ∂r/∂shift = −v/ρ, ∂r/∂g_k = −h, ∂r/∂g_{k+1} = −(1 − h).
@@ -367,6 +482,9 @@ fn fit_axis_and_profile(
                 }
             }
         }
+        if (2..=NOISE_LEVEL_ITERATIONS).contains(&iteration) && expected > 0.0 {
+            noise_level = (seen / (expected * face_noise * face_noise)).min(1.0);
+        }
         let mut spread: Vec<f64> = residuals.clone();
         scale = super::super::scan::robust_sigma(&mut spread).max(f64::MIN_POSITIVE);
         let chol = normal.clone().cholesky()?;
@@ -376,7 +494,7 @@ fn fit_axis_and_profile(
         for k in 0..=slices {
             profile[k] += step[2 + k];
         }
-        if iteration > 2 && ds.norm() < 1e-7 {
+        if iteration > settle && ds.norm() < 1e-7 {
             let inverse = chol.inverse();
             let cov = Matrix2::new(
                 inverse[(0, 0)],
@@ -457,6 +575,7 @@ mod tests {
             face_band_mm: 3.5 * noise,
             noise_mm: noise,
             spacing_mm: 0.06,
+            viewpoint: None,
         }
     }
 
@@ -521,6 +640,7 @@ mod tests {
             center: Point2::new(x, 0.0),
             center_cov: Matrix2::identity() * 0.001f64.powi(2),
             axis_drift_mm: None,
+            depth_selection_mm: None,
             depth_mm: (0.05, 0.3),
             slices: 8,
             points: 1000,
