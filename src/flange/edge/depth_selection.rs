@@ -68,7 +68,7 @@ impl Ray {
     }
 
     /// Along the face normal: where the viewpoint is not known, depth errors are taken to move
-    /// nothing across the plane (and no offset is given, see [`depth_offsets`]).
+    /// nothing across the plane (and the profile takes no offsets).
     pub fn normal() -> Self {
         Ray {
             lean: Vector2::zeros(),

@@ -138,7 +138,7 @@ pub struct RimProfileReport {
     #[serde(rename = "axis_drift")]
     pub axis_drift_mm: Option<f64>,
     /// How far taking off each point's expected error from its selection by a noisy depth
-    /// moved the axis (mm; in the standard errors); null without a viewpoint or a fit.
+    /// would move the axis (mm; in the standard errors); null without a viewpoint or a fit.
     #[serde(rename = "depth_selection")]
     pub depth_selection_mm: Option<f64>,
 }
