@@ -241,20 +241,29 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
             Ray::new(p, &v, &frame.plane.normal, (&frame.e1, &frame.e2))
         })
     };
-    let candidates: Vec<RollPoint> = pts
+    // The points in the ring about the edge from a margin above the band to one below the
+    // roll-off's depths: the roll-off's candidates, and with the margin (the depth noise's
+    // reach) the density of their observed depths, face points included.
+    let margin = 4.0 * setup.noise_mm;
+    let about: Vec<(Vector2<f64>, f64, &Point3<f64>)> = pts
         .par_iter()
         .filter_map(|p| {
             let depth = -frame.plane.signed_distance(p);
-            if depth <= band || depth >= band + ROLL_OFF_MAX_MM {
+            if depth <= band - margin || depth >= band + ROLL_OFF_MAX_MM + margin {
                 return None;
             }
             let q = frame.to_2d(p) - c0;
-            (inner..=outer).contains(&q.norm()).then(|| RollPoint {
-                q,
-                depth,
-                ray: ray_of(p),
-                shallower: 0.0,
-            })
+            (inner..=outer).contains(&q.norm()).then_some((q, depth, p))
+        })
+        .collect();
+    let candidates: Vec<RollPoint> = about
+        .iter()
+        .filter(|(_, depth, _)| *depth > band && *depth < band + ROLL_OFF_MAX_MM)
+        .map(|&(q, depth, p)| RollPoint {
+            q,
+            depth,
+            ray: ray_of(p),
+            shallower: 0.0,
         })
         .collect();
     let slices = slices_seen_all_round(&candidates, band, slice);
@@ -267,21 +276,10 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
         .filter(|p| p.depth < bottom)
         .collect();
     if setup.viewpoint.is_some() {
-        // The density of the observed depths about the roll-off's, face points included: their
-        // noise carries them below the band as well.
-        let margin = 4.0 * setup.noise_mm;
-        let density: Vec<(f64, f64)> = pts
-            .par_iter()
-            .filter_map(|p| {
-                let depth = -frame.plane.signed_distance(p);
-                if depth <= band - margin || depth >= bottom + margin {
-                    return None;
-                }
-                let q = frame.to_2d(p) - c0;
-                (inner..=outer)
-                    .contains(&q.norm())
-                    .then(|| (q.y.atan2(q.x), depth))
-            })
+        let density: Vec<(f64, f64)> = about
+            .iter()
+            .filter(|(_, depth, _)| *depth < bottom + margin)
+            .map(|(q, depth, _)| (q.y.atan2(q.x), *depth))
             .collect();
         let queries: Vec<(f64, f64)> = roll.iter().map(|p| (p.q.y.atan2(p.q.x), p.depth)).collect();
         let offsets = depth_offsets(&queries, &density, setup.noise_mm);
@@ -456,15 +454,16 @@ fn fit_axis_and_profile(
             // A depth error δ moves the point δ × its ray's radial lean from the axis and the
             // profile δ × its slope (`depth_selection`): the residual by δ κ. Its expected δ,
             // the point's shallower depth at the face's noise scaled to the rim's, comes off.
-            let slope = (profile[k + 1] - profile[k]) / slice;
-            let kappa = p.ray.lean.dot(&v) / rho - slope;
-            let gain = noise_gain(&p.ray, kappa, slope);
-            let r = rho
-                - (h * profile[k] + (1.0 - h) * profile[k + 1])
-                - p.shallower * noise_level * gain * kappa;
-            if r.abs() <= huber {
-                seen += r * r;
-                expected += gain * kappa * kappa;
+            let mut r = rho - (h * profile[k] + (1.0 - h) * profile[k + 1]);
+            if corrected {
+                let slope = (profile[k + 1] - profile[k]) / slice;
+                let kappa = p.ray.lean.dot(&v) / rho - slope;
+                let gain = noise_gain(&p.ray, kappa, slope);
+                r -= p.shallower * noise_level * gain * kappa;
+                if r.abs() <= huber {
+                    seen += r * r;
+                    expected += gain * kappa * kappa;
+                }
             }
             residuals[i] = r;
             let w = huber_weight(r, huber);
