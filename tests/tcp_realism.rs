@@ -536,7 +536,8 @@ fn where_the_rim_profile_and_the_edge_disagree_their_difference_is_in_the_standa
     // and the rim profile's axis, 5 combined standard errors and more from it, was not used
     // (mean |e|²/σ² 5.78 over the eight). Either may be the one that is off, so their
     // difference is now in the standard errors: 0.50, the centres unchanged (on a 125 mm
-    // flange 10.8 → 1.9). The bound is a guard at about three times the figure.
+    // flange 10.8 → 1.9); 0.33 since the depth selection's term (session 45). The bound is a
+    // guard at about three times the figure.
     let case = judged_by_its_test(
         "0.67 mm round, edge pixels lifted 0.1 mm, face-only, tilts to 32°",
         FlangeModel {
