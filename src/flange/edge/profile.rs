@@ -271,44 +271,36 @@ pub fn fit_rim_profile(pts: &[Point3<f64>], setup: &ProfileSetup) -> Option<RimP
         return None;
     }
     let bottom = band + slices as f64 * slice;
-    let mut roll: Vec<RollPoint> = candidates
+    let roll: Vec<RollPoint> = candidates
         .into_iter()
         .filter(|p| p.depth < bottom)
         .collect();
-    if setup.viewpoint.is_some() {
-        let density: Vec<(f64, f64)> = about
-            .iter()
-            .filter(|(_, depth, _)| *depth < bottom + margin)
-            .map(|(q, depth, _)| (q.y.atan2(q.x), *depth))
-            .collect();
-        let queries: Vec<(f64, f64)> = roll.iter().map(|p| (p.q.y.atan2(p.q.x), p.depth)).collect();
-        let offsets = depth_offsets(&queries, &density, setup.noise_mm);
-        for (p, o) in roll.iter_mut().zip(offsets) {
-            // Tweedie's σ² ∂ ln p/∂d is how much deeper the true depth lies: minus that.
-            p.shallower = -o;
-        }
-    }
-    // The fit takes the points as the depths selected them; taking off each point's expected
-    // selection error says how far that may have moved the axis (in the standard errors).
-    let seen_as_selected: Vec<RollPoint> = roll
-        .iter()
-        .map(|p| RollPoint {
-            shallower: 0.0,
-            ..*p
-        })
-        .collect();
-    let fit = fit_axis_and_profile(&seen_as_selected, band, slice, slices, setup.noise_mm)?;
-    let axis_drift_mm = axis_drift(
-        &seen_as_selected,
-        band,
-        slice,
-        slices,
-        fit.shift,
-        setup.noise_mm,
-    );
+    // The fit takes the points as the depths selected them; fitted again with each point's
+    // expected selection error taken off, it says how far that may have moved the axis (in the
+    // standard errors).
+    let fit = fit_axis_and_profile(&roll, band, slice, slices, setup.noise_mm)?;
+    let axis_drift_mm = axis_drift(&roll, band, slice, slices, fit.shift, setup.noise_mm);
     let depth_selection_mm = setup
         .viewpoint
-        .and_then(|_| fit_axis_and_profile(&roll, band, slice, slices, setup.noise_mm))
+        .and_then(|_| {
+            let density: Vec<(f64, f64)> = about
+                .iter()
+                .filter(|(_, depth, _)| *depth < bottom + margin)
+                .map(|(q, depth, _)| (q.y.atan2(q.x), *depth))
+                .collect();
+            let queries: Vec<(f64, f64)> =
+                roll.iter().map(|p| (p.q.y.atan2(p.q.x), p.depth)).collect();
+            let corrected: Vec<RollPoint> = roll
+                .iter()
+                .zip(depth_offsets(&queries, &density, setup.noise_mm))
+                // Tweedie's σ² ∂ ln p/∂d is how much deeper the true depth lies: minus that.
+                .map(|(p, o)| RollPoint {
+                    shallower: -o,
+                    ..*p
+                })
+                .collect();
+            fit_axis_and_profile(&corrected, band, slice, slices, setup.noise_mm)
+        })
         .map(|corrected| corrected.shift - fit.shift);
     Some(RimProfile {
         center: c0 + fit.shift,
