@@ -184,6 +184,21 @@ fn measure_transformed(case: &Case, tilt_deg: f64, export: TruthExport) -> Vec<M
         .collect()
 }
 
+/// That every position of `r` passed its gate with its centre within `sigmas` of its standard
+/// errors.
+fn each_passed_within(r: &[Measured], sigmas: f64) {
+    for x in r {
+        assert!(
+            x.passed && x.error_um <= sigmas * x.std_um,
+            "{} {:.1} µm off at {:.1}, gate {}",
+            x.edge,
+            x.error_um,
+            x.std_um,
+            x.passed
+        );
+    }
+}
+
 /// The mean of |e|²/σ² over the positions `r` of [`measure`], each printed.
 fn mean_squared_z(r: &[Measured]) -> f64 {
     let z: Vec<f64> = r.iter().map(|x| (x.error_um / x.std_um).powi(2)).collect();
@@ -709,6 +724,69 @@ fn where_one_sides_roll_off_ends_first_the_rim_profile_states_its_doubt() {
             x.std_um
         );
     }
+}
+
+#[test]
+fn where_a_sparse_rims_veil_is_thin_or_lies_over_its_roll_off_the_centre_states_its_doubt() {
+    // A 100 mm flange at 0.58 mm spacing resampled into 0.685 mm cubes, 77 µm noise, an 0.85 mm
+    // round, every pixel at a depth jump flying, tilts to 26° (found by a held-out sweep of our
+    // simulator, 2026-12-25). The near side loses its edge pixel (its roll-off within the face
+    // band is about a pixel wide) while the far side keeps the roll-off's top: the centres lie
+    // 107–258 µm off, towards the scanner. The mixed pixels below the near side say so, but at
+    // this spacing they are few (in the sweep 34–47 against the 42–54 a plain veil needs) or
+    // mixed with the roll-off's own points (rank correlation −0.38), and two of these eight
+    // were at 3.2 and 4.9 of their standard errors, every gate passed. A veil short of the
+    // density by less than two of its count's Poisson deviations, or over a roll-off, now
+    // counts by its share: none beyond 1.3 of its standard errors. The bound is 3. The centres
+    // themselves are as far off as before (no target for this kind).
+    let case = judged_by_its_test(
+        "100 mm, 0.85 mm round, 77 µm noise, 0.58 mm in 0.685 mm cubes, every jump pixel flying",
+        FlangeModel {
+            round_mm: 0.85,
+            ..FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-100-6-M8").unwrap())
+        },
+        ScannerModel {
+            flying_probability: 1.0,
+            outlier_fraction: 0.0,
+            distortion: 0.1,
+            ..sensor(0.579, 0.0766)
+        },
+        Export {
+            resample_mm: Some(0.685),
+            ..Export::default()
+        },
+    );
+    let r = measure_at(&case, 26.0);
+    mean_squared_z(&r);
+    each_passed_within(&r, 3.0);
+}
+
+#[test]
+fn where_few_lattice_pairs_show_the_near_sides_mixed_pixels_its_veil_still_counts() {
+    // A 31.5 mm flange at 0.33 mm spacing under 72 µm noise, a sharp rim, every pixel at a depth
+    // jump flying, tilts to 28°, shuffled (found by a held-out sweep of our simulator,
+    // 2026-12-25): the lattice method's pairs on the near side span mixed pixels less often than
+    // most (0.42 and 0.49 on the sweep's two), so the veil below that side was not looked at:
+    // here the centres lie 105–190 µm off, and four of these eight were at 3.3–7.3 of their
+    // standard errors (mean |e|²/σ² 15.4), every gate passed. From a quarter of the pairs on,
+    // the veil counts in part: none beyond 1.6 (mean 1.51). The bound is 3; the centres are as
+    // far off as before.
+    let case = judged_by_its_test(
+        "31.5 mm, 0.33 mm, 72 µm noise, every jump pixel flying, tilts to 28°",
+        FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-31.5-4-M5").unwrap()),
+        ScannerModel {
+            flying_probability: 1.0,
+            outlier_fraction: 0.0,
+            ..sensor(0.33, 0.0717)
+        },
+        Export {
+            shuffle: true,
+            ..Export::default()
+        },
+    );
+    let r = measure_at(&case, 28.4);
+    mean_squared_z(&r);
+    each_passed_within(&r, 3.0);
 }
 
 #[test]

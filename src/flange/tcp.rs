@@ -24,7 +24,7 @@ use super::edge::profile::{
     MIN_SECTORS as PROFILE_MIN_SECTORS, SECTORS as PROFILE_SECTORS,
 };
 use super::edge::smear::{smoothing as edge_smoothing, Smoothing};
-use super::edge::veil::{near_side_veil_of_midpoints, NearSideVeil, VeilKind};
+use super::edge::veil::{near_side_veil_of_midpoints, NearSideVeil, VeilKind, VeilShare};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings, PlaneCandidate};
@@ -635,6 +635,11 @@ const LATTICE_VIEW_BIAS: f64 = 0.15;
 /// (docs/TUNING.md).
 const ROLL_OFF_SHIFT_SHARE: f64 = 0.5;
 
+/// A veil of mixed pixels below the near side that counts by at least this share
+/// ([`super::edge::veil::VeilShare`]) is more likely than not, and a warning says what it says;
+/// below it, its term is in the standard errors without one.
+const VEIL_WARNING_SHARE: f64 = 0.5;
+
 /// Above this share of the lattice method's pairs on the side of the hole away from the scanner
 /// spanning points off any surface on to a surface beyond
 /// ([`super::edge::lattice::Edge::far_span_share`]), the wall there was not resolved and the
@@ -649,6 +654,22 @@ const FAR_SPAN_LIMIT: f64 = 0.5;
 /// ray-traced face within 3° of facing the scanner, every jump pixel mixed, 0.67–0.70 and
 /// boundary centres 15–22 µm off at 2 µm standard errors; our simulator's 30 % mixed, 0.44–0.53.
 const NEAR_MIXED_LIMIT: f64 = 0.5;
+
+/// From this share of the lattice's pairs on the near side spanning mixed pixels up to
+/// [`NEAR_MIXED_LIMIT`], the veil below that side counts in part ([`near_pairs_share`]). At
+/// sparse spacings and large noise the share does not tell how many jump pixels are mixed: our
+/// simulator's sharp rims with every one flying gave 0.42–0.99, with 30 % 0.15–0.57, and rims
+/// rolled off without any 0–0.45 (sharp ones without: at most 0.05); a 31.5 mm flange at 0.33
+/// mm with 72 µm noise and every jump pixel flying, at 0.42 and 0.49, was 135 and 168 µm off at
+/// 4.5 and 5.6 standard errors (docs/TUNING.md, session 46).
+const NEAR_MIXED_FROM: f64 = 0.25;
+
+/// How far the veil below the near side counts by the lattice's own evidence, the share
+/// `near_span_share` of its pairs there spanning mixed pixels: 1 above [`NEAR_MIXED_LIMIT`], 0
+/// up to [`NEAR_MIXED_FROM`], in proportion between.
+fn near_pairs_share(near_span_share: f64) -> f64 {
+    ((near_span_share - NEAR_MIXED_FROM) / (NEAR_MIXED_LIMIT - NEAR_MIXED_FROM)).clamp(0.0, 1.0)
+}
 
 /// The edge method the evidence supports, and why; `rounding` is the coordinates' rounding step
 /// and the lattice step (mm) where the step hides a lattice ([`rounding_hides_lattice`]).
@@ -1046,11 +1067,11 @@ fn measure_valid(
                         }
                         // Where most of the pairs on the side nearer the scanner span mixed
                         // pixels, the veil below that side's edge says whether its midpoints
-                        // lie out ([`super::edge::veil`]), in the standard errors along the view.
+                        // lie out ([`super::edge::veil`]), in the standard errors along the view;
+                        // where fewer do, it counts in part ([`near_pairs_share`]).
                         let mut fit = edge.fit;
-                        let veil = edge
-                            .near_span_share
-                            .is_some_and(|n| n > NEAR_MIXED_LIMIT)
+                        let pairs = edge.near_span_share.map_or(0.0, near_pairs_share);
+                        let veil = (pairs > 0.0)
                             .then(|| {
                                 near_side_veil_of_midpoints(
                                     pts,
@@ -1065,8 +1086,12 @@ fn measure_valid(
                                     &viewpoint,
                                 )
                             })
-                            .flatten();
-                        if let Some(v) = &veil {
+                            .flatten()
+                            .map(|v| NearSideVeil {
+                                share: VeilShare { pairs, ..v.share },
+                                ..v
+                            });
+                        if let Some(v) = veil.as_ref().filter(|v| v.plain()) {
                             fit.center_std_mm =
                                 frame.with_view_term(fit.center_std_mm, v.centre_shift_mm());
                         }
@@ -1197,7 +1222,11 @@ fn measure_valid(
     if !settings.rim_profile {
         (rim_profile, refined, profile_axis) = (None, None, None);
     }
-    if let Some(v) = &located.near_side_veil {
+    if let Some(v) = located
+        .near_side_veil
+        .as_ref()
+        .filter(|v| v.share.total() >= VEIL_WARNING_SHARE)
+    {
         let samples = match located.used.name {
             EdgeMethod::Lattice => "pair midpoints",
             _ => "boundary samples",
@@ -1212,8 +1241,38 @@ fn measure_valid(
                 v.width_mm, v.excess_mm
             ),
         };
+        let follow = if v.share.depth < 1.0 {
+            "their depths following their radii in part, as mixed pixels over a rim's roll-off would"
+        } else {
+            "their depths not following their radii as a rim's roll-off would"
+        };
+        let mut short = Vec::new();
+        if v.share.count < 1.0 {
+            short.push("fewer than a plain veil's density, by less than their count's scatter");
+        }
+        if v.share.excess < 1.0 {
+            short.push(
+                "that side's samples less far beyond them than where every edge pixel is lost",
+            );
+        }
+        if v.share.pairs < 1.0 {
+            short.push("fewer than most of the lattice's pairs on that side spanning mixed pixels");
+        }
+        let counted = if v.share.total() < 1.0 {
+            format!(
+                ", counted at {:.0} %: {}",
+                100.0 * v.share.total(),
+                if short.is_empty() {
+                    "a veil over a roll-off".to_string()
+                } else {
+                    short.join("; ")
+                }
+            )
+        } else {
+            String::new()
+        };
         warnings.push(format!(
-            "the edge pixels on the side of the hole nearer the scanner look mixed with what lies beyond (an interpolated depth map): followed up their rays, the {} points just below the face there (their depths not following their radii as a rim's roll-off would: rank correlation {:+.2}) {lie}, so that side may lie out by as much and the centre {:.3} mm towards the scanner (in the standard errors)",
+            "the edge pixels on the side of the hole nearer the scanner look mixed with what lies beyond (an interpolated depth map): followed up their rays, the {} points just below the face there ({follow}: rank correlation {:+.2}) {lie}, so that side may lie out by as much and the centre {:.3} mm towards the scanner (in the standard errors{counted})",
             v.points,
             v.depth_rank_correlation,
             v.centre_shift_mm()
@@ -1344,6 +1403,7 @@ fn measure_valid(
                 located
                     .near_side_veil
                     .as_ref()
+                    .filter(|v| v.plain())
                     .map_or(0.0, NearSideVeil::centre_shift_mm),
             ),
         ),
@@ -1447,14 +1507,19 @@ fn measure_valid(
     // With the nominal flange known, a boundary edge beyond the bore whose near side shows
     // nothing below the face band (no roll-off, no veil) lost edge pixels there
     // ([`super::edge::beyond_bore`]): what that would do to the centre goes into the standard
-    // errors along the view. Not where the rim profile measured the centre, where the veil
-    // already took that side, or where the far wall said where the axis lies; and only where
+    // errors along the view. Not where the rim profile measured the centre, where a plain veil
+    // already took that side (one that counts only in part leaves the rest of the doubt to
+    // this), or where the far wall said where the axis lies; and only where
     // the cloud holds points below the band somewhere (the walls of the holes, the outer rim):
     // an export cut at the face band shows nothing below the near side whatever the rim.
     let beyond = settings
         .flange
         .as_ref()
-        .filter(|_| refined.is_none() && located.near_side_veil.is_none() && far_wall.is_none())
+        .filter(|_| {
+            refined.is_none()
+                && located.near_side_veil.is_none_or(|v| !v.plain())
+                && far_wall.is_none()
+        })
         .zip(located.near_side_density)
         .and_then(|(spec, density)| {
             beyond_bore(
@@ -1467,6 +1532,14 @@ fn measure_valid(
     let center_std_mm = beyond.map_or(center_std_mm, |b| {
         frame.with_view_term(center_std_mm, b.centre_shift_mm())
     });
+    // A veil that counts only in part, last ([`NearSideVeil::plain`]).
+    let center_std_mm = located
+        .near_side_veil
+        .as_ref()
+        .filter(|v| !v.plain())
+        .map_or(center_std_mm, |v| {
+            frame.with_view_term(center_std_mm, v.centre_shift_mm())
+        });
     if let Some(b) = beyond {
         warnings.push(format!(
             "the edge's radius, {:.4} mm, lies {:.4} mm beyond the top of the nominal bore's H7 zone (less {} of its standard errors), while the side of the hole nearer the scanner shows nothing below the face band ({:.2} points per edge pixel) that would put the face's edge outside the bore, as a rim's roll-off would: that side may have lost its edge pixels (mixed with the hole's depth and cut from a face-only export), which would move the centre up to {:.4} mm towards the scanner (in the standard errors)",

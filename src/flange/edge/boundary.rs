@@ -351,7 +351,7 @@ pub fn locate_boundary(
             (s, band),
         )
     });
-    if let Some(veil) = &near_side_veil {
+    if let Some(veil) = near_side_veil.as_ref().filter(|v| v.plain()) {
         fit.center_std_mm = frame.with_view_term(fit.center_std_mm, veil.centre_shift_mm());
     }
     // How far the centre would move if the half of the hole nearer the scanner, where it looks

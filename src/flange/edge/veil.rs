@@ -37,6 +37,29 @@
 //! 0.33 mm was 96 µm off at |e|²/σ² 21 by the two ends alone; docs/TUNING.md, session 42). The
 //! boundary method then adds what that excess would do to the centre to its standard errors.
 //!
+//! Short of plain, a veil still counts in part, by its share ([`NearSideVeil::share`], the
+//! product of its parts; the lattice method adds a fourth, [`VeilShare::pairs`]):
+//! - a count short of the density by less than [`COUNT_SIGMAS`] of its own Poisson deviation
+//!   (√ of the count needed) is in proportion ([`count_share`]): a sparse scan's near half holds
+//!   few edge pixels, and the count cannot tell a veil just under the density from a plain one;
+//! - depths that follow their crossings more than a veil's but less than a roll-off's alone
+//!   (|ρ| between [`MAX_DEPTH_RANK_CORRELATION`] and [`MIXED_DEPTH_RANK_CORRELATION`]) are a
+//!   veil over a roll-off, in proportion ([`depth_share`]);
+//! - an excess between [`SHARE_MIXED_EXCESS_SPACINGS`], as far as a share of mixed pixels puts
+//!   the samples, and [`MIN_EXCESS_SPACINGS`] is in proportion ([`excess_share`]).
+//!
+//! Our simulator's 100 mm flange at 0.58 mm spacing in 0.685 mm cubes, with an 0.85 mm round and
+//! every jump pixel flying, loses the near side's edge pixel (the roll-off within the band is
+//! about a pixel wide) and its centres lie 87–318 µm off, mostly towards the scanner; their veils
+//! held 34–47 points against 42–54 needed, or −0.38 of rank correlation, and five of 28 scans
+//! lay at 2.5–4.9 of their standard errors, now within 1.3. A resampled 125 mm flange at 0.3 mm
+//! with every jump pixel mixed lay 0.38 spacings beyond its veil: 73.9 µm off at 7.9 standard
+//! errors, now 1.2. Over 810 scans of both simulators' sweeps the silent ones (gate passed, more
+//! than 10 µm off at |e|²/Σσ² > 9) went 13 → 6, with the lattice's pairs as a fourth part
+//! (`flange::tcp`); eight good scans were made at least twice as cautious as they needed. Of the
+//! 27 real scans, 8 changed (their mean |e|²/Σσ², leave-one-out affine, 1.48 → 1.45). No centre
+//! moved (docs/TUNING.md, session 46).
+//!
 //! A veil straddles the edge where a mixed pixel's depth does not depend on how much of its
 //! footprint lies on the face (as for our simulator's flying pixels). Where the depth is the
 //! footprint's mean (the independent ray-traced simulator's sub-rays), only pixels mostly on the
@@ -84,17 +107,40 @@ use nalgebra::{Point2, Point3, Vector2};
 pub const MIN_POINTS: usize = 20;
 
 /// Fewest veil points per edge pixel of the near half (its arc over the spacing) and millimetre
-/// of depth below the face band that the cloud holds (see `depth_reach_share`). With every
+/// of depth below the face band that the cloud holds (see `depth_reach_share`) for a plain veil
+/// (a few fewer count in part, [`count_share`]). With every
 /// jump pixel mixed the simulated veils held 0.4–0.9, with 30 % mixed 0.13–0.24 (where they
 /// say nothing: the widest bins keep an unmixed pixel) and two merged views 0.13–0.20.
 pub const MIN_PER_EDGE_PIXEL: f64 = 0.3;
 
 /// Largest rank correlation (either sign) between the veil points' depths and their distances
-/// from the axis (see the module docs).
+/// from the axis of a plain veil (see the module docs; up to [`MIXED_DEPTH_RANK_CORRELATION`]
+/// it counts in part).
 pub const MAX_DEPTH_RANK_CORRELATION: f64 = 0.3;
 
-/// Least excess (in spacings) of the near half's samples over the veil's median that counts as
-/// a side that lost its edge pixels (see the module docs).
+/// From this rank correlation (either sign) on, a window's depths follow their distances as a
+/// rim's roll-off alone does, and the window is not taken for a veil; between
+/// [`MAX_DEPTH_RANK_CORRELATION`] and this, it holds a veil over a roll-off, and its term is
+/// weighted by the veil's share ([`depth_share`]). Roll-offs without mixed pixels gave −0.82 to
+/// −0.98 on 430 simulated scans with a veil's density; a 100 mm flange at 0.58 mm spacing with a
+/// 0.85 mm round and every jump pixel mixed, 42 points of which about three quarters flew, gave
+/// −0.38 (220 µm off, the veil's term 232 µm; docs/TUNING.md, session 46).
+pub const MIXED_DEPTH_RANK_CORRELATION: f64 = 0.6;
+
+/// Up to this excess (in spacings) of the near half's samples over a veil's median, a share of
+/// mixed pixels explains it (−0.3 to +0.25 on our simulator's scans with 30–51 % of the jump
+/// pixels mixed, once 0.35); from there to [`MIN_EXCESS_SPACINGS`] the veil counts in part
+/// ([`excess_share`]): a resampled 125 mm flange at 0.3 mm with every jump pixel mixed lay 0.38
+/// beyond its veil, 74 µm off at 7.9 standard errors (docs/TUNING.md, session 46).
+pub const SHARE_MIXED_EXCESS_SPACINGS: f64 = 0.25;
+
+/// A window's count below the density a plain veil needs by this many of its Poisson standard
+/// deviations still counts in part ([`count_share`]).
+pub const COUNT_SIGMAS: f64 = 2.0;
+
+/// Least excess (in spacings) of the near half's samples over the veil's median that counts
+/// wholly as a side that lost its edge pixels (see the module docs; less counts in part,
+/// [`excess_share`]).
 pub const MIN_EXCESS_SPACINGS: f64 = 0.4;
 
 /// An excess (in spacings) at which a veil of [`THIN_VEIL_SHARE`] of [`MIN_PER_EDGE_PIXEL`]
@@ -154,13 +200,59 @@ pub struct NearSideVeil {
     pub excess_mm: f64,
     /// Width of the veil between its 5th and 95th percentile crossings (mm).
     pub width_mm: f64,
+    /// How far it counts ([`VeilShare`]): wholly where it is plain.
+    pub share: VeilShare,
+}
+
+/// How far a veil counts as evidence, in three parts, each 1 where it is plain and less where it
+/// falls short of plain by what the scan cannot tell (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VeilShare {
+    /// Of its depths ([`depth_share`]): less where they follow their crossings in part, as a
+    /// veil over a rim's roll-off does.
+    pub depth: f64,
+    /// Of its count ([`count_share`]): less where it is short of the density by less than
+    /// [`COUNT_SIGMAS`] of the count's Poisson deviation.
+    pub count: f64,
+    /// Of its excess ([`excess_share`]): less where the near side's samples lie beyond it by
+    /// less than [`MIN_EXCESS_SPACINGS`] but more than a share of mixed pixels leaves.
+    pub excess: f64,
+    /// Of the lattice method's own evidence that the near side's pixels are mixed (the share of
+    /// its pairs there that span mixed pixels): less where fewer than most do. 1 for the
+    /// boundary method, which has no pairs.
+    pub pairs: f64,
+}
+
+impl VeilShare {
+    /// Plain in every part.
+    pub const PLAIN: VeilShare = VeilShare {
+        depth: 1.0,
+        count: 1.0,
+        excess: 1.0,
+        pairs: 1.0,
+    };
+
+    /// The share the veil counts by: the product of its parts.
+    pub fn total(&self) -> f64 {
+        self.depth * self.count * self.excess * self.pairs
+    }
+}
+
+impl NearSideVeil {
+    /// Whether it counts wholly. A veil that counts only in part adds its term to the centre's
+    /// final standard errors and changes nothing that is decided against them on the way (the
+    /// far wall's agreement, the lost pixels beyond the bore, the hand-over of a rolled-off
+    /// band): so it never leaves a centre with smaller standard errors than it had without it.
+    pub fn plain(&self) -> bool {
+        self.share == VeilShare::PLAIN
+    }
 }
 
 impl NearSideVeil {
     /// How far that side's excess would move the centre towards the scanner (mm, along the
-    /// in-plane view direction): 2/π of it, a half circle's share.
+    /// in-plane view direction): 2/π of it, a half circle's share, times the veil's share.
     pub fn centre_shift_mm(&self) -> f64 {
-        std::f64::consts::FRAC_2_PI * self.excess_mm
+        std::f64::consts::FRAC_2_PI * self.excess_mm * self.share.total()
     }
 }
 
@@ -194,12 +286,13 @@ pub fn near_side_veil(
     let edge = quantile(&sampled, 0.5);
     distances.sort_by(f64::total_cmp);
     let (inner, outer) = (quantile(&distances, 0.05), quantile(&distances, 0.95));
-    let found = |kind, excess_mm: f64| NearSideVeil {
+    let found = |kind, excess_mm: f64, share: VeilShare| NearSideVeil {
         kind,
         points: distances.len(),
         depth_rank_correlation,
         excess_mm,
         width_mm: outer - inner,
+        share,
     };
     let straddling = edge - quantile(&distances, 0.5);
     let needed = MIN_PER_EDGE_PIXEL * edge_pixels(below, r, (spacing, band));
@@ -207,17 +300,58 @@ pub fn near_side_veil(
     let thinning = ((straddling / spacing - MIN_EXCESS_SPACINGS)
         / (THIN_VEIL_EXCESS_SPACINGS - MIN_EXCESS_SPACINGS))
         .clamp(0.0, 1.0);
-    let plain = straddling >= MIN_EXCESS_SPACINGS * spacing
-        && count >= (1.0 - (1.0 - THIN_VEIL_SHARE) * thinning) * needed;
-    if plain && depth_rank_correlation.abs() <= MAX_DEPTH_RANK_CORRELATION {
-        return Some(found(VeilKind::Straddling, straddling));
+    let required = (1.0 - (1.0 - THIN_VEIL_SHARE) * thinning) * needed;
+    let share = VeilShare {
+        depth: depth_share(depth_rank_correlation),
+        count: count_share(count, required),
+        excess: excess_share(straddling / spacing),
+        ..VeilShare::PLAIN
+    };
+    if share == VeilShare::PLAIN {
+        return Some(found(VeilKind::Straddling, straddling, share));
     }
-    (depth_rank_correlation.abs() <= STRIP_MAX_DEPTH_RANK_CORRELATION
+    let strip = depth_rank_correlation.abs() <= STRIP_MAX_DEPTH_RANK_CORRELATION
         && outer <= edge + STRIP_MAX_REACH_SPACINGS * spacing
         && quantile(&distances, STRIP_MIN_INSIDE_SHARE) <= edge
         && outer - inner <= STRIP_MAX_WIDTH_SPACINGS * spacing
-        && edge > inner)
-        .then(|| found(VeilKind::Inside, edge - inner))
+        && edge > inner;
+    if strip {
+        return Some(found(VeilKind::Inside, edge - inner, VeilShare::PLAIN));
+    }
+    (share.total() > 0.0).then(|| found(VeilKind::Straddling, straddling, share))
+}
+
+/// How far a window of `count` points below the near side counts as plain against the
+/// `required` density's count: 1 from `required` on, 0 from [`COUNT_SIGMAS`] of its Poisson
+/// scatter (√required) below, and in proportion between, where the count cannot tell a
+/// thinner veil from a plain one (a sparse scan's near half holds few edge pixels: 150 at
+/// 0.68 mm on a 63 mm bore, whose 44 points needed scatter by ±6.6).
+pub fn count_share(count: f64, required: f64) -> f64 {
+    let scatter = COUNT_SIGMAS * required.sqrt();
+    if scatter <= 0.0 {
+        return if count >= required { 1.0 } else { 0.0 };
+    }
+    ((count - (required - scatter)) / scatter).clamp(0.0, 1.0)
+}
+
+/// How far a window below the near side, whose depths and distances from the axis have the rank
+/// correlation `rho`, counts as a veil by its depths: 1 within ±[`MAX_DEPTH_RANK_CORRELATION`] (a
+/// veil's depths do not follow where its rays cross), 0 from ±[`MIXED_DEPTH_RANK_CORRELATION`]
+/// on (they follow as a roll-off's do), and in proportion between, where a veil lies over a
+/// roll-off and the correlation is the mixture's.
+pub fn depth_share(rho: f64) -> f64 {
+    ((MIXED_DEPTH_RANK_CORRELATION - rho.abs())
+        / (MIXED_DEPTH_RANK_CORRELATION - MAX_DEPTH_RANK_CORRELATION))
+        .clamp(0.0, 1.0)
+}
+
+/// How far the near side's samples lying `excess` spacings beyond a veil's median say that side
+/// lost its edge pixels: 1 from [`MIN_EXCESS_SPACINGS`] on, 0 up to
+/// [`SHARE_MIXED_EXCESS_SPACINGS`] (as far as a share of mixed pixels has put them), and in
+/// proportion between.
+pub fn excess_share(excess: f64) -> f64 {
+    ((excess - SHARE_MIXED_EXCESS_SPACINGS) / (MIN_EXCESS_SPACINGS - SHARE_MIXED_EXCESS_SPACINGS))
+        .clamp(0.0, 1.0)
 }
 
 /// How many points of `below` (the points within the first millimetre below the face band
@@ -440,19 +574,30 @@ mod tests {
         assert_eq!(found.points, 300);
         assert!(found.depth_rank_correlation.abs() < 0.1);
         assert!((found.excess_mm - s).abs() < 0.1 * s, "{found:?}");
-        // The near side's samples where the veil says: nothing lost; nor at 0.35 of a pixel out
-        // (a share of the pixels mixed has reached that), but at 0.45 (every one mixed has
-        // given as little as 0.42).
-        for (out, lost) in [(0.3, false), (0.35, false), (0.45, true)] {
+        // The near side's samples where the veil says, or a quarter of a pixel out (as far as a
+        // share of the pixels mixed has mostly put them): nothing lost; at 0.45 (every one mixed
+        // has given as little as 0.38), all of it; between, in proportion.
+        for (out, lost) in [
+            (0.2, 0.0),
+            (0.25, 0.0),
+            (0.3, 1.0 / 3.0),
+            (0.35, 2.0 / 3.0),
+            (0.45, 1.0),
+        ] {
             let found =
                 near_side_veil(&veil, &samples(15.75 + out * s), circle, towards, (s, 0.05));
-            assert_eq!(found.is_some(), lost, "{out} of a pixel out: {found:?}");
+            let share = found.map_or(0.0, |v| v.share.excess);
+            assert!(
+                (share - lost).abs() < 0.1,
+                "{out} of a pixel out: {found:?}"
+            );
         }
-        // As thin as 30 % of mixed pixels leave it, with the samples 0.6 of a pixel out (such
-        // scans reached 0.55), or seen on the far side only: no evidence.
+        // As thin as 30 % of mixed pixels leave it (60 points, 0.15 per edge pixel), with the
+        // samples 0.6 of a pixel out (such scans reached 0.55), or seen on the far side only:
+        // no evidence.
         assert_eq!(
             near_side_veil(
-                &veil[..80],
+                &veil[..60],
                 &samples(15.75 + 0.6 * s),
                 circle,
                 towards,
@@ -464,10 +609,23 @@ mod tests {
             near_side_veil(&veil, &samples(15.75 + s), circle, -towards, (s, 0.05)),
             None
         );
-        // 100 points (0.26 per edge pixel of the half) through the first millimetre, the
-        // samples 0.45 of a pixel out: too few (at that excess a veil needs 0.94 of the density).
+        // 80 points: 0.6 of their count's Poisson deviations short of the 86 the density needs
+        // at that excess, which the count cannot tell from a plain veil: in part (0.68).
+        let part = near_side_veil(
+            &veil[..80],
+            &samples(15.75 + 0.6 * s),
+            circle,
+            towards,
+            (s, 0.05),
+        )
+        .unwrap();
+        assert!(part.share.count > 0.0 && part.share.count < 1.0, "{part:?}");
+        assert_eq!((part.share.depth, part.share.excess), (1.0, 1.0));
+        // 80 points (0.21 per edge pixel of the half) through the first millimetre, the
+        // samples 0.45 of a pixel out: too few (at that excess a veil needs 0.94 of the density,
+        // 109 points, and 80 lie beyond two of that count's Poisson deviations).
         let thin = |top: f64| {
-            below(100, |k| {
+            below(80, |k| {
                 let (u, v) = scramble(k);
                 (15.75 - 0.5 * s + s * u, top + (1.0 - top) * v)
             })
@@ -493,7 +651,7 @@ mod tests {
             (s, 0.25)
         )
         .is_some());
-        // Those 100 points further inside the near side's samples need less of the density
+        // Those 80 points further inside the near side's samples need less of the density
         // (0.75 of it at 0.6 of a pixel, half from 0.8 on): found at 0.6 and at a whole pixel.
         for out in [0.6, 1.0] {
             assert!(
@@ -518,6 +676,63 @@ mod tests {
             None
         );
     }
+
+    #[test]
+    fn a_veil_over_a_roll_off_counts_by_its_share() {
+        assert_eq!(depth_share(0.0), 1.0);
+        assert_eq!(depth_share(-MAX_DEPTH_RANK_CORRELATION), 1.0);
+        assert!((depth_share(0.45) - 0.5).abs() < 1e-12);
+        assert!((depth_share(-0.45) - 0.5).abs() < 1e-12);
+        assert_eq!(depth_share(-MIXED_DEPTH_RANK_CORRELATION), 0.0);
+        assert_eq!(depth_share(-0.9), 0.0);
+        let s = 0.12;
+        let circle = (Point2::origin(), 15.75);
+        let towards = Vector2::new(1.0, 0.0);
+        // The veil of the test above, and below it a rounded rim's roll-off deepening inwards
+        // from the edge (as a sparse scan's rim with every jump pixel mixed shows).
+        let mut window = scattered(300, 15.75 - 0.5 * s, s);
+        window.extend(below(ROLL_OFF_POINTS, |k| {
+            let (u, _) = scramble(k);
+            (15.75 + (0.5 - 2.4 * u) * s, 0.1 + 0.9 * u)
+        }));
+        let found =
+            near_side_veil(&window, &samples(15.75 + s), circle, towards, (s, 0.05)).unwrap();
+        let rho = found.depth_rank_correlation;
+        assert!(
+            rho < -MAX_DEPTH_RANK_CORRELATION && rho > -MIXED_DEPTH_RANK_CORRELATION,
+            "{found:?}"
+        );
+        assert_eq!(found.kind, VeilKind::Straddling);
+        assert_eq!(
+            found.share,
+            VeilShare {
+                depth: depth_share(rho),
+                ..VeilShare::PLAIN
+            }
+        );
+        assert!(
+            found.share.depth > 0.0 && found.share.depth < 1.0,
+            "{found:?}"
+        );
+        assert!(
+            (found.centre_shift_mm()
+                - std::f64::consts::FRAC_2_PI * found.excess_mm * found.share.depth)
+                .abs()
+                < 1e-12
+        );
+        // The veil alone counts whole.
+        let veil = near_side_veil(
+            &window[..300],
+            &samples(15.75 + s),
+            circle,
+            towards,
+            (s, 0.05),
+        );
+        assert_eq!(veil.map(|v| v.share), Some(VeilShare::PLAIN));
+    }
+
+    /// Roll-off points under the veil of [`a_veil_over_a_roll_off_counts_by_its_share`].
+    const ROLL_OFF_POINTS: usize = 250;
 
     #[test]
     fn a_narrow_strip_wholly_inside_the_near_samples_is_the_face_pixels_they_lost() {
@@ -553,7 +768,7 @@ mod tests {
             None
         );
         // Wider than half a spacing, as a sparse rim's roll-off is: not such a strip.
-        let wide = scattered(50, 15.75, 0.8 * s);
+        let wide = scattered(40, 15.75, 0.8 * s);
         assert_eq!(
             near_side_veil(
                 &wide,
