@@ -121,8 +121,8 @@ pub const MAX_DEPTH_RANK_CORRELATION: f64 = 0.3;
 /// From this rank correlation (either sign) on, a window's depths follow their distances as a
 /// rim's roll-off alone does, and the window is not taken for a veil; between
 /// [`MAX_DEPTH_RANK_CORRELATION`] and this, it holds a veil over a roll-off, and its term is
-/// weighted by the veil's share ([`depth_share`]). Roll-offs without mixed pixels gave −0.82 to
-/// −0.98 on 430 simulated scans with a veil's density; a 100 mm flange at 0.58 mm spacing with a
+/// weighted by the veil's share ([`depth_share`]). Roll-offs without mixed pixels at a plain
+/// veil's density gave −0.83 to −0.98 (12 windows of four simulated sweeps); a 100 mm flange at 0.58 mm spacing with a
 /// 0.85 mm round and every jump pixel mixed, 42 points of which about three quarters flew, gave
 /// −0.38 (220 µm off, the veil's term 232 µm; docs/TUNING.md, session 46).
 pub const MIXED_DEPTH_RANK_CORRELATION: f64 = 0.6;
@@ -204,7 +204,7 @@ pub struct NearSideVeil {
     pub share: VeilShare,
 }
 
-/// How far a veil counts as evidence, in three parts, each 1 where it is plain and less where it
+/// How far a veil counts as evidence, in four parts, each 1 where it is plain and less where it
 /// falls short of plain by what the scan cannot tell (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VeilShare {
