@@ -24,7 +24,9 @@ use super::edge::profile::{
     MIN_SECTORS as PROFILE_MIN_SECTORS, SECTORS as PROFILE_SECTORS,
 };
 use super::edge::smear::{smoothing as edge_smoothing, Smoothing};
-use super::edge::veil::{near_side_veil_of_midpoints, NearSideVeil, VeilKind, VeilShare};
+use super::edge::veil::{
+    near_side_veil_of_midpoints, rising_share, NearSideVeil, VeilKind, VeilShare,
+};
 use super::error::{Degeneracy, EdgeMethod, TcpError};
 use super::evidence::{gather, rounding_hides_lattice, rounding_misfit, Evidence, ViewpointCheck};
 use super::face::{select_face, FaceSelection, FaceSettings, PlaneCandidate};
@@ -668,7 +670,7 @@ const NEAR_MIXED_FROM: f64 = 0.25;
 /// `near_span_share` of its pairs there spanning mixed pixels: 1 above [`NEAR_MIXED_LIMIT`], 0
 /// up to [`NEAR_MIXED_FROM`], in proportion between.
 fn near_pairs_share(near_span_share: f64) -> f64 {
-    ((near_span_share - NEAR_MIXED_FROM) / (NEAR_MIXED_LIMIT - NEAR_MIXED_FROM)).clamp(0.0, 1.0)
+    rising_share(near_span_share, NEAR_MIXED_FROM, NEAR_MIXED_LIMIT)
 }
 
 /// The edge method the evidence supports, and why; `rounding` is the coordinates' rounding step

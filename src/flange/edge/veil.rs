@@ -297,9 +297,11 @@ pub fn near_side_veil(
     let straddling = edge - quantile(&distances, 0.5);
     let needed = MIN_PER_EDGE_PIXEL * edge_pixels(below, r, (spacing, band));
     let count = distances.len() as f64;
-    let thinning = ((straddling / spacing - MIN_EXCESS_SPACINGS)
-        / (THIN_VEIL_EXCESS_SPACINGS - MIN_EXCESS_SPACINGS))
-        .clamp(0.0, 1.0);
+    let thinning = rising_share(
+        straddling / spacing,
+        MIN_EXCESS_SPACINGS,
+        THIN_VEIL_EXCESS_SPACINGS,
+    );
     let required = (1.0 - (1.0 - THIN_VEIL_SHARE) * thinning) * needed;
     let share = VeilShare {
         depth: depth_share(depth_rank_correlation),
@@ -327,11 +329,7 @@ pub fn near_side_veil(
 /// thinner veil from a plain one (a sparse scan's near half holds few edge pixels: 150 at
 /// 0.68 mm on a 63 mm bore, whose 44 points needed scatter by ±6.6).
 pub fn count_share(count: f64, required: f64) -> f64 {
-    let scatter = COUNT_SIGMAS * required.sqrt();
-    if scatter <= 0.0 {
-        return if count >= required { 1.0 } else { 0.0 };
-    }
-    ((count - (required - scatter)) / scatter).clamp(0.0, 1.0)
+    rising_share(count, required - COUNT_SIGMAS * required.sqrt(), required)
 }
 
 /// How far a window below the near side, whose depths and distances from the axis have the rank
@@ -340,9 +338,11 @@ pub fn count_share(count: f64, required: f64) -> f64 {
 /// on (they follow as a roll-off's do), and in proportion between, where a veil lies over a
 /// roll-off and the correlation is the mixture's.
 pub fn depth_share(rho: f64) -> f64 {
-    ((MIXED_DEPTH_RANK_CORRELATION - rho.abs())
-        / (MIXED_DEPTH_RANK_CORRELATION - MAX_DEPTH_RANK_CORRELATION))
-        .clamp(0.0, 1.0)
+    rising_share(
+        -rho.abs(),
+        -MIXED_DEPTH_RANK_CORRELATION,
+        -MAX_DEPTH_RANK_CORRELATION,
+    )
 }
 
 /// How far the near side's samples lying `excess` spacings beyond a veil's median say that side
@@ -350,8 +350,16 @@ pub fn depth_share(rho: f64) -> f64 {
 /// [`SHARE_MIXED_EXCESS_SPACINGS`] (as far as a share of mixed pixels has put them), and in
 /// proportion between.
 pub fn excess_share(excess: f64) -> f64 {
-    ((excess - SHARE_MIXED_EXCESS_SPACINGS) / (MIN_EXCESS_SPACINGS - SHARE_MIXED_EXCESS_SPACINGS))
-        .clamp(0.0, 1.0)
+    rising_share(excess, SHARE_MIXED_EXCESS_SPACINGS, MIN_EXCESS_SPACINGS)
+}
+
+/// 0 up to `from`, 1 from `to` on, in proportion between (a step at `to` where they meet): how
+/// far a figure `x` between what says nothing and what is plain counts.
+pub fn rising_share(x: f64, from: f64, to: f64) -> f64 {
+    if to <= from {
+        return if x >= to { 1.0 } else { 0.0 };
+    }
+    ((x - from) / (to - from)).clamp(0.0, 1.0)
 }
 
 /// How many points of `below` (the points within the first millimetre below the face band
