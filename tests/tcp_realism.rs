@@ -824,6 +824,80 @@ fn where_the_rim_profile_takes_the_centre_its_roll_off_seen_all_round_stands_for
 }
 
 #[test]
+fn where_the_rim_profile_takes_the_centre_its_roll_off_points_stand_for_the_edge_samples() {
+    // A 31.5 mm flange with a 0.88 mm round at 0.096 mm spacing under 21 µm noise, tilts to 8°
+    // (found by a held-out sweep of our simulator, 2026-12-25): the rim profile, seen all round,
+    // gives the centre, but the roll-off takes the face band's edge away from the lattice
+    // method's pairs, and three of these eight kept fewer than a quarter of the samples a whole
+    // edge gives (160 of 741 in the sweep): refused for it at 1.3–3.5 µm off. The estimate the
+    // TCP comes from holds thousands of points: all eight pass, none beyond 4 of its standard
+    // errors.
+    let case = judged_by_its_test(
+        "31.5 mm, 0.88 mm round, 21 µm noise, 0.096 mm, tilts to 8°",
+        FlangeModel {
+            round_mm: 0.88,
+            ..FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-31.5-4-M5").unwrap())
+        },
+        ScannerModel {
+            flying_probability: 0.6,
+            ..sensor(0.096, 0.021)
+        },
+        Export::default(),
+    );
+    let r = measure_at(&case, 8.0);
+    mean_squared_z(&r);
+    each_passed_within(&r, 4.0);
+}
+
+#[test]
+fn where_the_corrected_rim_profile_goes_back_and_forth_its_depth_selection_is_still_stated() {
+    // A 63 mm flange with a 0.35 mm round at 0.166 mm spacing under 39 µm noise, the edge pixels
+    // lifted 0.07 mm, resampled into 0.211 mm cubes (found by a held-out sweep of our simulator,
+    // 2026-12-25). The rim profile gives the centre; fitted again with each point's expected
+    // depth-selection error taken off, it went back and forth between two states, a small part
+    // of a standard error apart, until it ran out of iterations, and the term it gives the
+    // standard errors was left out (null in the JSON; 11.0 µm standard error at 10.8 µm off).
+    // It now settles halfway between them (18.8 µm).
+    let model = FlangeModel {
+        round_mm: 0.35,
+        ..FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-63-6-M6").unwrap())
+    };
+    let spec = SessionSpec {
+        positions: 2,
+        tilt_deg: 11.7,
+        export: Export {
+            resample_mm: Some(0.211),
+            ..Export::default()
+        },
+        ..session(
+            Part::Flange(model.clone()),
+            ScannerModel {
+                flying_probability: 0.0,
+                edge_lift_mm: 0.07,
+                ..sensor(0.166, 0.0394)
+            },
+            4921,
+        )
+    };
+    let (name, points, tcp) = position(&spec, 0);
+    let t = measured_with(&points, &model.spec);
+    let profile = t
+        .rim_profile
+        .expect("the improved method judges a rim profile");
+    let error_um = 1000.0 * (t.center - tcp).norm();
+    println!(
+        "{name}: {error_um:.1} µm off, standard error {:.1} µm, depth selection {:?} mm",
+        1000.0 * t.center_std_mm.norm(),
+        profile.depth_selection_mm
+    );
+    assert!(profile.used, "{}", profile.reason);
+    assert!(
+        profile.depth_selection_mm.is_some(),
+        "the depth selection's term was left out"
+    );
+}
+
+#[test]
 fn where_the_lattice_method_finds_no_pairs_the_boundary_method_measures_the_scan() {
     // Found by a random sweep of the realism options (2026-12-17): a 0.25 mm scan merged with
     // a second camera 80 mm along x, shuffled, a 0.4 mm rounded rim, a table behind. On its third

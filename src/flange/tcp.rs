@@ -1354,7 +1354,13 @@ fn measure_valid(
             _ => hole.radius_mm,
         },
         coarse_shift_mm: (frame.to_2d(&circle.center) - coarse_center).norm(),
-        ring_points: located.samples.len(),
+        // Where the rim profile's axis is the TCP, its roll-off's points measure it (seen all
+        // round in every depth slice, as for the coverage below), whatever share of the edge
+        // the edge method's samples kept: a rounded rim's lattice pairs are few where the
+        // roll-off takes the band's edge away.
+        ring_points: refined.as_ref().map_or(located.samples.len(), |r| {
+            located.samples.len().max(r.points)
+        }),
         expected_ring_points: located.expected_samples,
         // Where the rim profile's axis is the TCP, its roll-off is seen in at least 34 of 36
         // sectors of every depth slice fitted: no occluder hides more than that from the

@@ -61,6 +61,13 @@ const MAX_ITERATIONS: usize = 200;
 /// held, so that the iteration settles).
 const NOISE_LEVEL_ITERATIONS: usize = 8;
 
+/// The largest step, in the axis's standard errors, of a cycle of two states that is taken as
+/// settled: where a point's Huber weight flips from one step to the next the fit can go back
+/// and forth for good (an independent simulator's face-only round, 0.12 µm apart at a 9 µm
+/// standard error: the corrected fit ran out of iterations and its term left the standard
+/// errors).
+const CYCLE_MAX_STEP_SIGMAS: f64 = 0.1;
+
 /// Huber's constant, in robust σ of the residuals.
 const HUBER_SIGMAS: f64 = 2.0;
 
@@ -432,6 +439,8 @@ fn fit_axis_and_profile(
         (2, PLAIN_ITERATIONS)
     };
     let mut normal = DMatrix::<f64>::zeros(unknowns, unknowns);
+    // The axis's step before this one, to tell a cycle of two states ([`CYCLE_MAX_STEP_SIGMAS`]).
+    let mut last_step = Vector2::zeros();
     for iteration in 1..=most {
         normal.fill(0.0);
         let mut rhs = DVector::<f64>::zeros(unknowns);
@@ -481,18 +490,28 @@ fn fit_axis_and_profile(
         let chol = normal.clone().cholesky()?;
         let step = chol.solve(&rhs);
         let ds = Vector2::new(step[0], step[1]);
-        shift += ds;
-        for k in 0..=slices {
-            profile[k] += step[2 + k];
-        }
-        if iteration > settle && ds.norm() < 1e-7 {
+        let covariance = || {
             let inverse = chol.inverse();
-            let cov = Matrix2::new(
+            Matrix2::new(
                 inverse[(0, 0)],
                 inverse[(0, 1)],
                 inverse[(1, 0)],
                 inverse[(1, 1)],
-            ) * (scale * scale);
+            ) * (scale * scale)
+        };
+        // Two states the fit goes back and forth between, a small part of its standard error
+        // apart: settled halfway.
+        let cycle = (iteration > settle && (ds + last_step).norm() < 1e-7)
+            .then(covariance)
+            .filter(|cov| ds.norm() < CYCLE_MAX_STEP_SIGMAS * cov.trace().max(0.0).sqrt());
+        let taken = if cycle.is_some() { 0.5 } else { 1.0 };
+        shift += ds * taken;
+        for k in 0..=slices {
+            profile[k] += step[2 + k] * taken;
+        }
+        last_step = ds;
+        if iteration > settle && (ds.norm() < 1e-7 || cycle.is_some()) {
+            let cov = cycle.unwrap_or_else(covariance);
             return Some(AxisFit {
                 shift,
                 cov,
