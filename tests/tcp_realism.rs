@@ -108,6 +108,26 @@ fn measured_with(points: &[Point3<f64>], flange: &FlangeSpec) -> TcpEstimate {
     .unwrap()
 }
 
+/// The first position of a two-position session of `model` seen by `scanner` (tilts up to
+/// `tilt_deg`, exported as `export`, from `seed`), measured with its nominal flange: its name,
+/// the estimate and its TCP (scanner frame, mm).
+fn first_of_two(
+    model: &FlangeModel,
+    scanner: ScannerModel,
+    export: Export,
+    tilt_deg: f64,
+    seed: u64,
+) -> (String, TcpEstimate, Point3<f64>) {
+    let spec = SessionSpec {
+        positions: 2,
+        tilt_deg,
+        export,
+        ..session(Part::Flange(model.clone()), scanner, seed)
+    };
+    let (name, points, tcp) = position(&spec, 0);
+    (name, measured_with(&points, &model.spec), tcp)
+}
+
 /// One position measured.
 struct Measured {
     /// Centre error (µm).
@@ -862,25 +882,20 @@ fn where_the_corrected_rim_profile_goes_back_and_forth_its_depth_selection_is_st
         round_mm: 0.35,
         ..FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-63-6-M6").unwrap())
     };
-    let spec = SessionSpec {
-        positions: 2,
-        tilt_deg: 11.7,
-        export: Export {
+    let (name, t, tcp) = first_of_two(
+        &model,
+        ScannerModel {
+            flying_probability: 0.0,
+            edge_lift_mm: 0.07,
+            ..sensor(0.166, 0.0394)
+        },
+        Export {
             resample_mm: Some(0.211),
             ..Export::default()
         },
-        ..session(
-            Part::Flange(model.clone()),
-            ScannerModel {
-                flying_probability: 0.0,
-                edge_lift_mm: 0.07,
-                ..sensor(0.166, 0.0394)
-            },
-            4921,
-        )
-    };
-    let (name, points, tcp) = position(&spec, 0);
-    let t = measured_with(&points, &model.spec);
+        11.7,
+        4921,
+    );
     let profile = t
         .rim_profile
         .expect("the improved method judges a rim profile");
@@ -894,6 +909,52 @@ fn where_the_corrected_rim_profile_goes_back_and_forth_its_depth_selection_is_st
     assert!(
         profile.depth_selection_mm.is_some(),
         "the depth selection's term was left out"
+    );
+}
+
+#[test]
+fn where_the_two_edge_methods_disagree_the_lattice_methods_centre_states_the_difference() {
+    // A 100 mm flange with a 0.74 mm chamfer at 0.188 mm spacing under 30 µm noise, tilted 35°,
+    // shuffled (found by a held-out sweep of our simulator, 2026-12-25): the far side's chamfer
+    // lies in the face band, the near side's is turned away, and the lattice method's centre
+    // lay 27.7 µm off at 4.1 of its standard errors, its gate passed, with no term that saw it.
+    // The boundary method, measured alongside, puts the centre 26 µm away (± 21 µm), more than
+    // the two standard errors combined: the difference is now in the lattice method's standard
+    // errors (6.7 → 26.9 µm).
+    let model = FlangeModel {
+        chamfer_mm: 0.74,
+        ..FlangeModel::new(FlangeSpec::from_designation("ISO 9409-1-100-6-M8").unwrap())
+    };
+    let (name, t, tcp) = first_of_two(
+        &model,
+        ScannerModel {
+            distortion: -0.05,
+            ..sensor(0.188, 0.03)
+        },
+        Export {
+            shuffle: true,
+            ..Export::default()
+        },
+        34.7,
+        4824,
+    );
+    let error_um = 1000.0 * (t.center - tcp).norm();
+    let std_um = 1000.0 * t.center_std_mm.norm();
+    println!(
+        "{name}: {error_um:.1} µm off, standard error {std_um:.1} µm, edge {:?}",
+        t.edge.name
+    );
+    assert!(t.quality.ok);
+    assert!(
+        error_um <= 3.0 * std_um,
+        "{error_um:.1} µm off at {std_um:.1}"
+    );
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w.contains("the boundary method's centre")),
+        "{:#?}",
+        t.warnings
     );
 }
 

@@ -993,6 +993,8 @@ fn measure_valid(
             near_side_density: edge.near_side_density,
         })
     };
+    // The boundary method's edge measured alongside the lattice method's, to check it by.
+    let mut alongside: Option<Located> = None;
     let mut located = match settings.method {
         Method::Improved => {
             let ev = evidence.expect("gathered for the improved method");
@@ -1016,16 +1018,41 @@ fn measure_valid(
                     face_spacing_mm: face.lattice_step_mm,
                     coarse: (coarse_center, hole.radius_mm),
                 };
+                // Chosen by the evidence, the lattice method is checked against the boundary
+                // method, measured alongside it (on the second core where the first waits).
+                let (lattice_edge, other) = rayon::join(
+                    || locate_edge(pts, &setup),
+                    || {
+                        (settings.edge == EdgeChoice::Auto).then(|| {
+                            boundary(EdgeUsed {
+                                name: EdgeMethod::Boundary,
+                                reason: String::new(),
+                            })
+                        })
+                    },
+                );
+                let mut other = other;
                 // Where the lattice method, chosen by the evidence, cannot be trusted: a
                 // warning naming `what` was wrong, and the boundary method with the reason.
                 let mut fall_back = |what: String, why: String| {
                     warnings.push(format!("{what}; the boundary method was used instead"));
-                    boundary(EdgeUsed {
-                        name: EdgeMethod::Boundary,
-                        reason: format!("{}, but {why}", used.reason),
-                    })
+                    let reason = format!("{}, but {why}", used.reason);
+                    other.take().map_or_else(
+                        || {
+                            boundary(EdgeUsed {
+                                name: EdgeMethod::Boundary,
+                                reason: reason.clone(),
+                            })
+                        },
+                        |b| {
+                            b.map(|mut b| {
+                                b.used.reason = reason.clone();
+                                b
+                            })
+                        },
+                    )
                 };
-                match locate_edge(pts, &setup) {
+                match lattice_edge {
                     // Chosen by the evidence, the lattice method may not have resolved the
                     // wall on the side away from the scanner (seen at grazing incidence, its
                     // rows too far apart): the boundary method takes the wall's points where
@@ -1060,6 +1087,7 @@ fn measure_valid(
                         located
                     }
                     Ok(edge) => {
+                        alongside = other.take().and_then(Result::ok);
                         // Where taking the face nodes over a noisy wall as the wall's moves the
                         // centre by a material part of its standard error, a warning says so.
                         if let Some((nodes, shift)) = edge.wall_tops {
@@ -1548,6 +1576,29 @@ fn measure_valid(
         .map_or(center_std_mm, |v| {
             frame.with_view_term(center_std_mm, v.centre_shift_mm())
         });
+    // Chosen by the evidence, the lattice method measured the edge where the face points' rays
+    // cross the plane, between pairs of lattice nodes; the boundary method measures the same
+    // edge from the same face points as the face's innermost points. Where their centres lie
+    // further apart than their combined standard errors, one of the two models does not hold
+    // there, and which cannot be told: their difference goes into the standard errors (where
+    // the rim profile gives the centre, the edge only seeds it).
+    let cross_check = alongside
+        .filter(|_| located.used.name == EdgeMethod::Lattice && refined.is_none())
+        .map(|b| {
+            let std = frame.with_view_term(b.fit.center_std_mm, b.lateral_noise_mm);
+            (b.fit.circle.center - circle.center, std.norm())
+        })
+        .filter(|(apart, std)| apart.norm() > center_std_mm.norm().hypot(*std));
+    let center_std_mm = cross_check.map_or(center_std_mm, |(apart, _)| {
+        with_shift(center_std_mm, &apart)
+    });
+    if let Some((apart, std)) = cross_check {
+        warnings.push(format!(
+            "the boundary method's centre (the face's innermost points, ± {:.4} mm) lies {:.4} mm from the lattice method's, more than their combined standard errors: one of the two models does not hold on this scan, and their difference is in the standard errors",
+            std,
+            apart.norm()
+        ));
+    }
     if let Some(b) = beyond {
         warnings.push(format!(
             "the edge's radius, {:.4} mm, lies {:.4} mm beyond the top of the nominal bore's H7 zone (less {} of its standard errors), while the side of the hole nearer the scanner shows nothing below the face band ({:.2} points per edge pixel) that would put the face's edge outside the bore, as a rim's roll-off would: that side may have lost its edge pixels (mixed with the hole's depth and cut from a face-only export), which would move the centre up to {:.4} mm towards the scanner (in the standard errors)",
