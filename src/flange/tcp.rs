@@ -1240,13 +1240,15 @@ fn measure_valid(
             b.depth_mm, b.points, b.centre_shift_mm
         );
         warnings.push(format!("{why}; the boundary method was used instead"));
-        located = boundary(
-            EdgeUsed {
-                name: EdgeMethod::Boundary,
-                reason: format!("{}, but {why}", located.used.reason),
-            },
-            &ev,
-        )?;
+        let used = EdgeUsed {
+            name: EdgeMethod::Boundary,
+            reason: format!("{}, but {why}", located.used.reason),
+        };
+        // Measured alongside the lattice method where it measured at all.
+        located = match alongside.take() {
+            Some(other) => Located { used, ..other },
+            None => boundary(used, &ev)?,
+        };
         (rim_profile, refined, profile_axis) = profile_of(&located);
     }
     if !settings.rim_profile {
