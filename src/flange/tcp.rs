@@ -1020,7 +1020,7 @@ fn measure_valid(
                 };
                 // Chosen by the evidence, the lattice method is checked against the boundary
                 // method, measured alongside it (on the second core where the first waits).
-                let (lattice_edge, other) = rayon::join(
+                let (lattice_edge, mut other) = rayon::join(
                     || locate_edge(pts, &setup),
                     || {
                         (settings.edge == EdgeChoice::Auto).then(|| {
@@ -1031,26 +1031,18 @@ fn measure_valid(
                         })
                     },
                 );
-                let mut other = other;
                 // Where the lattice method, chosen by the evidence, cannot be trusted: a
                 // warning naming `what` was wrong, and the boundary method with the reason.
                 let mut fall_back = |what: String, why: String| {
                     warnings.push(format!("{what}; the boundary method was used instead"));
-                    let reason = format!("{}, but {why}", used.reason);
-                    other.take().map_or_else(
-                        || {
-                            boundary(EdgeUsed {
-                                name: EdgeMethod::Boundary,
-                                reason: reason.clone(),
-                            })
-                        },
-                        |b| {
-                            b.map(|mut b| {
-                                b.used.reason = reason.clone();
-                                b
-                            })
-                        },
-                    )
+                    let used = EdgeUsed {
+                        name: EdgeMethod::Boundary,
+                        reason: format!("{}, but {why}", used.reason),
+                    };
+                    match other.take() {
+                        Some(measured) => measured.map(|b| Located { used, ..b }),
+                        None => boundary(used),
+                    }
                 };
                 match lattice_edge {
                     // Chosen by the evidence, the lattice method may not have resolved the
